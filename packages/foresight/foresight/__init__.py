@@ -1,0 +1,1 @@
+"""Foresight: the plan language of online projection (pure Python, no middleware)."""

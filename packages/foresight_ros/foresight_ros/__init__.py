@@ -1,0 +1,1 @@
+"""Foresight ROS 2 layer: nodes, conversions and command-line tools."""

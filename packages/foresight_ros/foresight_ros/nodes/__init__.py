@@ -1,0 +1,1 @@
+"""One node per module; each has a ``main()`` registered as a console entry point."""

@@ -1,0 +1,1 @@
+"""Foresight world model: PR2 and kitchen in pybullet, geometric reasoning, projection and reality engines."""
