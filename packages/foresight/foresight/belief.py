@@ -10,7 +10,7 @@ from dataclasses import dataclass, field, replace
 
 from .geometry import Pose
 
-__all__ = ["BeliefState", "ObjectBelief", "ARMS"]
+__all__ = ["ARMS", "BeliefState", "ObjectBelief"]
 
 ARMS: tuple[str, str] = ("left", "right")
 """PR2 arms, in the order the ``arm`` rule tries them (as CRAM)."""

@@ -16,8 +16,8 @@ __all__ = [
     "Vector3",
     "quaternion_angle",
     "quaternion_from_yaw",
-    "quaternion_multiply",
     "quaternion_inverse",
+    "quaternion_multiply",
     "rotate_vector",
     "yaw_of",
 ]
