@@ -1,0 +1,25 @@
+# Source me: `source scripts/env.sh` puts the Foresight pip environment on this shell —
+# the venv with ROS 2 Jazzy, the colcon install, and loopback-only DDS discovery.
+# (Run scripts/setup first; scripts/demo and scripts/test do that for you.)
+
+_foresight_root="$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")/.." && pwd)"
+if [ ! -f "$_foresight_root/install/local_setup.bash" ]; then
+    echo "foresight: workspace not built; run $_foresight_root/scripts/setup" >&2
+    return 1 2>/dev/null || exit 1
+fi
+# The sourced scripts are not `set -u` clean; restore the caller's options afterwards.
+_foresight_opts="$(set +o)"
+set +u
+# shellcheck disable=SC1091
+source "$_foresight_root/.venv/bin/activate"
+export AMENT_PREFIX_PATH="$_foresight_root/.venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+# shellcheck disable=SC1091
+source "$_foresight_root/install/local_setup.bash"
+eval "$_foresight_opts"
+unset _foresight_opts
+# DDS discovery stays on this machine; override ROS_DOMAIN_ID per run to isolate runs.
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
+export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+export FORESIGHT_ROOT="$_foresight_root"
+unset _foresight_root
