@@ -5,10 +5,26 @@ find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 find_package(builtin_interfaces REQUIRED)
 find_package(geometry_msgs REQUIRED)
+find_package(diagnostic_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/TaskTreeEvent.msg"
-  DEPENDENCIES builtin_interfaces geometry_msgs
+  "msg/TaskTreeSnapshot.msg"
+  "msg/ObjectState.msg"
+  "msg/BeliefState.msg"
+  "msg/MotionOutcome.msg"
+  "msg/ProjectionRun.msg"
+  "msg/ObjectResult.msg"
+  "srv/Detect.srv"
+  "srv/Navigate.srv"
+  "srv/MoveTorso.srv"
+  "srv/LookAt.srv"
+  "srv/MoveArm.srv"
+  "srv/Gripper.srv"
+  "srv/SyncBelief.srv"
+  "action/Transport.action"
+  "action/SetTable.action"
+  DEPENDENCIES builtin_interfaces geometry_msgs diagnostic_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

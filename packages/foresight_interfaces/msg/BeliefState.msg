@@ -1,0 +1,11 @@
+# What the executive knows besides the semantic map; synced into projection worlds.
+# (The reality stand-in also publishes its ground truth in this form for the perception stub.)
+builtin_interfaces/Time stamp
+# base_footprint in map
+geometry_msgs/Pose robot_pose
+string[] joint_names
+float64[] joint_positions
+ObjectState[] objects
+# held_objects[i] is in the gripper of held_arms[i] ("left"/"right")
+string[] held_arms
+string[] held_objects

@@ -1,0 +1,12 @@
+# One projected run of a with_projected_task_tree segment and what the cost function made of it.
+uint32 run
+string worker
+string tree_id
+bool success
+# Kebab-case names of every failure recorded in the run's tree.
+string[] failures
+# Cost of the run (NaN when the run has no cost, e.g. it failed).
+float64 cost
+bool chosen
+diagnostic_msgs/KeyValue[] parameters
+float64 wall_time
