@@ -1,0 +1,188 @@
+"""The one place where ROS messages meet Foresight's domain types."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import KeyValue
+from foresight.belief import BeliefState, ObjectBelief
+from foresight.geometry import Pose
+from foresight.process_modules import Detection
+from foresight_interfaces.msg import BeliefState as BeliefStateMsg
+from foresight_interfaces.msg import ObjectState, TaskTreeEvent
+from geometry_msgs.msg import Point, PointStamped, PoseStamped, Quaternion
+from geometry_msgs.msg import Pose as PoseMsg
+
+__all__ = [
+    "STATUS_CODES",
+    "belief_from_msg",
+    "belief_to_msg",
+    "detection_from_msg",
+    "detection_to_msg",
+    "event_from_msg",
+    "event_to_msg",
+    "key_values",
+    "pose_from_msg",
+    "pose_from_stamped",
+    "pose_to_msg",
+    "pose_to_point_stamped",
+    "pose_to_stamped",
+    "seconds_to_stamp",
+    "stamp_to_seconds",
+]
+
+STATUS_CODES: dict[str, int] = {
+    "created": TaskTreeEvent.STATUS_CREATED,
+    "running": TaskTreeEvent.STATUS_RUNNING,
+    "succeeded": TaskTreeEvent.STATUS_SUCCEEDED,
+    "failed": TaskTreeEvent.STATUS_FAILED,
+    "evaporated": TaskTreeEvent.STATUS_EVAPORATED,
+}
+_STATUS_NAMES = {code: name for name, code in STATUS_CODES.items()}
+
+
+def pose_to_msg(pose: Pose) -> PoseMsg:
+    """Domain pose → geometry_msgs/Pose (frame dropped)."""
+    x, y, z = pose.position
+    qx, qy, qz, qw = pose.orientation
+    return PoseMsg(position=Point(x=x, y=y, z=z), orientation=Quaternion(x=qx, y=qy, z=qz, w=qw))
+
+
+def pose_from_msg(msg: PoseMsg, frame: str = "map") -> Pose:
+    """geometry_msgs/Pose → domain pose in ``frame``."""
+    p, q = msg.position, msg.orientation
+    return Pose((p.x, p.y, p.z), (q.x, q.y, q.z, q.w), frame)
+
+
+def pose_to_stamped(pose: Pose) -> PoseStamped:
+    """Domain pose → geometry_msgs/PoseStamped."""
+    msg = PoseStamped(pose=pose_to_msg(pose))
+    msg.header.frame_id = pose.frame
+    return msg
+
+
+def pose_from_stamped(msg: PoseStamped) -> Pose:
+    """geometry_msgs/PoseStamped → domain pose."""
+    return pose_from_msg(msg.pose, msg.header.frame_id or "map")
+
+
+def pose_to_point_stamped(pose: Pose) -> PointStamped:
+    """The position of a pose as geometry_msgs/PointStamped."""
+    x, y, z = pose.position
+    msg = PointStamped(point=Point(x=x, y=y, z=z))
+    msg.header.frame_id = pose.frame
+    return msg
+
+
+def seconds_to_stamp(seconds: float) -> Time:
+    """Float seconds → builtin_interfaces/Time."""
+    sec = math.floor(seconds)
+    return Time(sec=int(sec), nanosec=min(999_999_999, round((seconds - sec) * 1e9)))
+
+
+def stamp_to_seconds(stamp: Time) -> float:
+    """builtin_interfaces/Time → float seconds."""
+    return float(stamp.sec) + float(stamp.nanosec) * 1e-9
+
+
+def detection_to_msg(detection: Detection) -> ObjectState:
+    """A detection as foresight_interfaces/ObjectState."""
+    return ObjectState(name=detection.name, type=detection.type, pose=pose_to_msg(detection.pose))
+
+
+def detection_from_msg(msg: ObjectState) -> Detection:
+    """foresight_interfaces/ObjectState → detection in map."""
+    return Detection(msg.name, msg.type, pose_from_msg(msg.pose))
+
+
+def belief_to_msg(belief: BeliefState, stamp: float = 0.0) -> BeliefStateMsg:
+    """Belief state → message."""
+    joints = sorted(belief.joint_positions.items())
+    held = sorted(belief.held.items())
+    return BeliefStateMsg(
+        stamp=seconds_to_stamp(stamp),
+        robot_pose=pose_to_msg(belief.robot_pose),
+        joint_names=[n for n, _ in joints],
+        joint_positions=[float(v) for _, v in joints],
+        objects=[ObjectState(name=o.name, type=o.type, pose=pose_to_msg(o.pose)) for o in belief.objects.values()],
+        held_arms=[a for a, _ in held],
+        held_objects=[o for _, o in held],
+    )
+
+
+def belief_from_msg(msg: BeliefStateMsg) -> BeliefState:
+    """Message → belief state."""
+    return BeliefState(
+        robot_pose=pose_from_msg(msg.robot_pose),
+        joint_positions=dict(zip(msg.joint_names, (float(v) for v in msg.joint_positions), strict=True)),
+        objects={o.name: ObjectBelief(o.name, o.type, pose_from_msg(o.pose)) for o in msg.objects},
+        held=dict(zip(msg.held_arms, msg.held_objects, strict=True)),
+    )
+
+
+def _time_or_nan(value: float | None) -> float:
+    return math.nan if value is None else float(value)
+
+
+def _nan_or_time(value: float) -> float | None:
+    return None if math.isnan(value) else value
+
+
+def event_to_msg(event: Mapping[str, Any]) -> TaskTreeEvent:
+    """A task-tree event (plain data, see foresight.task_tree) → TaskTreeEvent."""
+    return TaskTreeEvent(
+        stamp=seconds_to_stamp(float(event["stamp"])),
+        tree_id=event["tree_id"],
+        sequence=int(event["sequence"]),
+        path=event["path"],
+        parent_path=event["parent_path"],
+        child_index=int(event["child_index"]),
+        name=event["name"],
+        status=STATUS_CODES[event["status"]],
+        description_json="" if event["description"] is None else json.dumps(event["description"]),
+        grounded_description_json=(
+            "" if event["grounded_description"] is None else json.dumps(event["grounded_description"])
+        ),
+        parameters_json=json.dumps(event["parameters"]),
+        failure_type=event["failure_type"],
+        failure_message=event["failure_message"],
+        created_at=_time_or_nan(event["created_at"]),
+        started_at=_time_or_nan(event["started_at"]),
+        ended_at=_time_or_nan(event["ended_at"]),
+    )
+
+
+def event_from_msg(msg: TaskTreeEvent) -> dict[str, Any]:
+    """TaskTreeEvent → the plain-data event it was made from (exact round trip)."""
+    return {
+        "tree_id": msg.tree_id,
+        "sequence": int(msg.sequence),
+        "stamp": stamp_to_seconds(msg.stamp),
+        "path": msg.path,
+        "parent_path": msg.parent_path,
+        "child_index": int(msg.child_index),
+        "name": msg.name,
+        "status": _STATUS_NAMES[msg.status],
+        "description": json.loads(msg.description_json) if msg.description_json else None,
+        "grounded_description": json.loads(msg.grounded_description_json) if msg.grounded_description_json else None,
+        "parameters": json.loads(msg.parameters_json) if msg.parameters_json else {},
+        "failure_type": msg.failure_type,
+        "failure_message": msg.failure_message,
+        "created_at": _nan_or_time(msg.created_at),
+        "started_at": _nan_or_time(msg.started_at),
+        "ended_at": _nan_or_time(msg.ended_at),
+    }
+
+
+def key_values(params: Mapping[str, Any] | Iterable[tuple[str, Any]]) -> list[KeyValue]:
+    """Name/value pairs as diagnostic_msgs/KeyValue, values JSON-encoded (Pose as plain data)."""
+    items = params.items() if isinstance(params, Mapping) else params
+    out = []
+    for name, value in items:
+        plain = value.to_data() if isinstance(value, Pose) else value
+        out.append(KeyValue(key=str(name), value=json.dumps(plain)))
+    return out

@@ -1,0 +1,114 @@
+"""Process modules over ROS services: how the executive's plans reach a robot, real or projected."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Sequence
+from typing import Any
+
+from foresight.failures import failure_from_name
+from foresight.geometry import Pose
+from foresight.process_modules import Detection
+from foresight_interfaces.msg import MotionOutcome
+from foresight_interfaces.srv import Detect, Gripper, LookAt, MoveArm, MoveTorso, Navigate
+from rclpy.callback_groups import CallbackGroup
+from rclpy.client import Client
+from rclpy.node import Node
+
+from .channels import Channels
+from .conversions import detection_from_msg, pose_to_point_stamped, pose_to_stamped
+
+__all__ = ["BackendUnavailable", "RosProcessModules"]
+
+
+class BackendUnavailable(RuntimeError):
+    """A motion or perception service did not answer in time: a fault, not a plan failure."""
+
+    failure_type = "backend-unavailable"
+
+
+class RosProcessModules:
+    """:class:`foresight.process_modules.ProcessModules` over the services of one set of channels.
+
+    Calls block the calling (plan) thread on an event while the node's executor spins in
+    other threads; every wait is bounded by ``timeout`` seconds.
+    """
+
+    def __init__(self, node: Node, channels: Channels, timeout: float, callback_group: CallbackGroup) -> None:
+        self._node = node
+        self.channels = channels
+        self._timeout = timeout
+        self._clients: dict[str, Client] = {}
+        specs: dict[str, tuple[type, str]] = {
+            "navigate": (Navigate, channels.motion_service("navigate")),
+            "move_torso": (MoveTorso, channels.motion_service("move_torso")),
+            "look_at": (LookAt, channels.motion_service("look_at")),
+            "move_arm": (MoveArm, channels.motion_service("move_arm")),
+            "gripper": (Gripper, channels.motion_service("gripper")),
+            "detect": (Detect, channels.perception_service("detect")),
+        }
+        for key, (srv_type, name) in specs.items():
+            self._clients[key] = node.create_client(srv_type, name, callback_group=callback_group)
+        self.requests = 0
+        """Requests sent so far (for tests and statistics)."""
+
+    def destroy(self) -> None:
+        """Destroy the service clients."""
+        for client in self._clients.values():
+            self._node.destroy_client(client)
+        self._clients.clear()
+
+    def _call(self, key: str, request: Any) -> Any:
+        client = self._clients[key]
+        if not client.service_is_ready() and not client.wait_for_service(timeout_sec=self._timeout):
+            raise BackendUnavailable(f"{client.srv_name} is not available (waited {self._timeout:.1f} s)")
+        done = threading.Event()
+        future = client.call_async(request)
+        future.add_done_callback(lambda _: done.set())
+        self.requests += 1
+        if not done.wait(self._timeout):
+            client.remove_pending_request(future)
+            raise BackendUnavailable(f"{client.srv_name} did not answer within {self._timeout:.1f} s")
+        response = future.result()
+        if response is None:
+            raise BackendUnavailable(f"{client.srv_name} call failed: {future.exception()}")
+        _raise_on_failure(response.outcome)
+        return response
+
+    def navigate(self, pose: Pose) -> None:
+        """Drive the base to ``pose``."""
+        self._call("navigate", Navigate.Request(goal=pose_to_stamped(pose)))
+
+    def move_torso(self, height: float) -> None:
+        """Move the torso to ``height`` m."""
+        self._call("move_torso", MoveTorso.Request(height=float(height)))
+
+    def look_at(self, target: Pose) -> None:
+        """Point the head at ``target``."""
+        self._call("look_at", LookAt.Request(target=pose_to_point_stamped(target)))
+
+    def detect(self, object_type: str) -> list[Detection]:
+        """Perceive objects of ``object_type``."""
+        response = self._call("detect", Detect.Request(object_type=object_type))
+        return [detection_from_msg(d) for d in response.detections]
+
+    def park_arm(self, arm: str) -> None:
+        """Tuck ``arm``."""
+        self._call("move_arm", MoveArm.Request(arm=arm, configuration="park"))
+
+    def move_arm(self, arm: str, waypoints: Sequence[Pose]) -> None:
+        """Move ``arm``'s tool frame through ``waypoints``."""
+        self._call("move_arm", MoveArm.Request(arm=arm, waypoints=[pose_to_stamped(p) for p in waypoints]))
+
+    def set_gripper(self, arm: str, opening: float) -> None:
+        """Open ``arm``'s gripper to ``opening`` m."""
+        self._call("gripper", Gripper.Request(arm=arm, command=Gripper.Request.OPEN, opening=float(opening)))
+
+    def grip(self, arm: str, effort: float) -> None:
+        """Close ``arm``'s gripper with ``effort``."""
+        self._call("gripper", Gripper.Request(arm=arm, command=Gripper.Request.GRIP, effort=float(effort)))
+
+
+def _raise_on_failure(outcome: MotionOutcome) -> None:
+    if not outcome.success:
+        raise failure_from_name(outcome.failure_type or "plan-failure", outcome.message)

@@ -1,0 +1,112 @@
+"""Serve any ProcessModules implementation (reality stand-in, projection world) over ROS services."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from foresight.failures import PlanFailure
+from foresight.geometry import Pose
+from foresight.process_modules import ProcessModules
+from foresight_interfaces.msg import MotionOutcome
+from foresight_interfaces.srv import Detect, Gripper, LookAt, MoveArm, MoveTorso, Navigate
+from rclpy.callback_groups import CallbackGroup
+from rclpy.node import Node
+
+from .channels import Channels
+from .conversions import detection_to_msg, pose_from_stamped
+
+__all__ = ["INVALID_REQUEST", "ProcessModuleServer"]
+
+INVALID_REQUEST = "invalid-request"
+
+
+class ProcessModuleServer:
+    """Motion services (and optionally perception) backed by ``engine``.
+
+    Every request runs ``engine``'s method; a :class:`PlanFailure` becomes an unsuccessful
+    outcome with its kebab-case name. ``clock`` gives the robot's time for durations;
+    ``after_request`` runs after each request (e.g. to publish the new robot state).
+    """
+
+    def __init__(
+        self,
+        node: Node,
+        engine: ProcessModules,
+        channels: Channels,
+        callback_group: CallbackGroup,
+        *,
+        motions: bool = True,
+        perception: bool = True,
+        clock: Callable[[], float] | None = None,
+        after_request: Callable[[str], None] | None = None,
+    ) -> None:
+        self._engine = engine
+        self._clock = clock
+        self._after = after_request
+        self.requests: dict[str, int] = {}
+        services: list[tuple[type, str, Callable[[Any, Any], Any]]] = []
+        if motions:
+            services += [
+                (Navigate, channels.motion_service("navigate"), self._navigate),
+                (MoveTorso, channels.motion_service("move_torso"), self._move_torso),
+                (LookAt, channels.motion_service("look_at"), self._look_at),
+                (MoveArm, channels.motion_service("move_arm"), self._move_arm),
+                (Gripper, channels.motion_service("gripper"), self._gripper),
+            ]
+        if perception:
+            services.append((Detect, channels.perception_service("detect"), self._detect))
+        self._services = [
+            node.create_service(srv_type, name, callback, callback_group=callback_group)
+            for srv_type, name, callback in services
+        ]
+
+    def _run(self, name: str, response: Any, action: Callable[[], object]) -> Any:
+        self.requests[name] = self.requests.get(name, 0) + 1
+        start = self._clock() if self._clock else 0.0
+        try:
+            result = action()
+            response.outcome = MotionOutcome(success=True)
+        except PlanFailure as failure:
+            result = None
+            response.outcome = MotionOutcome(success=False, failure_type=failure.name, message=failure.message)
+        except ValueError as error:  # bad request content (unknown arm, wrong frame, NaN ...)
+            result = None
+            response.outcome = MotionOutcome(success=False, failure_type=INVALID_REQUEST, message=str(error))
+        if self._clock:
+            response.outcome.duration = self._clock() - start
+        if self._after:
+            self._after(name)
+        if name == "detect" and result is not None:
+            response.detections = [detection_to_msg(d) for d in result]  # type: ignore[attr-defined]
+        return response
+
+    def _navigate(self, request: Navigate.Request, response: Navigate.Response) -> Any:
+        return self._run("navigate", response, lambda: self._engine.navigate(pose_from_stamped(request.goal)))
+
+    def _move_torso(self, request: MoveTorso.Request, response: MoveTorso.Response) -> Any:
+        return self._run("move_torso", response, lambda: self._engine.move_torso(request.height))
+
+    def _look_at(self, request: LookAt.Request, response: LookAt.Response) -> Any:
+        p = request.target.point
+        return self._run("look_at", response, lambda: self._engine.look_at(Pose((p.x, p.y, p.z))))
+
+    def _move_arm(self, request: MoveArm.Request, response: MoveArm.Response) -> Any:
+        if request.configuration == "park":
+            return self._run("move_arm", response, lambda: self._engine.park_arm(request.arm))
+        if request.configuration:
+            return self._run("move_arm", response, lambda: _invalid(f"unknown configuration {request.configuration!r}"))
+        waypoints = [pose_from_stamped(w) for w in request.waypoints]
+        return self._run("move_arm", response, lambda: self._engine.move_arm(request.arm, waypoints))
+
+    def _gripper(self, request: Gripper.Request, response: Gripper.Response) -> Any:
+        if request.command == Gripper.Request.GRIP:
+            return self._run("gripper", response, lambda: self._engine.grip(request.arm, request.effort))
+        return self._run("gripper", response, lambda: self._engine.set_gripper(request.arm, request.opening))
+
+    def _detect(self, request: Detect.Request, response: Detect.Response) -> Any:
+        return self._run("detect", response, lambda: self._engine.detect(request.object_type))
+
+
+def _invalid(message: str) -> None:
+    raise ValueError(message)
