@@ -1,0 +1,80 @@
+"""Fetching: go to a base pose for reaching, look, re-perceive, pick up; CRAM's failure handling.
+
+Next grounding on a failure: a manipulation failure takes the next grounding (next grasp,
+then next arm, then next base location); a navigation, looking or perception failure the next
+base location. Every change of base location after a failure is a relocation; after
+:data:`RELOCATION_RETRIES` of them fetching gives up with ``object-unfetchable``. A gripper
+failure (nothing grasped) is retried :data:`REGRASP_RETRIES` time with the same grounding
+after re-perceiving.
+"""
+
+from __future__ import annotations
+
+from ..designators import Designator, an_action
+from ..failures import (
+    DesignatorGroundingFailed,
+    GripperFailure,
+    LookingFailure,
+    ManipulationFailure,
+    NavigationFailure,
+    ObjectUnfetchable,
+    PerceptionFailure,
+    PlanFailure,
+)
+from ..geometry import Pose
+from ..language import RetryCounter, current_context, current_task, groundings, perform, plan
+
+__all__ = ["REGRASP_RETRIES", "RELOCATION_RETRIES", "fetching"]
+
+RELOCATION_RETRIES = 10
+REGRASP_RETRIES = 1
+
+
+@plan("fetching")
+def fetching(action: Designator) -> Designator:
+    """Fetch ``object``; returns its description with ``held-by`` and ``grasp``."""
+    ctx = current_context()
+    obj: Designator = action["object"]
+    solutions = groundings(action)
+    relocations = RetryCounter("relocation-for-ik", RELOCATION_RETRIES)
+    regrasps = RetryCounter("regrasp", REGRASP_RETRIES)
+    try:
+        g = solutions.next()
+    except DesignatorGroundingFailed as e:
+        raise ObjectUnfetchable(f"no way to fetch {obj}") from e
+    perceived_at: Pose | None = None
+    while True:
+        failure: PlanFailure
+        try:
+            base: Pose = g["robot-location"]
+            if perceived_at != base:
+                perceived_at = None
+                perform(an_action(type="navigating", location=base))
+                perform(an_action(type="moving-torso", height=ctx.torso_height))
+                perform(an_action(type="looking", target=obj))
+                obj = perform(an_action(type="detecting", object=obj))
+                perceived_at = base
+            perform(an_action(type="picking-up", object=obj, arm=g["arm"], grasp=g["grasp"]))
+            return obj.augmented(held_by=g["arm"], grasp=g["grasp"], location=None)
+        except GripperFailure as f:
+            if regrasps.consume():
+                perceived_at = None
+                continue
+            failure, different = f, None
+        except (NavigationFailure, LookingFailure, PerceptionFailure) as f:
+            failure, different = f, "robot-location"
+        except ManipulationFailure as f:
+            failure, different = f, None
+        except DesignatorGroundingFailed as f:
+            failure, different = f, None
+        previous = g["robot-location"]
+        try:
+            g = solutions.next() if different is None else solutions.next_different(different)
+        except DesignatorGroundingFailed:
+            raise ObjectUnfetchable(f"no further grounding after {failure.name}") from failure
+        if g["robot-location"] != previous:
+            if not relocations.consume():
+                raise ObjectUnfetchable(f"gave up after {RELOCATION_RETRIES} relocations: {failure.name}") from failure
+            node = current_task()
+            if node is not None:
+                ctx.tree.update_parameters(node, {"relocations": relocations.used})

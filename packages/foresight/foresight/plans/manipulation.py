@@ -1,0 +1,37 @@
+"""Picking up (set gripper → reach → grasp → grip → lift) and placing (reach → put → release → retract)."""
+
+from __future__ import annotations
+
+from ..designators import Designator, an_action
+from ..language import current_context, groundings, perform, plan
+
+__all__ = ["picking_up", "placing"]
+
+
+@plan("picking-up")
+def picking_up(action: Designator) -> Designator:
+    """Grasp ``object`` with ``arm`` and ``grasp`` (grounded if not given); returns the grounding."""
+    g = groundings(action).next()
+    arm, grasp, obj = g["arm"], g["grasp"], g["object"]
+    reach = tuple(g["reach-trajectory"])
+    perform(an_action(type="setting-gripper", arm=arm, opening=g["gripper-opening"]))
+    perform(an_action(type="reaching", arm=arm, trajectory=reach[:-1]))
+    perform(an_action(type="grasping", arm=arm, trajectory=reach[-1:]))
+    perform(an_action(type="gripping", arm=arm, effort=g["grasp-force"], object=obj, grasp=grasp))
+    perform(an_action(type="lifting", arm=arm, trajectory=g["lift-trajectory"]))
+    return g
+
+
+@plan("placing")
+def placing(action: Designator) -> Designator:
+    """Put the held ``object`` down at ``target``; returns the grounding."""
+    ctx = current_context()
+    g = groundings(action).next()
+    arm, obj, target = g["arm"], g["object"], g["target"]
+    put = tuple(g["put-trajectory"])
+    opening = ctx.knowledge.gripper_opening(str(obj.type))
+    perform(an_action(type="reaching", arm=arm, trajectory=put[:-1]))
+    perform(an_action(type="putting", arm=arm, trajectory=put[-1:]))
+    perform(an_action(type="releasing", arm=arm, opening=opening, object=obj, target=target))
+    perform(an_action(type="retracting", arm=arm, trajectory=g["retract-trajectory"]))
+    return g

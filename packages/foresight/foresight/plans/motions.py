@@ -1,0 +1,148 @@
+"""Motion-level plans: navigating, looking, detecting, torso, gripper and arm motions.
+
+Each reaches the robot only through the context's process modules and keeps the belief
+up to date (base pose after navigating, perceived objects, what each gripper holds).
+"""
+
+from __future__ import annotations
+
+from ..belief import ARMS, ObjectBelief
+from ..designators import Designator
+from ..failures import PerceptionObjectNotFound
+from ..geometry import Pose
+from ..language import Plan, current_context, current_task, groundings, plan
+from ..process_modules import Detection
+
+__all__ = [
+    "MOTION_PLANS",
+    "arm_motion",
+    "detecting",
+    "gripping",
+    "looking",
+    "moving_torso",
+    "navigating",
+    "releasing",
+    "setting_gripper",
+]
+
+
+@plan("navigating")
+def navigating(action: Designator) -> Pose:
+    """Park both arms (keeping held objects), then drive the base to ``location``."""
+    ctx = current_context()
+    pose: Pose = groundings(action).next()["location"]
+    for arm in ARMS:
+        ctx.process_modules.park_arm(arm)
+    ctx.process_modules.navigate(pose)
+    ctx.belief.set_robot_pose(pose)
+    return pose
+
+
+@plan("looking")
+def looking(action: Designator) -> Pose:
+    """Point the head at ``target`` (a pose, a location or an object)."""
+    ctx = current_context()
+    target: Pose = groundings(action).next()["target"]
+    ctx.process_modules.look_at(target)
+    return target
+
+
+@plan("moving-torso")
+def moving_torso(action: Designator) -> None:
+    """Move the torso to ``height`` metres."""
+    current_context().process_modules.move_torso(float(action["height"]))
+
+
+def _expected_pose(obj: Designator) -> Pose | None:
+    loc = obj.get("location")
+    if isinstance(loc, Pose):
+        return loc
+    if isinstance(loc, Designator) and isinstance(loc.get("pose"), Pose):
+        pose: Pose = loc["pose"]
+        return pose
+    return None
+
+
+def _choose(detections: list[Detection], obj: Designator) -> Detection:
+    name = obj.get("name")
+    if name is not None:
+        named = [d for d in detections if d.name == name]
+        if not named:
+            raise PerceptionObjectNotFound(f"{name} not among the detections")
+        return named[0]
+    expected = _expected_pose(obj)
+    if expected is None:
+        return detections[0]
+    return min(detections, key=lambda d: d.pose.distance_to(expected))
+
+
+@plan("detecting")
+def detecting(action: Designator) -> Designator:
+    """Perceive ``object``; the result updates the belief and the object's ``name``/``location``."""
+    ctx = current_context()
+    obj: Designator = action["object"]
+    detections = ctx.process_modules.detect(str(obj.type))
+    if not detections:
+        raise PerceptionObjectNotFound(f"no {obj.type} in view")
+    found = _choose(detections, obj)
+    ctx.belief.add_object(ObjectBelief(found.name, found.type, found.pose))
+    perceived = obj.augmented(name=found.name, location=found.pose)
+    node = current_task()
+    if node is not None:
+        ctx.tree.set_grounded(node, action.augmented(object=perceived))
+    return perceived
+
+
+@plan("setting-gripper")
+def setting_gripper(action: Designator) -> None:
+    """Open the gripper of ``arm`` to ``opening`` metres."""
+    current_context().process_modules.set_gripper(str(action["arm"]), float(action["opening"]))
+
+
+@plan("gripping")
+def gripping(action: Designator) -> None:
+    """Close the gripper on ``object`` with ``effort``; the belief then has it held."""
+    ctx = current_context()
+    arm = str(action["arm"])
+    ctx.process_modules.grip(arm, float(action["effort"]))
+    obj = action.get("object")
+    name = obj.get("name") if isinstance(obj, Designator) else None
+    ctx.belief.set_held(arm, str(name or (obj.type if isinstance(obj, Designator) else "object")), action.get("grasp"))
+
+
+@plan("releasing")
+def releasing(action: Designator) -> None:
+    """Open the gripper to let ``object`` go at ``target``; the belief then has it there."""
+    ctx = current_context()
+    arm = str(action["arm"])
+    ctx.process_modules.set_gripper(arm, float(action["opening"]))
+    held = ctx.belief.state.held.get(arm)
+    ctx.belief.set_held(arm, None)
+    obj = action.get("object")
+    target = action.get("target")
+    if held is not None and isinstance(obj, Designator) and isinstance(target, Pose):
+        ctx.belief.add_object(ObjectBelief(held, str(obj.type), target))
+
+
+def arm_motion(action_type: str) -> Plan:
+    """A plan that moves ``arm`` through ``trajectory`` (reaching, grasping, lifting, ...)."""
+
+    def move(action: Designator) -> None:
+        trajectory = list(action.get("trajectory") or ())
+        if trajectory:
+            current_context().process_modules.move_arm(str(action["arm"]), trajectory)
+
+    move.__doc__ = f"{action_type}: move the arm through the trajectory."
+    return plan(action_type)(move)
+
+
+MOTION_PLANS: tuple[Plan, ...] = (
+    navigating,
+    looking,
+    moving_torso,
+    detecting,
+    setting_gripper,
+    gripping,
+    releasing,
+    *(arm_motion(t) for t in ("reaching", "grasping", "lifting", "putting", "retracting")),
+)

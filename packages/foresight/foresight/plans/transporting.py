@@ -1,0 +1,206 @@
+"""Transporting (the paper's ``transport`` plan) and the :func:`transport` entry point.
+
+searching → with_projected_task_tree(fetching, delivering). The real run gets the chosen
+parameters as constraints (``robot-location``, ``arm``, ``grasp`` for fetching;
+``robot-location``, ``target`` for delivering); trajectories are recomputed after
+re-perceiving. If a constrained fetching or delivering fails, it is performed once more
+without the projection's constraints (projection is a suggestion, as in Section VII).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from ..context import PlanContext
+from ..designators import Designator, a_location, an_action, an_object
+from ..failures import PlanFailure
+from ..geometry import Pose
+from ..introspection import FETCH_AND_DELIVER_PARAMETERS, fetch_and_deliver_parameters, pick_best_parameters_by_distance
+from ..language import current_context, perform, plan, use_context
+from ..plain import PlainData, to_plain
+from ..projection import ProjectionContext, ProjectionOutcome, ProjectionRecord, with_projected_task_tree
+from ..task_tree import TaskTree
+
+__all__ = ["TransportResult", "transport", "transport_action", "transporting"]
+
+
+def _fetch(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> Designator:
+    fetch = an_action(
+        type="fetching",
+        object=obj,
+        arm=bound.get("arm") or action.get("arm"),
+        grasp=bound.get("grasp") or action.get("grasp"),
+        robot_location=bound.get("fetch-robot-location"),
+    )
+    try:
+        result: Designator = perform(fetch)
+    except PlanFailure:
+        if not bound:
+            raise
+        result = perform(an_action(type="fetching", object=obj, arm=action.get("arm"), grasp=action.get("grasp")))
+    return result
+
+
+def _deliver(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> Designator:
+    target = bound.get("obj-target-location")
+    robot_location = bound.get("deliver-robot-location")
+    constrained = target is not None or robot_location is not None
+    deliver = an_action(
+        type="delivering",
+        object=obj,
+        target=a_location(pose=target) if isinstance(target, Pose) else action.get("target"),
+        robot_location=robot_location,
+    )
+    try:
+        result: Designator = perform(deliver)
+    except PlanFailure:
+        if not constrained:
+            raise
+        result = perform(an_action(type="delivering", object=obj, target=action.get("target")))
+    return result
+
+
+@plan("transporting")
+def transporting(action: Designator) -> Designator:
+    """Search ``object`` at ``location``, then fetch and deliver it to ``target`` with projection."""
+    ctx = current_context()
+    found: Designator = perform(an_action(type="searching", object=action["object"], location=action.get("location")))
+
+    def body(bound: Mapping[str, Any]) -> Designator:
+        return _deliver(_fetch(found, action, bound), action, bound)
+
+    return with_projected_task_tree(
+        FETCH_AND_DELIVER_PARAMETERS,
+        ctx.projection_runs,
+        pick_best_parameters_by_distance,
+        body,
+        projection=ctx.projection,
+    )
+
+
+def transport_action(
+    object_type: str,
+    *,
+    search_location: str | None = None,
+    target_location: str | None = None,
+    target_pose: Pose | None = None,
+    arm: str | None = None,
+    grasp: str | None = None,
+) -> Designator:
+    """The transporting description: ``(an action (type transporting) (object ...) (target ...))``."""
+    target = a_location(pose=target_pose) if target_pose is not None else a_location(on=target_location)
+    return an_action(
+        type="transporting",
+        object=an_object(type=object_type),
+        location=search_location,
+        target=target,
+        arm=arm,
+        grasp=grasp,
+    )
+
+
+@dataclass
+class TransportResult:
+    """What :func:`transport` did."""
+
+    success: bool
+    failure: PlanFailure | None
+    chosen_parameters: dict[str, Any]
+    """The projection's choice (empty when not projected or every run failed)."""
+    parameters: dict[str, Any]
+    """What the real run used, read back from the real tree (empty if it did not succeed)."""
+    projection: ProjectionOutcome | None
+    tree: TaskTree
+    task_path: str
+    object: Designator | None = None
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def runs(self) -> list[ProjectionRecord]:
+        """The projection runs (empty without projection)."""
+        return [] if self.projection is None else self.projection.records
+
+    @property
+    def chosen_run(self) -> int | None:
+        """Index of the chosen projection run."""
+        return None if self.projection is None else self.projection.chosen_run
+
+    @property
+    def projection_time(self) -> float:
+        """Wall time of the projection runs, seconds."""
+        return 0.0 if self.projection is None else self.projection.projection_time
+
+    @property
+    def inference_time(self) -> float:
+        """Time to rate the runs and choose, seconds."""
+        return 0.0 if self.projection is None else self.projection.inference_time
+
+    def to_data(self) -> dict[str, PlainData]:
+        """Plain data (without the trees)."""
+        return {
+            "success": self.success,
+            "failure_type": "" if self.failure is None else self.failure.name,
+            "failure_message": "" if self.failure is None else self.failure.message,
+            "chosen_parameters": to_plain(self.chosen_parameters),
+            "parameters": to_plain(self.parameters),
+            "projection": None if self.projection is None else self.projection.to_data(),
+            "task_path": self.task_path,
+        }
+
+
+def transport(
+    ctx: PlanContext,
+    object_type: str,
+    *,
+    search_location: str | None = None,
+    target_location: str | None = None,
+    target_pose: Pose | None = None,
+    arm: str | None = None,
+    grasp: str | None = None,
+    projection: ProjectionContext | None = None,
+    runs: int | None = None,
+) -> TransportResult:
+    """Transport one object of ``object_type`` (projecting ``runs`` times if ``projection`` is given).
+
+    The transporting task is a new top-level task of ``ctx.tree``. ``projection``/``runs``
+    default to the context's. PlanFailures end up in the result;
+    cancellation (:class:`~foresight.language.TaskCanceled`) and faults propagate.
+    """
+    run_ctx = replace(
+        ctx,
+        projection=projection if projection is not None else ctx.projection,
+        projection_runs=ctx.projection_runs if runs is None else runs,
+    )
+    action = transport_action(
+        object_type,
+        search_location=search_location,
+        target_location=target_location,
+        target_pose=target_pose,
+        arm=arm,
+        grasp=grasp,
+    )
+    before = len(ctx.projection_log)
+    failure: PlanFailure | None = None
+    obj: Designator | None = None
+    index = len(ctx.tree.roots)
+    with use_context(run_ctx, parent=None):
+        try:
+            obj = perform(action)
+        except PlanFailure as f:
+            failure = f
+    node = ctx.tree.roots[index]
+    outcomes = ctx.projection_log[before:]
+    outcome = outcomes[-1] if outcomes else None
+    used = fetch_and_deliver_parameters(ctx.tree, node.path) if failure is None else None
+    return TransportResult(
+        success=failure is None,
+        failure=failure,
+        chosen_parameters=dict(outcome.chosen_parameters) if outcome else {},
+        parameters=used or {},
+        projection=outcome,
+        tree=ctx.tree,
+        task_path=node.path,
+        object=obj,
+    )

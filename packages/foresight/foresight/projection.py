@@ -1,0 +1,249 @@
+"""``with_projected_task_tree``: think ahead, then act.
+
+The body runs ``runs`` times in projection (each run: a projection world reset to the current
+belief, its own process modules, task tree ``<prefix>/<run>``, belief copy and random source),
+the cost function rates every run's tree, and the body runs once more in the real context with
+the cheapest successful run's parameters bound. When every run fails, the real run gets no
+bindings (online reasoning). With ``projection.workers > 1`` runs execute concurrently.
+The whole projection is recorded in the real tree as a ``projecting`` task whose parameters
+list every run with its outcome, failures and cost, and the chosen run.
+"""
+
+from __future__ import annotations
+
+import contextvars
+import time
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import AbstractContextManager
+from dataclasses import dataclass, field
+from typing import Any, Protocol, TypeVar, runtime_checkable
+
+from .belief import BeliefState
+from .context import PlanContext
+from .designators import Designator
+from .failures import PlanFailure
+from .geometry import Pose
+from .introspection import (
+    FETCH_AND_DELIVER_PARAMETERS,
+    fetch_and_deliver_parameters,
+    pick_best_parameters_by_distance,
+)
+from .knowledge import WorldKnowledge
+from .language import current_context, current_task, run_task, task, use_context
+from .plain import PlainData, to_plain
+from .process_modules import ProcessModules
+from .task_tree import TaskStatus, TaskTree
+
+__all__ = [
+    "FETCH_AND_DELIVER_PARAMETERS",
+    "CostFunction",
+    "ParameterExtractor",
+    "ProjectionContext",
+    "ProjectionOutcome",
+    "ProjectionRecord",
+    "ProjectionWorld",
+    "fetch_and_deliver_parameters",
+    "pick_best_parameters_by_distance",
+    "with_projected_task_tree",
+]
+
+T = TypeVar("T")
+
+CostFunction = Callable[[TaskTree, str, Pose], float | None]
+"""``cost(run_tree, parent_path, start_pose)``: a run's cost, None if it cannot be rated."""
+
+ParameterExtractor = Callable[[TaskTree, str], dict[str, Any] | None]
+"""``extract(run_tree, parent_path)``: the parameters a run used, None if it did not succeed."""
+
+
+@dataclass(frozen=True)
+class ProjectionWorld:
+    """What a projection run gets: process modules, and knowledge if the run needs its own."""
+
+    process_modules: ProcessModules
+    knowledge: WorldKnowledge | None = None
+
+
+@runtime_checkable
+class ProjectionContext(Protocol):
+    """Supplies projection worlds; implemented by the projection engine and the ROS layer."""
+
+    @property
+    def workers(self) -> int:
+        """How many runs may execute at the same time (≥ 1)."""
+        ...
+
+    def projection_run(
+        self, run_index: int, belief: BeliefState
+    ) -> AbstractContextManager[ProcessModules | ProjectionWorld]:
+        """Reset a projection world to ``belief`` and give its process modules for one run."""
+        ...
+
+
+@dataclass
+class ProjectionRecord:
+    """One projection run: outcome, failures, cost and parameters, and its task tree."""
+
+    run_index: int
+    outcome: str
+    failure: str
+    failures: list[str]
+    cost: float | None
+    parameters: dict[str, Any]
+    tree: TaskTree
+    duration: float
+
+    def to_data(self) -> dict[str, PlainData]:
+        """Plain data (the tree by its id)."""
+        return {
+            "run": self.run_index,
+            "outcome": self.outcome,
+            "failure": self.failure,
+            "failures": list(self.failures),
+            "cost": self.cost,
+            "parameters": to_plain(self.parameters),
+            "tree_id": self.tree.tree_id,
+            "duration": self.duration,
+        }
+
+
+@dataclass
+class ProjectionOutcome:
+    """The result of one ``with_projected_task_tree``."""
+
+    parameters: list[str]
+    records: list[ProjectionRecord] = field(default_factory=list)
+    chosen_run: int | None = None
+    chosen_parameters: dict[str, Any] = field(default_factory=dict)
+    projection_time: float = 0.0
+    inference_time: float = 0.0
+    cost_function: str = ""
+
+    def to_data(self) -> dict[str, PlainData]:
+        """Plain data (as recorded on the ``projecting`` task)."""
+        return {
+            "parameters": list(self.parameters),
+            "runs": [r.to_data() for r in self.records],
+            "chosen-run": self.chosen_run,
+            "chosen-parameters": to_plain(self.chosen_parameters),
+            "projection-time": self.projection_time,
+            "inference-time": self.inference_time,
+            "cost-function": self.cost_function,
+        }
+
+
+def _leaf_failures(tree: TaskTree) -> list[str]:
+    """Failure names of failed tasks none of whose children failed (where failures arose)."""
+    return [
+        n.failure_type
+        for n in tree
+        if n.status == TaskStatus.FAILED and not any(c.status == TaskStatus.FAILED for c in n.children)
+    ]
+
+
+def _project_once(
+    ctx: PlanContext,
+    *,
+    projection: ProjectionContext,
+    run_index: int,
+    seed: int,
+    belief: BeliefState,
+    body: Callable[[Mapping[str, Any]], Any],
+    root_name: str,
+    root_description: Designator | None,
+) -> tuple[TaskTree, str, PlanFailure | None, float]:
+    started = time.perf_counter()
+    failure: PlanFailure | None = None
+    with projection.projection_run(run_index, belief) as world:
+        if isinstance(world, ProjectionWorld):
+            run_ctx = ctx.for_projection_run(run_index, world.process_modules, world.knowledge, seed)
+        else:
+            run_ctx = ctx.for_projection_run(run_index, world, None, seed)
+        if ctx.on_projection_tree is not None:
+            ctx.on_projection_tree(run_ctx.tree)
+        with use_context(run_ctx):
+            try:
+                run_task(root_name, lambda: body({}), root_description, {"projection-run": run_index})
+            except PlanFailure as f:
+                failure = f
+    root_path = run_ctx.tree.roots[0].path if run_ctx.tree.roots else ""
+    return run_ctx.tree, root_path, failure, time.perf_counter() - started
+
+
+def with_projected_task_tree(
+    parameters: Sequence[str],
+    runs: int,
+    cost: CostFunction,
+    body: Callable[[Mapping[str, Any]], T],
+    projection: ProjectionContext | None = None,
+    *,
+    extract: ParameterExtractor = fetch_and_deliver_parameters,
+    ctx: PlanContext | None = None,
+) -> T:
+    """Project ``body`` ``runs`` times, bind the best run's ``parameters``, run ``body`` for real.
+
+    ``body(bindings)`` gets ``{}`` in projection and the chosen parameters (names from
+    ``parameters``) in the real run; without ``projection`` or with ``runs < 1`` it just runs.
+    Failed runs are recorded, not fatal; faults and cancellation propagate.
+    """
+    ctx = ctx or current_context()
+    if projection is None or runs < 1:
+        return body({})
+    parent = current_task()
+    root_name = parent.name if parent is not None else "projected"
+    root_description = parent.description if parent is not None else None
+    belief = ctx.belief.state
+    start = belief.robot_pose
+    base_seed = ctx.random.getrandbits(32)
+    outcome = ProjectionOutcome(list(parameters), cost_function=getattr(cost, "__name__", "cost"))
+    with task("projecting", {"parameters": list(parameters), "runs": runs}) as node:
+        t0 = time.perf_counter()
+
+        def run(i: int) -> tuple[TaskTree, str, PlanFailure | None, float]:
+            # A fresh contextvars.Context per run: runs never see each other's task or context.
+            return contextvars.Context().run(
+                _project_once,
+                ctx,
+                projection=projection,
+                run_index=i,
+                seed=base_seed + i,
+                belief=belief,
+                body=body,
+                root_name=root_name,
+                root_description=root_description,
+            )
+
+        workers = max(1, min(int(projection.workers), runs))
+        if workers == 1:
+            results = [run(i) for i in range(runs)]
+        else:
+            with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="projection") as pool:
+                results = list(pool.map(run, range(runs)))
+        t1 = time.perf_counter()
+        best: float | None = None
+        for i, (tree, root_path, failure, duration) in enumerate(results):
+            params = extract(tree, root_path) if failure is None else None
+            run_cost = cost(tree, root_path, start) if params is not None else None
+            outcome.records.append(
+                ProjectionRecord(
+                    run_index=i,
+                    outcome="failed" if failure is not None else "succeeded",
+                    failure="" if failure is None else failure.name,
+                    failures=_leaf_failures(tree),
+                    cost=run_cost,
+                    parameters=params or {},
+                    tree=tree,
+                    duration=duration,
+                )
+            )
+            if run_cost is not None and (best is None or run_cost < best):
+                best, outcome.chosen_run = run_cost, i
+        if outcome.chosen_run is not None:
+            chosen = outcome.records[outcome.chosen_run].parameters
+            outcome.chosen_parameters = {k: chosen[k] for k in parameters if k in chosen}
+        outcome.projection_time = t1 - t0
+        outcome.inference_time = time.perf_counter() - t1
+        ctx.tree.update_parameters(node, outcome.to_data())
+    ctx.projection_log.append(outcome)
+    return body(dict(outcome.chosen_parameters))
