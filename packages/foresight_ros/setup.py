@@ -21,6 +21,13 @@ setup(
     description="Foresight ROS 2 nodes and tools.",
     license="Apache-2.0",
     entry_points={
-        "console_scripts": [],
+        "console_scripts": [
+            "executive = foresight_ros.nodes.executive:main",
+            "projection_world = foresight_ros.nodes.projection_world:main",
+            "pr2_motion = foresight_ros.nodes.pr2_motion:main",
+            "perception_stub = foresight_ros.nodes.perception_stub:main",
+            "transport = foresight_ros.cli.transport:main",
+            "demo = foresight_ros.cli.demo:main",
+        ],
     },
 )

@@ -51,6 +51,8 @@ class RosProcessModules:
             self._clients[key] = node.create_client(srv_type, name, callback_group=callback_group)
         self.requests = 0
         """Requests sent so far (for tests and statistics)."""
+        self.robot_time = 0.0
+        """Sum of the motion durations the backend reported, seconds of robot time."""
 
     def destroy(self) -> None:
         """Destroy the service clients."""
@@ -72,6 +74,7 @@ class RosProcessModules:
         response = future.result()
         if response is None:
             raise BackendUnavailable(f"{client.srv_name} call failed: {future.exception()}")
+        self.robot_time += response.outcome.duration
         _raise_on_failure(response.outcome)
         return response
 

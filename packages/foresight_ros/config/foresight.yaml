@@ -1,0 +1,27 @@
+# Defaults of every Foresight node (pass with: --ros-args --params-file config/foresight.yaml).
+executive:
+  ros__parameters:
+    scenario: breakfast          # scenario name (foresight_world) or path to a YAML file
+    projection_runs: 4           # runs per with_projected_task_tree (the paper: 4); 0 = off
+    projection_workers: [w0]     # names of the projection_world workers to use
+    cost_function: pick_best_parameters_by_distance
+    seed: 0
+    request_timeout: 10.0        # s; a backend that does not answer in time fails the goal
+    recording: ""                # path of the session's MCAP recording, reported in results
+    use_sim_time: false
+projection_world:
+  ros__parameters:
+    scenario: breakfast
+    worker: w0                   # serves /projection/<worker>/...
+    use_sim_time: false
+pr2_motion:
+  ros__parameters:
+    scenario: breakfast
+    seed: 0                      # seed of the reality stand-in's noise
+    real_time_factor: 0.0        # 0 = as fast as possible; 1 = the robot's own pace
+    use_sim_time: false
+perception_stub:
+  ros__parameters:
+    scenario: breakfast
+    seed: 0                      # seed of the perception noise
+    use_sim_time: false

@@ -1,0 +1,165 @@
+"""``demo``: bring up every node, set the breakfast table with projection, print the results.
+
+Starts pr2_motion (the reality stand-in), perception_stub, W projection_world workers and the
+executive as processes with their logs in a run folder, sends one SetTable goal, prints a
+table like the paper's Table VI, stops every node and exits non-zero if an object was not
+delivered.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import threading
+import time
+from collections.abc import Sequence
+from datetime import datetime
+from pathlib import Path
+
+import rclpy
+from foresight_interfaces.action import SetTable
+from rclpy.executors import SingleThreadedExecutor
+
+from ..launcher import NodeSet
+from .action_client import GoalRejected, GoalTimeout, send_goal
+
+__all__ = ["main", "results_table", "start_system"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="demo", description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="breakfast", help="scenario name or YAML file")
+    parser.add_argument("--projection-runs", type=int, default=4, help="projection runs per object (0 = off)")
+    parser.add_argument("--workers", type=int, default=2, help="projection_world workers")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the reality noise and the reasoning")
+    parser.add_argument("--run-dir", type=Path, default=None, help="folder for logs (default runs/<time>)")
+    parser.add_argument("--timeout", type=float, default=900.0, help="seconds to wait for the table to be set")
+    return parser
+
+
+def start_system(nodes: NodeSet, scenario: str, workers: int, seed: int, projection_runs: int) -> None:
+    """Start the reality stand-in, perception, ``workers`` projection worlds and the executive."""
+    common = ["-p", f"scenario:={scenario}"]
+    nodes.start("pr2_motion", ros_args=[*common, "-p", f"seed:={seed}"])
+    nodes.start("perception_stub", ros_args=[*common, "-p", f"seed:={seed + 1}"])
+    names = [f"w{i}" for i in range(workers)]
+    for name in names:
+        nodes.start(
+            "projection_world",
+            name=f"projection_world_{name}",
+            ros_args=[*common, "-r", f"__node:=projection_world_{name}", "-p", f"worker:={name}"],
+        )
+    nodes.start(
+        "executive",
+        ros_args=[
+            *common,
+            "-p",
+            f"seed:={seed}",
+            "-p",
+            f"projection_runs:={projection_runs}",
+            "-p",
+            f"projection_workers:=[{','.join(names)}]",
+        ],
+    )
+
+
+def results_table(result: SetTable.Result) -> str:
+    """The per-object results as a Markdown table (the paper's Table VI)."""
+    lines = [
+        "| object | success | failures | arm | grasp | projection success "
+        "| proj. time (s) | infer. time (s) | robot time (s) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for row in result.objects:
+        proj = f"{row.projection_successes} of {row.projection_runs}" if row.projection_runs else "off"
+        lines.append(
+            f"| {row.object_type} | {'yes' if row.success else 'NO: ' + row.failure_type} | {row.failures} "
+            f"| {row.arm or '-'} | {row.grasp or '-'} | {proj} | {row.projection_time:.2f} "
+            f"| {row.inference_time:.4f} | {row.execution_time:.1f} |"
+        )
+    total_failures = sum(r.failures for r in result.objects)
+    lines.append(
+        f"| **total** | {sum(r.success for r in result.objects)} of {len(result.objects)} | {total_failures} | | | "
+        f"| {sum(r.projection_time for r in result.objects):.2f} | {sum(r.inference_time for r in result.objects):.4f} "
+        f"| {result.execution_time:.1f} |"
+    )
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point."""
+    args = _parser().parse_args(list(argv) if argv is not None else sys.argv[1:])
+    root = Path(os.environ.get("FORESIGHT_ROOT", "."))
+    run_dir = args.run_dir or root / "runs" / datetime.now().strftime("%Y%m%d-%H%M%S")
+    nodes = NodeSet(run_dir / "logs")
+    started = time.monotonic()
+    print(f"demo: run folder {run_dir}", flush=True)
+    with nodes.running():
+        start_system(nodes, args.scenario, args.workers, args.seed, args.projection_runs)
+        rclpy.init()
+        node = rclpy.create_node("demo")
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        spinner = threading.Thread(target=executor.spin, daemon=True)
+        spinner.start()
+        current = [""]
+
+        def progress(feedback: SetTable.Feedback) -> None:
+            if feedback.object_type != current[0]:
+                current[0] = feedback.object_type
+                print(f"[{feedback.index + 1}/{feedback.total}] transporting {feedback.object_type} ...", flush=True)
+
+        try:
+            goal = SetTable.Goal(projection_runs=args.projection_runs)
+            result = send_goal(
+                node,
+                SetTable,
+                "/executive/set_table",
+                goal,
+                timeout=args.timeout,
+                server_timeout=60.0,
+                feedback=progress,
+            )
+        except (GoalRejected, GoalTimeout) as error:
+            dead = ", ".join(n.name for n in nodes.dead())
+            print(
+                f"demo: {error}" + (f" (nodes that died: {dead}; see {nodes.log_dir})" if dead else ""), file=sys.stderr
+            )
+            return 2
+        finally:
+            executor.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown()
+    print()
+    print(results_table(result))
+    print()
+    print(f"{result.message}; wall time {time.monotonic() - started:.1f} s; logs in {nodes.log_dir}")
+    (run_dir / "results.json").write_text(
+        json.dumps(
+            [
+                {
+                    "object": r.object_type,
+                    "success": r.success,
+                    "failure_type": r.failure_type,
+                    "failures": r.failures,
+                    "failure_types": list(r.failure_types),
+                    "arm": r.arm,
+                    "grasp": r.grasp,
+                    "projection_successes": r.projection_successes,
+                    "projection_runs": r.projection_runs,
+                    "projection_time": r.projection_time,
+                    "inference_time": r.inference_time,
+                    "execution_time": r.execution_time,
+                }
+                for r in result.objects
+            ],
+            indent=2,
+        )
+    )
+    return 0 if result.success else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

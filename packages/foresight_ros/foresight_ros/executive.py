@@ -1,0 +1,354 @@
+"""The executive: serves Transport and SetTable by running Foresight plans with projection.
+
+Plans run in the action's execute thread; motions go to the real channels through
+:class:`RosProcessModules`, projection runs to ``projection_world`` workers through
+:class:`RosProjection`. The real tree goes out on ``/executive/task_tree``, every projected
+tree on ``/projection/task_tree``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import threading
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
+from typing import Any
+
+from foresight.belief import BeliefState
+from foresight.context import BeliefHolder, PlanContext
+from foresight.failures import PlanFailure
+from foresight.knowledge import WorldKnowledge
+from foresight.language import TaskCanceled
+from foresight.plans.transporting import TransportResult, transport
+from foresight.task_tree import TaskStatus, TaskTree
+from foresight_interfaces.action import SetTable, Transport
+from foresight_interfaces.msg import ObjectResult, ProjectionRun
+from geometry_msgs.msg import PoseStamped
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from .channels import PROJECTION_TASK_TREE_TOPIC, REAL, TASK_TREE_TOPIC
+from .conversions import key_values, pose_from_stamped
+from .goals import InvalidGoal, TransportRequest, validate_transport
+from .process_module_client import BackendUnavailable, RosProcessModules
+from .projection_client import RosProjection
+from .task_tree_publisher import TaskTreePublisher
+
+__all__ = ["Executive", "ExecutiveConfig", "leaf_failures"]
+
+BUSY = "executive-busy"
+INVALID_GOAL = "invalid-goal"
+CANCELED = "canceled"
+
+
+@dataclass(frozen=True)
+class ExecutiveConfig:
+    """The executive's parameters (see config/executive.yaml)."""
+
+    projection_runs: int = 4
+    workers: tuple[str, ...] = ("w0",)
+    seed: int = 0
+    request_timeout: float = 10.0
+    set_table_order: tuple[str, ...] = ("milk", "cup", "cereal", "bowl", "spoon")
+    target_location: str = "table"
+    recording: str = ""
+
+
+def leaf_failures(tree: TaskTree, under: str | None = None) -> list[str]:
+    """Failure names where failures arose: failed tasks none of whose children failed."""
+    prefix = None if under is None else under + "/"
+    return [
+        n.failure_type
+        for n in tree
+        if n.status == TaskStatus.FAILED
+        and (prefix is None or n.path == under or n.path.startswith(prefix))
+        and not any(c.status == TaskStatus.FAILED for c in n.children)
+    ]
+
+
+class Executive:
+    """Owns the belief, the backends and the two action servers of one executive node."""
+
+    def __init__(self, node: Node, config: ExecutiveConfig, knowledge: WorldKnowledge) -> None:
+        self._node = node
+        self._config = config
+        self._knowledge = knowledge
+        self._belief = BeliefHolder()
+        self._joints: dict[str, float] = {}
+        self._goal_lock = threading.Lock()
+        self._goals = 0
+        backend_group = ReentrantCallbackGroup()
+        self._real = RosProcessModules(node, REAL, config.request_timeout, backend_group)
+        self._projection = RosProjection(
+            node, config.workers, config.request_timeout, backend_group, refresh=self._with_robot_state
+        )
+        self._real_events = TaskTreePublisher(node, TASK_TREE_TOPIC)
+        self._projection_events = TaskTreePublisher(node, PROJECTION_TASK_TREE_TOPIC)
+        state_group = MutuallyExclusiveCallbackGroup()
+        node.create_subscription(
+            PoseStamped, f"{REAL.motion}/base_pose", self._on_base_pose, 10, callback_group=state_group
+        )
+        node.create_subscription(
+            JointState, f"{REAL.motion}/joint_states", self._on_joints, 10, callback_group=state_group
+        )
+        action_group = ReentrantCallbackGroup()
+        self._servers = [
+            ActionServer(
+                node,
+                Transport,
+                "/executive/transport",
+                self._execute_transport,
+                goal_callback=lambda _: GoalResponse.ACCEPT,
+                cancel_callback=lambda _: CancelResponse.ACCEPT,
+                callback_group=action_group,
+            ),
+            ActionServer(
+                node,
+                SetTable,
+                "/executive/set_table",
+                self._execute_set_table,
+                goal_callback=lambda _: GoalResponse.ACCEPT,
+                cancel_callback=lambda _: CancelResponse.ACCEPT,
+                callback_group=action_group,
+            ),
+        ]
+
+    def destroy(self) -> None:
+        """Destroy the action servers and backends."""
+        for server in self._servers:
+            server.destroy()
+        self._real.destroy()
+
+    # --- robot state ---------------------------------------------------------------------
+    def _on_base_pose(self, msg: PoseStamped) -> None:
+        self._belief.set_robot_pose(pose_from_stamped(msg))
+
+    def _on_joints(self, msg: JointState) -> None:
+        self._joints = dict(zip(msg.name, (float(p) for p in msg.position), strict=False))
+
+    def _with_robot_state(self, belief: BeliefState) -> BeliefState:
+        return replace(belief, joint_positions={**belief.joint_positions, **self._joints})
+
+    # --- goals ---------------------------------------------------------------------------
+    def _execute_transport(self, handle: Any) -> Transport.Result:
+        if not self._goal_lock.acquire(blocking=False):
+            handle.abort()
+            return Transport.Result(success=False, failure_type=BUSY, message="another goal is running")
+        try:
+            try:
+                request = self._validate(handle.request)
+            except InvalidGoal as error:
+                self._node.get_logger().warn(f"transport goal rejected: {error}")
+                handle.abort()
+                return Transport.Result(success=False, failure_type=INVALID_GOAL, message=str(error))
+            tree = self._new_tree()
+            result = self._transport(request, tree, handle, feedback=handle.publish_feedback)
+            self._finish(handle, result.success, result.failure_type == CANCELED)
+            return result
+        finally:
+            self._goal_lock.release()
+
+    def _execute_set_table(self, handle: Any) -> SetTable.Result:
+        if not self._goal_lock.acquire(blocking=False):
+            handle.abort()
+            return SetTable.Result(success=False, message=f"{BUSY}: another goal is running")
+        try:
+            order = list(handle.request.object_types) or list(self._config.set_table_order)
+            runs = handle.request.projection_runs
+            started = time.monotonic()
+            rows: list[ObjectResult] = []
+            tree = self._new_tree()
+            for index, object_type in enumerate(order):
+                goal = Transport.Goal(object_type=object_type, target_location=self._config.target_location)
+                goal.projection_runs = runs
+
+                def forward(f: Transport.Feedback, i: int = index, o: str = object_type) -> None:
+                    handle.publish_feedback(
+                        SetTable.Feedback(
+                            object_type=o, index=i, total=len(order), task_path=f.task_path, status=f.status
+                        )
+                    )
+
+                try:
+                    request = self._validate(goal)
+                except InvalidGoal as error:
+                    rows.append(
+                        ObjectResult(
+                            object_type=object_type, success=False, failure_type=INVALID_GOAL, message=str(error)
+                        )
+                    )
+                    continue
+                result = self._transport(request, tree, handle, forward)
+                rows.append(_object_row(object_type, result))
+                if result.failure_type in (CANCELED, BackendUnavailable.failure_type):
+                    break
+            success = len(rows) == len(order) and all(r.success for r in rows)
+            canceled = any(r.failure_type == CANCELED for r in rows)
+            self._finish(handle, success, canceled)
+            failed = [r.object_type for r in rows if not r.success]
+            return SetTable.Result(
+                success=success,
+                message="table set" if success else f"not delivered: {', '.join(failed) or 'none attempted'}",
+                objects=rows,
+                execution_time=sum(r.execution_time for r in rows),
+                wall_time=time.monotonic() - started,
+                recording=self._config.recording,
+            )
+        finally:
+            self._goal_lock.release()
+
+    def _validate(self, goal: Any) -> TransportRequest:
+        return validate_transport(
+            goal, self._knowledge.object_types(), self._knowledge.location_names(), self._knowledge.grasps
+        )
+
+    def _new_tree(self) -> TaskTree:
+        self._goals += 1
+        tree = TaskTree(f"real/{self._goals}")
+        tree.add_listener(self._real_events)
+        return tree
+
+    @staticmethod
+    def _finish(handle: Any, success: bool, canceled: bool) -> None:
+        if canceled and handle.is_cancel_requested:
+            handle.canceled()
+        elif success:
+            handle.succeed()
+        else:
+            handle.abort()
+
+    def _transport(
+        self, request: TransportRequest, tree: TaskTree, handle: Any, feedback: Callable[[Transport.Feedback], None]
+    ) -> Transport.Result:
+        """Run the transport plan for one object; every outcome becomes a result, nothing escapes."""
+        runs = self._config.projection_runs if request.projection_runs is None else request.projection_runs
+        progress = _Progress(runs, feedback)
+        remove = tree.add_listener(progress.on_real_event)
+        robot_time = self._real.robot_time
+
+        def attach(projected: TaskTree) -> None:
+            projected.add_listener(self._projection_events)
+            projected.add_listener(progress.on_projection_event)
+
+        ctx = PlanContext(
+            process_modules=self._real,
+            knowledge=self._knowledge,
+            belief=self._belief,
+            tree=tree,
+            seed=self._config.seed + self._goals * 1000 + len(tree.roots),
+            cancel=lambda: bool(handle.is_cancel_requested),
+            projection=self._projection if runs > 0 else None,
+            projection_runs=runs,
+            projection_tree_prefix=f"projection/{tree.tree_id.split('/', 1)[1]}-{len(tree.roots)}",
+            on_projection_tree=attach,
+        )
+        try:
+            result = transport(
+                ctx,
+                request.object_type,
+                search_location=request.search_location,
+                target_location=request.target_location,
+                target_pose=request.target_pose,
+                arm=request.arm,
+                grasp=request.grasp,
+                runs=runs,
+            )
+        except TaskCanceled:
+            return Transport.Result(success=False, failure_type=CANCELED, message="canceled", tree_id=tree.tree_id)
+        except BackendUnavailable as error:
+            self._node.get_logger().error(str(error))
+            return Transport.Result(
+                success=False, failure_type=BackendUnavailable.failure_type, message=str(error), tree_id=tree.tree_id
+            )
+        finally:
+            remove()
+        return self._result(result, tree, self._real.robot_time - robot_time)
+
+    def _result(self, result: TransportResult, tree: TaskTree, robot_time: float) -> Transport.Result:
+        failures = leaf_failures(tree, result.task_path)
+        failure: PlanFailure | None = result.failure
+        return Transport.Result(
+            success=result.success,
+            failure_type="" if failure is None else failure.name,
+            message="delivered" if failure is None else failure.message,
+            parameters=key_values(result.parameters or result.chosen_parameters),
+            projection=_projection_runs(result, self._projection.assignments),
+            projection_time=result.projection_time,
+            inference_time=result.inference_time,
+            execution_time=robot_time,
+            failures=len(failures),
+            failure_types=failures,
+            tree_id=tree.tree_id,
+            recording=self._config.recording,
+        )
+
+
+class _Progress:
+    """Turns task-tree events into Transport feedback."""
+
+    def __init__(self, runs: int, send: Callable[[Transport.Feedback], None]) -> None:
+        self._runs = runs
+        self._send = send
+        self._done = 0
+        self._lock = threading.Lock()
+
+    def on_real_event(self, event: Mapping[str, Any]) -> None:
+        parts = str(event["path"]).split("/")
+        phase = parts[1] if len(parts) > 1 else parts[0]
+        self._emit(str(event["path"]), str(event["status"]), phase)
+
+    def on_projection_event(self, event: Mapping[str, Any]) -> None:
+        if event["parent_path"] == "" and event["status"] in ("succeeded", "failed", "evaporated"):
+            with self._lock:
+                self._done += 1
+            self._emit(f"{event['tree_id']}:{event['path']}", str(event["status"]), "projecting")
+
+    def _emit(self, path: str, status: str, phase: str) -> None:
+        with self._lock:
+            done = self._done
+        self._send(
+            Transport.Feedback(
+                task_path=path, status=status, phase=phase, projection_runs_done=done, projection_runs_total=self._runs
+            )
+        )
+
+
+def _projection_runs(result: TransportResult, workers: Mapping[int, str]) -> list[ProjectionRun]:
+    return [
+        ProjectionRun(
+            run=record.run_index,
+            worker=workers.get(record.run_index, ""),
+            tree_id=record.tree.tree_id,
+            success=record.outcome == "succeeded",
+            failures=list(record.failures),
+            cost=math.nan if record.cost is None else float(record.cost),
+            chosen=record.run_index == result.chosen_run,
+            parameters=key_values(record.parameters),
+            wall_time=record.duration,
+        )
+        for record in result.runs
+    ]
+
+
+def _object_row(object_type: str, result: Transport.Result) -> ObjectResult:
+    params = {kv.key: json.loads(kv.value) for kv in result.parameters}
+    return ObjectResult(
+        object_type=object_type,
+        success=result.success,
+        failure_type=result.failure_type,
+        message=result.message,
+        parameters=result.parameters,
+        failures=result.failures,
+        failure_types=list(result.failure_types),
+        arm=str(params.get("arm") or ""),
+        grasp=str(params.get("grasp") or ""),
+        projection_successes=sum(1 for r in result.projection if r.success),
+        projection_runs=len(result.projection),
+        projection_time=result.projection_time,
+        inference_time=result.inference_time,
+        execution_time=result.execution_time,
+    )

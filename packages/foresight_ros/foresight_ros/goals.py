@@ -1,0 +1,82 @@
+"""Validating Transport goals: every bad input gets a clear reason before anything moves."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from foresight.belief import ARMS
+from foresight.geometry import Pose
+
+from .conversions import pose_from_stamped
+
+__all__ = ["MAX_PROJECTION_RUNS", "InvalidGoal", "TransportRequest", "validate_transport"]
+
+MAX_PROJECTION_RUNS = 64
+
+
+class InvalidGoal(ValueError):
+    """A goal that cannot be executed; the message says why."""
+
+
+@dataclass(frozen=True)
+class TransportRequest:
+    """A checked Transport goal in domain types (None = unconstrained / node default)."""
+
+    object_type: str
+    search_location: str | None
+    target_location: str | None
+    target_pose: Pose | None
+    arm: str | None
+    grasp: str | None
+    projection_runs: int | None
+
+
+def validate_transport(
+    goal: object,
+    object_types: Sequence[str],
+    location_names: Sequence[str],
+    grasps: Callable[[str], Sequence[str]],
+) -> TransportRequest:
+    """Check a ``Transport.Goal``; raises :class:`InvalidGoal` with the reason."""
+    object_type = str(getattr(goal, "object_type", "")).strip()
+    if not object_type:
+        raise InvalidGoal("object_type is empty")
+    if object_type not in object_types:
+        raise InvalidGoal(f"unknown object type {object_type!r}; known: {', '.join(object_types)}")
+    search = str(getattr(goal, "search_location", "")).strip() or None
+    if search is not None and search not in location_names:
+        raise InvalidGoal(f"unknown search location {search!r}; known: {', '.join(location_names)}")
+    target = str(getattr(goal, "target_location", "")).strip() or None
+    target_pose = _target_pose(goal)
+    if target is None and target_pose is None:
+        raise InvalidGoal("no target: give target_location (e.g. 'table') or target_pose")
+    if target is not None and target not in location_names:
+        raise InvalidGoal(f"unknown target location {target!r}; known: {', '.join(location_names)}")
+    arm = str(getattr(goal, "arm", "")).strip() or None
+    if arm is not None and arm not in ARMS:
+        raise InvalidGoal(f"unknown arm {arm!r}; use one of {', '.join(ARMS)} or leave it empty")
+    grasp = str(getattr(goal, "grasp", "")).strip() or None
+    if grasp is not None and grasp not in grasps(object_type):
+        raise InvalidGoal(f"grasp {grasp!r} is not a grasp for {object_type}: {', '.join(grasps(object_type))}")
+    runs = int(getattr(goal, "projection_runs", -1))
+    if runs < -1 or runs > MAX_PROJECTION_RUNS:
+        raise InvalidGoal(f"projection_runs must be -1 (node default), 0 (off) or 1..{MAX_PROJECTION_RUNS}")
+    return TransportRequest(object_type, search, target, target_pose, arm, grasp, None if runs == -1 else runs)
+
+
+def _target_pose(goal: object) -> Pose | None:
+    stamped = getattr(goal, "target_pose", None)
+    if stamped is None or not stamped.header.frame_id:
+        return None
+    if stamped.header.frame_id != "map":
+        raise InvalidGoal(f"target_pose must be in frame 'map', not {stamped.header.frame_id!r}")
+    pose = pose_from_stamped(stamped)
+    values = (*pose.position, *pose.orientation)
+    if not all(math.isfinite(v) for v in values):
+        raise InvalidGoal("target_pose contains NaN or infinite values")
+    norm = math.sqrt(sum(q * q for q in pose.orientation))
+    if abs(norm - 1.0) > 1e-3:
+        raise InvalidGoal(f"target_pose orientation is not a unit quaternion (norm {norm:.3f})")
+    return pose

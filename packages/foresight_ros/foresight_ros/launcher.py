@@ -1,0 +1,100 @@
+"""Start Foresight nodes as processes and always stop them (used by the demo, benchmarks, tests).
+
+On a ROS install ``ros2 run foresight_ros <node>`` or a launch file does this; the pip
+environment has no ``ros2`` CLI, so this finds the same executables through the ament index.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+
+from ament_index_python.packages import get_package_prefix
+
+__all__ = ["NodeProcess", "NodeSet", "executable"]
+
+
+def executable(name: str, package: str = "foresight_ros") -> Path:
+    """The installed executable ``name`` of ``package`` (what ``ros2 run`` would start)."""
+    path = Path(get_package_prefix(package)) / "lib" / package / name
+    if not path.exists():
+        raise FileNotFoundError(f"{package} has no executable {name!r} at {path}; rebuild with scripts/setup")
+    return path
+
+
+class NodeProcess:
+    """One node process, its output in ``<log_dir>/<name>.log``."""
+
+    def __init__(self, name: str, args: Sequence[str], log_dir: Path, env: dict[str, str] | None = None) -> None:
+        self.name = name
+        self.log_path = log_dir / f"{name}.log"
+        with open(self.log_path, "wb") as log:
+            self.popen = subprocess.Popen(
+                list(args), stdout=log, stderr=subprocess.STDOUT, start_new_session=True, env=env
+            )
+
+    @property
+    def alive(self) -> bool:
+        """Whether the process is still running."""
+        return self.popen.poll() is None
+
+    def signal(self, sig: int) -> None:
+        """Send ``sig`` to the node's process group (if it still runs)."""
+        if self.alive:
+            os.killpg(self.popen.pid, sig)
+
+    def wait(self, timeout: float) -> int | None:
+        """Wait up to ``timeout`` s; the exit code, or None if it still runs."""
+        try:
+            return self.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            return None
+
+
+class NodeSet:
+    """Several node processes that are stopped together: SIGINT, then SIGKILL after a deadline."""
+
+    def __init__(self, log_dir: Path, env: dict[str, str] | None = None) -> None:
+        self.log_dir = log_dir
+        self.env = env
+        self.nodes: list[NodeProcess] = []
+        log_dir.mkdir(parents=True, exist_ok=True)
+
+    def start(self, executable_name: str, name: str | None = None, ros_args: Sequence[str] = ()) -> NodeProcess:
+        """Start a foresight_ros executable; ``ros_args`` go after ``--ros-args``."""
+        args = [str(executable(executable_name))]
+        if ros_args:
+            args += ["--ros-args", *ros_args]
+        node = NodeProcess(name or executable_name, args, self.log_dir, self.env)
+        self.nodes.append(node)
+        return node
+
+    def stop(self, sig: int = signal.SIGINT, deadline: float = 5.0) -> dict[str, int | None]:
+        """Stop every node; returns each one's exit code (None where SIGKILL was needed)."""
+        for node in self.nodes:
+            node.signal(sig)
+        end = time.monotonic() + deadline
+        codes: dict[str, int | None] = {}
+        for node in self.nodes:
+            codes[node.name] = node.wait(max(0.0, end - time.monotonic()))
+            if codes[node.name] is None:
+                node.signal(signal.SIGKILL)
+                node.wait(5.0)
+        return codes
+
+    def dead(self) -> list[NodeProcess]:
+        """Nodes that exited on their own."""
+        return [node for node in self.nodes if not node.alive]
+
+    @contextmanager
+    def running(self) -> Iterator[NodeSet]:
+        """Context manager: the nodes are stopped on exit, whatever happens."""
+        try:
+            yield self
+        finally:
+            self.stop()

@@ -1,0 +1,61 @@
+"""``ros2 run foresight_ros executive``: serves /executive/transport and /executive/set_table."""
+
+from __future__ import annotations
+
+import sys
+
+from foresight_world.knowledge import GeometricKnowledge
+from foresight_world.world import World
+from rclpy.node import Node
+
+from ..executive import Executive, ExecutiveConfig
+from ..parameters import declare
+from ..runtime import run_node
+
+__all__ = ["ExecutiveNode", "main"]
+
+
+class ExecutiveNode(Node):
+    """Runs plans with online projection; knows only the semantic map and its belief."""
+
+    def __init__(self) -> None:
+        super().__init__("executive")
+        scenario = declare(self, "scenario", "breakfast", "Scenario name or YAML path (its semantic map is used)")
+        runs = declare(self, "projection_runs", 4, "Projection runs per projected segment; 0 = off", int_range=(0, 64))
+        workers = declare(self, "projection_workers", ["w0"], "Names of the projection_world workers")
+        cost = declare(self, "cost_function", "pick_best_parameters_by_distance", "Cost function for projection runs")
+        seed = declare(self, "seed", 0, "Seed of the reasoning rules' sampling", int_range=(0, 2**31 - 1))
+        timeout = declare(
+            self, "request_timeout", 10.0, "Seconds a backend may take to answer", float_range=(0.1, 600.0)
+        )
+        recording = declare(self, "recording", "", "Path of this session's MCAP recording (reported in results)")
+        if cost != "pick_best_parameters_by_distance":
+            raise ValueError(f"unknown cost_function {cost!r}; available: pick_best_parameters_by_distance")
+        # The executive knows the kitchen's fixed furniture, never the true object poses.
+        self._world = World(scenario, objects=False)
+        config = ExecutiveConfig(
+            projection_runs=runs,
+            workers=tuple(workers),
+            seed=seed,
+            request_timeout=timeout,
+            recording=recording,
+        )
+        self._executive = Executive(self, config, GeometricKnowledge(self._world))
+        self.get_logger().info(
+            f"executive ready: scenario {scenario}, {runs} projection runs on workers {', '.join(workers)}"
+        )
+
+    def destroy_node(self) -> None:
+        """Release the action servers and the world."""
+        self._executive.destroy()
+        self._world.close()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point."""
+    return run_node(ExecutiveNode, args, threads=8)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,88 @@
+"""``ros2 run foresight_ros perception_stub``: /perception/detect over the reality stand-in.
+
+Keeps its own copy of the stand-in's ground truth (from /reality/ground_truth) and answers
+detections with the noise model of foresight_world.perception: field of view, occlusion,
+distance-dependent position noise, yaw noise and axis flips of box-shaped objects.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+from typing import Any
+
+from foresight.process_modules import Detection
+from foresight_interfaces.msg import BeliefState as BeliefStateMsg
+from foresight_world.perception import Perception
+from foresight_world.world import World
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.node import Node
+
+from ..channels import REAL
+from ..conversions import belief_from_msg
+from ..parameters import declare
+from ..process_module_server import ProcessModuleServer
+from ..runtime import run_node
+from .pr2_motion import GROUND_TRUTH_TOPIC, LATCHED
+
+__all__ = ["DETECTION_DURATION", "PerceptionStubNode", "main"]
+
+DETECTION_DURATION = 1.0
+"""Robot time one detection takes, seconds (DESIGN §6)."""
+
+
+class _Detector:
+    """The perception part of the process-module protocol over the stub's world copy."""
+
+    def __init__(self, world: World, perception: Perception) -> None:
+        self._world = world
+        self._perception = perception
+        self.lock = threading.Lock()
+        self.synced = False
+        self.robot_time = 0.0
+
+    def detect(self, object_type: str) -> list[Detection]:
+        with self.lock:
+            self.robot_time += DETECTION_DURATION
+            return self._perception.detect(object_type)
+
+
+class PerceptionStubNode(Node):
+    """Serves /perception/detect from the ground truth, with noise."""
+
+    def __init__(self) -> None:
+        super().__init__("perception_stub")
+        scenario = declare(self, "scenario", "breakfast", "Scenario name or YAML path (its furniture)")
+        seed = declare(self, "seed", 0, "Seed of the perception noise", int_range=(0, 2**31 - 1))
+        self._world = World(scenario, objects=False)
+        self._detector = _Detector(self._world, Perception(self._world, seed=seed))
+        group = MutuallyExclusiveCallbackGroup()
+        self.create_subscription(BeliefStateMsg, GROUND_TRUTH_TOPIC, self._on_truth, LATCHED, callback_group=group)
+        self._server = ProcessModuleServer(
+            self,
+            self._detector,
+            REAL,
+            group,
+            motions=False,
+            clock=lambda: self._detector.robot_time,  # type: ignore[arg-type]
+        )
+        self.get_logger().info(f"perception_stub ready on {REAL.perception}/detect (seed {seed})")
+
+    def _on_truth(self, msg: Any) -> None:
+        with self._detector.lock:
+            self._world.apply_belief(belief_from_msg(msg))
+            self._detector.synced = True
+
+    def destroy_node(self) -> None:
+        """Release the world."""
+        self._world.close()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point."""
+    return run_node(PerceptionStubNode, args, threads=2)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
