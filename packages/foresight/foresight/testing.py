@@ -307,14 +307,18 @@ class FakeKnowledge:
         return [put[-1].translated(-ax * 0.15, -ay * 0.15, -az * 0.15)]
 
     def robot_base_locations(self, target: Pose, purpose: str, rng: random.Random) -> Iterator[Pose]:
-        """Collision-free poses on a ring around the target, facing it (finitely many samples)."""
+        """Collision-free poses on a ring around the target, facing it (at most ``max_base_samples``)."""
         low, high = (0.5, 0.8) if purpose == "reach" else (0.9, 1.4)
         tx, ty, _ = target.position
-        for _ in range(self.max_base_samples):
+        yielded = 0
+        for _ in range(20 * self.max_base_samples):
             r, a = rng.uniform(low, high), rng.uniform(-math.pi, math.pi)
             x, y = tx + r * math.cos(a), ty + r * math.sin(a)
             if not any(s.contains(x, y, ROBOT_RADIUS) for s in SURFACES.values()):
                 yield Pose.from_xy_yaw(x, y, math.atan2(ty - y, tx - x))
+                yielded += 1
+                if yielded >= self.max_base_samples:
+                    return
 
     def search_locations(self, object_type: str, location: str | None) -> Iterator[Pose]:
         """Points along the surface's long axis, centre first."""

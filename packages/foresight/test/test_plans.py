@@ -1,0 +1,110 @@
+from collections.abc import Iterator
+
+import pytest
+from foresight.designators import an_action
+from foresight.failures import ObjectNowhereToBeFound, ObjectUnfetchable
+from foresight.geometry import Pose
+from foresight.introspection import action_subtask, action_task_previous_sibling
+from foresight.language import TaskCanceled, perform
+from foresight.plans.transporting import transport
+from foresight.task_tree import TaskStatus
+from foresight.testing import FakeKnowledge, make_fake_context
+
+
+def test_fetching_relocates_ten_times_then_object_unfetchable(cup) -> None:
+    ctx, pm = make_fake_context(seed=1, arm_reach=0.05)  # nothing is ever reachable
+    with pytest.raises(ObjectUnfetchable):
+        perform(an_action(type="fetching", object=cup(pm)), ctx)
+    assert pm.count("navigate") == 11  # first base + 10 relocations
+    fetch = ctx.tree.get("fetching")
+    assert fetch.status == "failed" and fetch.failure_type == "object-unfetchable"
+    assert fetch.parameters["relocations"] == 10
+    picks = [t for t, _ in action_subtask(ctx.tree, "fetching", "picking-up")]
+    assert len(picks) == 11 * 8  # every arm × grasp at every base
+    assert all(t.failure_type == "manipulation-pose-unreachable" for t in picks)
+
+
+def test_gripper_failure_regrasps_once_with_the_same_grounding(cup) -> None:
+    ctx, pm = make_fake_context(seed=2)
+    pm.fail_grips = 1
+    perform(an_action(type="fetching", object=cup(pm), grasp="front"), ctx)
+    picks = [a for _, a in action_subtask(ctx.tree, "fetching", "picking-up")]
+    grips = [t for t, _ in action_subtask(ctx.tree, "fetching", "gripping")]
+    assert [t.status for t in grips][-2:] == ["failed", "succeeded"]
+    assert picks[-1]["arm"] == picks[-2]["arm"] and picks[-1]["grasp"] == picks[-2]["grasp"] == "front"
+    assert ctx.belief.state.held == {picks[-1]["arm"]: "cup-1"}
+
+
+def test_second_gripper_failure_takes_the_next_grounding(cup) -> None:
+    ctx, pm = make_fake_context(seed=2)
+    pm.fail_grips = 2
+    perform(an_action(type="fetching", object=cup(pm), arm="left", grasp="front"), ctx)
+    tree = ctx.tree
+    gripped = [(t.parent, t.status) for t, _ in action_subtask(tree, "fetching", "gripping")]
+    assert [s for _, s in gripped][-3:] == ["failed", "failed", "succeeded"]
+
+    def base_before(pick):
+        (nav,) = action_task_previous_sibling(tree, "fetching", pick, "navigating")
+        return nav.action["location"]
+
+    first, second, success = (base_before(p) for p, _ in gripped[-3:])
+    assert first == second  # regrasp from the same base (re-perceived)
+    assert success != second  # then the next grounding: relocation
+
+
+class ManySearchPoints(FakeKnowledge):
+    def search_locations(self, object_type: str, location: str | None) -> Iterator[Pose]:
+        for i in range(50):
+            yield Pose((1.7, -0.8 + 0.03 * i, 0.9))
+
+
+def test_searching_retries_nine_times_then_nowhere_to_be_found() -> None:
+    ctx, pm = make_fake_context(seed=1)
+    ctx.knowledge = ManySearchPoints()
+    result = transport(ctx, "plate", search_location="counter", target_location="table")
+    assert isinstance(result.failure, ObjectNowhereToBeFound)
+    assert pm.count("detect") == 10
+    looks = [a["target"] for _, a in action_subtask(ctx.tree, "transporting/searching", "looking")]
+    assert len(set(p.position for p in looks)) == 10  # each retry looks somewhere else
+
+
+class UnreachablePlacing(FakeKnowledge):
+    def target_locations(self, object_type: str, location: str, rng) -> Iterator[Pose]:
+        for i in range(10):  # along the table's edge, where base poses are plentiful
+            yield Pose((-1.3, -0.5 + 0.1 * i, 0.8))
+
+    def putting_trajectory(self, object_type: str, arm: str, grasp: str, target_pose: Pose) -> list[Pose]:
+        return [p.translated(dz=1.0) for p in super().putting_trajectory(object_type, arm, grasp, target_pose)]
+
+
+def test_delivering_relocates_five_times_per_target_and_tries_two_more_targets() -> None:
+    ctx, pm = make_fake_context(seed=1)
+    ctx.knowledge = UnreachablePlacing()
+    result = transport(ctx, "cup", search_location="counter", target_location="table")
+    assert result.failure is not None and result.failure.name == "object-undeliverable"
+    placings = [a for _, a in action_subtask(ctx.tree, "transporting/delivering", "placing")]
+    assert len(placings) == 3 * 6
+    assert len({p["target"] for p in placings}) == 3
+    deliver = ctx.tree.get("transporting/delivering")
+    assert deliver.parameters["target-retries"] == 2
+
+
+def test_cancel_evaporates_running_tasks() -> None:
+    ctx, pm = make_fake_context(seed=1)
+    ctx.cancel = lambda: pm.count("navigate") >= 2
+    with pytest.raises(TaskCanceled):
+        transport(ctx, "cup", search_location="counter", target_location="table")
+    assert ctx.tree.get("transporting").status == TaskStatus.EVAPORATED
+    assert ctx.tree.get("transporting/fetching").status == TaskStatus.EVAPORATED
+    assert pm.count("navigate") == 2 and pm.count("move_arm") == 0
+
+
+def test_transport_succeeds_and_object_ends_at_target() -> None:
+    ctx, pm = make_fake_context(seed=4)
+    result = transport(ctx, "bowl", search_location="counter", target_location="table")
+    assert result.success and result.failure is None
+    target = result.parameters["obj-target-location"]
+    _, true_pose = pm.world.objects["bowl-1"]
+    assert true_pose.distance_to(target) < 1e-6
+    assert ctx.belief.state.objects["bowl-1"].pose == target and ctx.belief.state.held == {}
+    assert result.parameters["grasp"] == "top"

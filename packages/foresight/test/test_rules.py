@@ -1,0 +1,78 @@
+import pytest
+from foresight.designators import an_action
+from foresight.failures import DesignatorGroundingFailed
+from foresight.geometry import Pose
+from foresight.rules import RuleRegistry, action_grounding
+
+
+def test_fetching_grounding_order_and_next_grounding(fake, cup) -> None:
+    ctx, pm = fake
+    g = action_grounding(an_action(type="fetching", object=cup(pm)), ctx.reasoning(), ctx.rules)
+    first = g.next()
+    assert set(first.properties) >= {
+        "robot-location",
+        "arm",
+        "grasp",
+        "gripper-opening",
+        "reach-trajectory",
+        "grasp-force",
+        "lift-trajectory",
+    }
+    assert (first["arm"], first["grasp"]) == ("left", "back")
+    assert first.parent is g.action
+    seen = [(first["arm"], first["grasp"])] + [(d["arm"], d["grasp"]) for d in (g.next() for _ in range(7))]
+    grasps = ["back", "front", "left-side", "right-side"]
+    assert seen == [("left", x) for x in grasps] + [("right", x) for x in grasps]
+    base = first["robot-location"]
+    ninth = g.next()
+    assert ninth["robot-location"] != base and (ninth["arm"], ninth["grasp"]) == ("left", "back")
+    assert first["gripper-opening"] == 0.10 and first["grasp-force"] == 50.0
+
+
+def test_next_different_skips_to_next_base(fake, cup) -> None:
+    ctx, pm = fake
+    g = action_grounding(an_action(type="fetching", object=cup(pm)), ctx.reasoning(), ctx.rules)
+    a = g.next()
+    b = g.next_different("robot_location")
+    assert b["robot-location"] != a["robot-location"] and b["arm"] == "left" and b["grasp"] == "back"
+
+
+def test_constraints_restrict_candidates(fake, cup) -> None:
+    ctx, pm = fake
+    base = Pose.from_xy_yaw(0.9, 0.1, 0.0)
+    action = an_action(type="fetching", object=cup(pm), arm="right", grasp="front", robot_location=base)
+    g = action_grounding(action, ctx.reasoning(), ctx.rules)
+    only = g.next()
+    assert (only["arm"], only["grasp"], only["robot-location"]) == ("right", "front", base)
+    with pytest.raises(DesignatorGroundingFailed):
+        g.next()
+    bad = an_action(type="fetching", object=cup(pm), grasp="top")  # cups have no top grasp
+    with pytest.raises(DesignatorGroundingFailed):
+        action_grounding(bad, ctx.reasoning(), ctx.rules).next()
+
+
+def test_held_arm_is_not_a_candidate(fake, cup) -> None:
+    ctx, pm = fake
+    ctx.belief.set_held("left", "milk-1", "front")
+    g = action_grounding(an_action(type="fetching", object=cup(pm)), ctx.reasoning(), ctx.rules)
+    assert {g.next()["arm"] for _ in range(4)} == {"right"}
+    assert (
+        list(action_grounding(an_action(type="fetching", object=cup(pm), arm="left"), ctx.reasoning(), ctx.rules)) == []
+    )
+
+
+def test_rules_are_lazy_and_registry_is_explicit(fake, cup) -> None:
+    ctx, _ = fake
+    calls = []
+
+    def counting(action, bindings, reasoning):
+        for i in range(1_000_000):
+            calls.append(i)
+            yield i
+
+    reg = RuleRegistry()
+    reg.register("counting", "n", counting)
+    g = action_grounding(an_action(type="counting"), ctx.reasoning(), reg)
+    assert [g.next()["n"] for _ in range(3)] == [0, 1, 2]
+    assert len(calls) == 3
+    assert reg.rules_for("fetching") == [] and "fetching" in ctx.rules.action_types()
