@@ -94,7 +94,7 @@ def test_successful_fetch_and_deliver_params_and_cost(recorded) -> None:
 
 
 def test_failed_delivery_gives_no_params() -> None:
-    ctx, pm = make_fake_context(seed=5)
+    ctx, _ = make_fake_context(seed=5)
     result = transport(ctx, "cup", search_location="counter", target_location="nowhere")
     assert not result.success and result.failure.name == "object-undeliverable"
     assert list(successful_fetch_and_deliver_params(ctx.tree, result.task_path)) == []

@@ -78,7 +78,7 @@ class UnreachablePlacing(FakeKnowledge):
 
 
 def test_delivering_relocates_five_times_per_target_and_tries_two_more_targets() -> None:
-    ctx, pm = make_fake_context(seed=1)
+    ctx, _ = make_fake_context(seed=1)
     ctx.knowledge = UnreachablePlacing()
     result = transport(ctx, "cup", search_location="counter", target_location="table")
     assert result.failure is not None and result.failure.name == "object-undeliverable"

@@ -1,0 +1,133 @@
+import threading
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from typing import Any
+
+from foresight.belief import BeliefState
+from foresight.geometry import Pose
+from foresight.introspection import action_subtask
+from foresight.language import current_context, run_task, use_context
+from foresight.plans.transporting import transport
+from foresight.projection import ProjectionContext, ProjectionWorld, with_projected_task_tree
+from foresight.task_tree import TaskTree
+from foresight.testing import FakeProcessModules, FakeProjection, FakeWorld, make_fake_context
+
+
+def _choice_body(bound: Mapping[str, Any]) -> float:
+    """Draws x from the run's rng and records it; in the real run returns the bound x."""
+    ctx = current_context()
+    x = bound["x"] if bound else ctx.random.random()
+    run_task("choosing", lambda: None, parameters={"x": x})
+    return float(x)
+
+
+def _extract_x(tree: TaskTree, parent_path: str) -> dict[str, Any] | None:
+    return {"x": tree.get(f"{parent_path}/choosing").parameters["x"]}
+
+
+def test_picks_the_cheapest_successful_run() -> None:
+    ctx, _ = make_fake_context(seed=7)
+    with use_context(ctx):
+        chosen = run_task(
+            "outer",
+            lambda: with_projected_task_tree(
+                ["x"], 5, lambda t, p, s: _extract_x(t, p)["x"], _choice_body, FakeProjection(), extract=_extract_x
+            ),
+        )
+    outcome = ctx.projection_log[-1]
+    costs = [r.cost for r in outcome.records]
+    assert len(set(costs)) == 5  # every run sampled differently
+    assert chosen == min(costs) and outcome.chosen_run == costs.index(min(costs))
+    assert [r.tree.tree_id for r in outcome.records] == [f"projection/{i}" for i in range(5)]
+    recorded = ctx.tree.get("outer/projecting").parameters
+    assert recorded["chosen-run"] == outcome.chosen_run and [r["cost"] for r in recorded["runs"]] == costs
+    assert ctx.tree.get("outer/choosing").parameters["x"] == chosen  # the real run, after projecting
+
+
+def test_ties_go_to_the_first_run() -> None:
+    ctx, _ = make_fake_context(seed=7)
+    with use_context(ctx):
+        with_projected_task_tree(["x"], 3, lambda t, p, s: 1.0, _choice_body, FakeProjection(), extract=_extract_x)
+    assert ctx.projection_log[-1].chosen_run == 0
+
+
+def test_transport_binds_the_chosen_parameters_in_the_real_run() -> None:
+    ctx, pm = make_fake_context(seed=11, projection=FakeProjection(), runs=4)
+    result = transport(ctx, "cup", search_location="counter", target_location="table")
+    assert result.success and len(result.runs) == 4
+    ok = [r for r in result.runs if r.cost is not None]
+    assert ok and result.chosen_run == min(ok, key=lambda r: r.cost).run_index
+    chosen = result.chosen_parameters
+    assert set(chosen) == {"fetch-robot-location", "arm", "grasp", "deliver-robot-location", "obj-target-location"}
+    fetch = ctx.tree.get("transporting/fetching").description
+    assert fetch["robot-location"] == chosen["fetch-robot-location"]
+    assert (fetch["arm"], fetch["grasp"]) == (chosen["arm"], chosen["grasp"])
+    deliver = ctx.tree.get("transporting/delivering").description
+    assert deliver["robot-location"] == chosen["deliver-robot-location"]
+    assert deliver["target"]["pose"] == chosen["obj-target-location"]
+    assert result.parameters == chosen  # the suggestion worked in reality: nothing else was used
+    # Sleepwalking: the real process modules moved only for the real tree's tasks.
+    assert pm.count("navigate") == len(list(action_subtask(ctx.tree, "transporting", "navigating")))
+    assert result.projection_time > 0 and result.inference_time >= 0
+
+
+def test_all_runs_fail_then_the_real_run_is_unconstrained() -> None:
+    ctx, _ = make_fake_context(seed=3, projection=FakeProjection(arm_reach=0.05), runs=3)
+    result = transport(ctx, "cup", search_location="counter", target_location="table")
+    assert [r.outcome for r in result.runs] == ["failed"] * 3
+    assert all(r.failure == "object-unfetchable" and r.cost is None for r in result.runs)
+    assert result.chosen_run is None and result.chosen_parameters == {}
+    assert result.success
+    fetch = ctx.tree.get("transporting/fetching").description
+    assert "robot-location" not in fetch and "arm" not in fetch
+
+
+def test_failed_suggestion_falls_back_to_online_reasoning() -> None:
+    ctx, pm = make_fake_context(seed=11, projection=FakeProjection(), runs=2)
+    pm.fail_grips = 2  # reality: the suggested grasp closes on nothing twice
+    result = transport(ctx, "cup", search_location="counter", target_location="table")
+    assert result.success
+    assert ctx.tree.get("transporting/fetching").failure_type == "object-unfetchable"
+    fallback = ctx.tree.get("transporting/fetching-2")
+    assert fallback.status == "succeeded" and "robot-location" not in fallback.description
+
+
+class BarrierProjection:
+    """Every run's first navigation waits for all runs: passes only if runs are concurrent."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+        self.barrier = threading.Barrier(workers, timeout=5)
+        self.pms: dict[int, FakeProcessModules] = {}
+
+    @contextmanager
+    def projection_run(self, run_index: int, belief: BeliefState) -> Iterator[ProjectionWorld]:
+        barrier = self.barrier
+        pm = FakeProcessModules(FakeWorld.from_belief(belief), grip_tolerance=0.05)
+        navigate = pm.navigate
+
+        def waiting_navigate(pose: Pose) -> None:
+            if pm.count("navigate") == 0:
+                barrier.wait()
+            navigate(pose)
+
+        pm.navigate = waiting_navigate  # type: ignore[method-assign]
+        self.pms[run_index] = pm
+        yield ProjectionWorld(pm)
+
+
+def test_concurrent_projected_runs_keep_separate_trees() -> None:
+    projection = BarrierProjection(workers=3)
+    assert isinstance(projection, ProjectionContext)
+    ctx, _ = make_fake_context(seed=5, projection=projection, runs=3)
+    result = transport(ctx, "milk", search_location="counter", target_location="table")
+    assert not projection.barrier.broken
+    trees = [r.tree for r in result.runs]
+    assert len({t.tree_id for t in trees}) == 3
+    for i, tree in enumerate(trees):
+        assert [r.path for r in tree.roots] == ["transporting"]
+        assert [e["sequence"] for e in tree.events()] == list(range(len(tree.events())))
+        assert {e["tree_id"] for e in tree.events()} == {f"projection/{i}"}
+        navs = list(action_subtask(tree, "transporting", "navigating"))
+        assert len(navs) == projection.pms[i].count("navigate")
+    assert "transporting/projecting" in ctx.tree and "transporting/fetching" in ctx.tree
