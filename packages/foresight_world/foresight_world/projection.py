@@ -1,0 +1,135 @@
+"""The projection engine: process modules that teleport through key poses (DESIGN §2).
+
+Fast and without noise: every motion is checked at its goal only (IK, collisions,
+visibility), objects resting on the belief state the world was synced with. It raises the
+Table I failures of :mod:`foresight.failures` and satisfies ``ProcessModules``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from foresight.failures import (
+    GripperClosedCompletely,
+    ManipulationPoseInCollision,
+    ManipulationPoseUnreachable,
+    NavigationPoseInCollision,
+    NavigationPoseUnreachable,
+    PerceptionObjectNotFound,
+)
+from foresight.geometry import Pose
+from foresight.process_modules import Detection
+
+from . import pr2
+from .collision import grasped_candidate, robot_collisions
+from .costmaps import footprint_free
+from .grasping import object_width_along
+from .kinematics import Kinematics, matrix_from_quaternion
+from .motion import head_goal, solve_arm
+from .stability import STABILITY_STEPS
+from .visibility import is_visible
+from .world import World
+
+__all__ = ["ProjectionEngine", "grip_object", "release_object"]
+
+
+def grip_object(world: World, arm: str) -> str:
+    """Close ``arm``'s gripper on what is between the fingers; raises GripperClosedCompletely."""
+    name = grasped_candidate(world, arm)
+    if name is None:
+        world.set_gripper_opening(arm, 0.0)
+        raise GripperClosedCompletely(f"{arm} gripper closed on nothing")
+    y_axis = matrix_from_quaternion(world.tool_pose(arm).orientation)[:, 1]
+    width = object_width_along(world.object_pose(name), world.object_type(world.types[name]), y_axis)
+    world.set_gripper_opening(arm, min(width, world.gripper_opening(arm)))
+    world.attach(arm, name)
+    return name
+
+
+def release_object(world: World, arm: str, opening: float, settle_steps: int) -> str | None:
+    """Open the gripper; a held object is released and physics settles it."""
+    name = world.detach(arm)
+    world.set_gripper_opening(arm, opening)
+    if name is not None and settle_steps > 0:
+        world.step(settle_steps)
+    return name
+
+
+def _navigation_checks(world: World, pose: Pose) -> None:
+    free = footprint_free(
+        world.scenario, np.array([pose.position[0]]), np.array([pose.position[1]]), np.array([pose.yaw]), 0.0
+    )
+    x, y = pose.position[0], pose.position[1]
+    s = world.scenario
+    if not (s.map_x[0] <= x <= s.map_x[1] and s.map_y[0] <= y <= s.map_y[1]):
+        raise NavigationPoseUnreachable(f"({x:.2f}, {y:.2f}) is outside the map")
+    previous = world.base_pose()
+    world.set_base_pose(pose)
+    hits = robot_collisions(world)
+    if hits or not free[0]:
+        world.set_base_pose(previous)
+        what = ", ".join(f"{h.a}/{h.b}" for h in hits[:3]) or "footprint on furniture or the map's edge"
+        raise NavigationPoseInCollision(f"base pose ({x:.2f}, {y:.2f}) collides: {what}")
+
+
+class ProjectionEngine:
+    """Teleporting process modules over a (belief-synced) :class:`World`."""
+
+    def __init__(self, world: World, kinematics: Kinematics | None = None) -> None:
+        self.world = world
+        self.kinematics = kinematics or Kinematics()
+
+    def navigate(self, pose: Pose) -> None:
+        """Teleport the base; raises NavigationPoseUnreachable / NavigationPoseInCollision."""
+        _navigation_checks(self.world, Pose(pose.position[:2] + (0.0,), pose.orientation))
+
+    def move_torso(self, height: float) -> None:
+        """Set the torso (clamped to its limits)."""
+        lo, hi = pr2.TORSO_LIMITS
+        self.world.set_joint_positions({"torso_lift_joint": min(max(height, lo), hi)})
+
+    def look_at(self, target: Pose) -> None:
+        """Point the head at ``target``; raises NeckGoalUnreachable."""
+        pan, tilt = head_goal(self.world, target)
+        self.world.set_joint_positions({"head_pan_joint": pan, "head_tilt_joint": tilt})
+
+    def detect(self, object_type: str) -> list[Detection]:
+        """The believed objects of the type that the camera sees (no noise)."""
+        w = self.world
+        found = [
+            Detection(n, object_type, w.object_pose(n))
+            for n in w.object_names()
+            if w.types[n] == object_type and n not in {h.name for h in w.held.values()} and is_visible(w, n)
+        ]
+        if not found:
+            raise PerceptionObjectNotFound(f"no {object_type} in view")
+        return found
+
+    def park_arm(self, arm: str) -> None:
+        """Teleport the arm to its tucked configuration."""
+        self.world.set_joint_positions(dict(zip(pr2.ARM_JOINTS[arm], pr2.PARK_CONFIGURATIONS[arm], strict=True)))
+
+    def move_arm(self, arm: str, waypoints: Sequence[Pose]) -> None:
+        """Teleport through the waypoints; raises ManipulationPoseUnreachable / ManipulationPoseInCollision."""
+        w = self.world
+        for i, target in enumerate(waypoints):
+            sol = solve_arm(w, self.kinematics, arm, target)
+            if sol is None:
+                raise ManipulationPoseUnreachable(f"no IK solution for the {arm} arm at waypoint {i}")
+            previous = {n: w.joint_position(n) for n in sol.joint_positions()}
+            w.set_joint_positions(sol.joint_positions())
+            hits = robot_collisions(w)
+            if hits:
+                w.set_joint_positions(previous)
+                what = ", ".join(f"{h.a}/{h.b}" for h in hits[:3])
+                raise ManipulationPoseInCollision(f"{arm} arm at waypoint {i} collides: {what}")
+
+    def set_gripper(self, arm: str, opening: float) -> None:
+        """Open to ``opening``; a held object is released (a few physics steps let it settle)."""
+        release_object(self.world, arm, opening, STABILITY_STEPS * 4)
+
+    def grip(self, arm: str, effort: float) -> None:
+        """Hold what is between the fingers; raises GripperClosedCompletely."""
+        del effort
+        grip_object(self.world, arm)

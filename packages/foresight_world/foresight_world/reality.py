@@ -1,0 +1,233 @@
+"""The reality engine: the stand-in for the physical PR2 and kitchen (DESIGN §2, §7).
+
+Motions run continuously: arm moves are interpolated in joint space and collision-checked
+along the path, the base path must exist on the map, physics settles released objects,
+grasped objects ride in the gripper, and a simulated clock advances by the motion durations
+of DESIGN §6. Failures come only from geometry, physics and noise (perception noise,
+localization error on arrival, grasps that miss the true object), never from a random switch.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import time
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from foresight.belief import BeliefState
+from foresight.failures import (
+    ManipulationGoalNotReached,
+    ManipulationPoseInCollision,
+    ManipulationPoseUnreachable,
+    NavigationGoalNotReached,
+    NavigationPoseUnreachable,
+    PerceptionObjectNotFound,
+)
+from foresight.geometry import Pose
+from foresight.process_modules import Detection
+
+from . import pr2
+from .collision import robot_collisions
+from .costmaps import footprint_free
+from .kinematics import Kinematics
+from .motion import SPEEDS, head_goal, joint_motion_duration, solve_arm
+from .perception import PerceptionNoise, detect_objects
+from .projection import _navigation_checks, grip_object, release_object
+from .world import World
+
+__all__ = ["MotionNoise", "RealityEngine", "SimClock"]
+
+_JOINT_STEP = 0.05
+_SETTLE_STEPS = 120
+_NAV_RESOLUTION = 0.1
+
+
+class SimClock:
+    """Simulated time in seconds; with ``real_time_factor`` it also sleeps (e.g. 10 → 10× faster than real)."""
+
+    def __init__(self, start: float = 0.0, real_time_factor: float | None = None) -> None:
+        self._now = start
+        self.real_time_factor = real_time_factor
+
+    def now(self) -> float:
+        """Current simulated time."""
+        return self._now
+
+    def advance(self, seconds: float) -> None:
+        """Let ``seconds`` of simulated time pass."""
+        if seconds < 0:
+            raise ValueError("time does not run backwards")
+        self._now += seconds
+        if self.real_time_factor:
+            time.sleep(seconds / self.real_time_factor)
+
+
+@dataclass(frozen=True)
+class MotionNoise:
+    """Localization error on arrival and the navigation controller's goal tolerance."""
+
+    base_xy_sigma: float = 0.01
+    base_yaw_sigma: float = 0.01
+    goal_tolerance: float = 0.05
+
+
+class RealityEngine:
+    """Continuous, noisy process modules over the ground-truth :class:`World`."""
+
+    def __init__(
+        self,
+        world: World,
+        rng: random.Random | int | None = None,
+        *,
+        clock: SimClock | None = None,
+        perception_noise: PerceptionNoise | None = None,
+        motion_noise: MotionNoise | None = None,
+        kinematics: Kinematics | None = None,
+    ) -> None:
+        self.world = world
+        self.rng = rng if isinstance(rng, random.Random) else random.Random(world.scenario.seed if rng is None else rng)
+        self.clock = clock or SimClock()
+        self.perception_noise = perception_noise or PerceptionNoise()
+        self.motion_noise = motion_noise or MotionNoise()
+        self.kinematics = kinematics or Kinematics()
+        self._free_grid: np.ndarray | None = None
+
+    # --- base --------------------------------------------------------------------------------
+
+    def _path_length(self, start: Pose, goal: Pose) -> float | None:
+        """Length of a grid path (inscribed-radius inflation) from start to goal, ``None`` if blocked."""
+        s = self.world.scenario
+        res = _NAV_RESOLUTION
+        nx = int((s.map_x[1] - s.map_x[0]) / res) + 1
+        ny = int((s.map_y[1] - s.map_y[0]) / res) + 1
+        if self._free_grid is None:
+            gx, gy = np.meshgrid(s.map_x[0] + np.arange(nx) * res, s.map_y[0] + np.arange(ny) * res, indexing="ij")
+            self._free_grid = footprint_free(s, gx.ravel(), gy.ravel(), np.zeros(gx.size), margin=-0.1).reshape(nx, ny)
+        free = self._free_grid.copy()
+
+        def cell(p: Pose) -> tuple[int, int]:
+            i = round((p.position[0] - s.map_x[0]) / res)
+            j = round((p.position[1] - s.map_y[0]) / res)
+            return min(max(i, 0), nx - 1), min(max(j, 0), ny - 1)
+
+        a, b = cell(start), cell(goal)
+        free[a] = free[b] = True
+        dist = {a: 0}
+        queue = deque([a])
+        while queue:
+            c = queue.popleft()
+            if c == b:
+                return dist[c] * res
+            for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+                n = (c[0] + di, c[1] + dj)
+                if 0 <= n[0] < nx and 0 <= n[1] < ny and free[n] and n not in dist:
+                    dist[n] = dist[c] + 1
+                    queue.append(n)
+        return None
+
+    def navigate(self, pose: Pose) -> None:
+        """Drive to ``pose``; arrives with localization error."""
+        w = self.world
+        start = w.base_pose()
+        goal = Pose(pose.position[:2] + (0.0,), pose.orientation)
+        length = self._path_length(start, goal)
+        if length is None:
+            raise NavigationPoseUnreachable(f"no path to ({goal.position[0]:.2f}, {goal.position[1]:.2f})")
+        _navigation_checks(w, goal)  # raises NavigationPoseInCollision and leaves the robot at start
+        turn = abs(math.remainder(goal.yaw - start.yaw, 2 * math.pi))
+        self.clock.advance(length / SPEEDS["base_linear"] + turn / SPEEDS["base_angular"])
+        n = self.motion_noise
+        ex, ey = self.rng.gauss(0.0, n.base_xy_sigma), self.rng.gauss(0.0, n.base_xy_sigma)
+        actual = Pose.from_xy_yaw(
+            goal.position[0] + ex, goal.position[1] + ey, goal.yaw + self.rng.gauss(0.0, n.base_yaw_sigma)
+        )
+        w.set_base_pose(actual)
+        if robot_collisions(w):
+            w.set_base_pose(goal)  # the controller stops short of the obstacle, at the goal
+        elif math.hypot(ex, ey) > n.goal_tolerance:
+            raise NavigationGoalNotReached(f"arrived {math.hypot(ex, ey):.3f} m off the goal")
+
+    def move_torso(self, height: float) -> None:
+        """Move the torso at its (slow) speed."""
+        lo, hi = pr2.TORSO_LIMITS
+        h = min(max(height, lo), hi)
+        self.clock.advance(abs(h - self.world.joint_position("torso_lift_joint")) / SPEEDS["torso"])
+        self.world.set_joint_positions({"torso_lift_joint": h})
+
+    def look_at(self, target: Pose) -> None:
+        """Turn the head; raises NeckGoalUnreachable."""
+        pan, tilt = head_goal(self.world, target)
+        w = self.world
+        delta = max(abs(pan - w.joint_position("head_pan_joint")), abs(tilt - w.joint_position("head_tilt_joint")))
+        self.clock.advance(delta / SPEEDS["head"])
+        w.set_joint_positions({"head_pan_joint": pan, "head_tilt_joint": tilt})
+
+    def detect(self, object_type: str) -> list[Detection]:
+        """Noisy detections of what the camera really sees."""
+        self.clock.advance(SPEEDS["detect"])
+        found = detect_objects(self.world, object_type, self.rng, self.perception_noise)
+        if not found:
+            raise PerceptionObjectNotFound(f"no {object_type} in view")
+        return found
+
+    # --- arms --------------------------------------------------------------------------------
+
+    def _move_joints(self, arm: str, goal: dict[str, float], what: str) -> None:
+        w = self.world
+        start = {n: w.joint_position(n) for n in goal}
+        delta = max(abs(goal[n] - start[n]) for n in goal)
+        steps = max(1, math.ceil(delta / _JOINT_STEP))
+        last = start
+        for k in range(1, steps + 1):
+            f = k / steps
+            q = {n: start[n] + f * (goal[n] - start[n]) for n in goal}
+            w.set_joint_positions(q)
+            hits = robot_collisions(w)
+            if hits:
+                w.set_joint_positions(last)
+                self.clock.advance(joint_motion_duration(start, last))
+                raise ManipulationPoseInCollision(f"{arm} arm {what} collides: {hits[0].a}/{hits[0].b}")
+            last = q
+        self.clock.advance(joint_motion_duration(start, goal))
+
+    def park_arm(self, arm: str) -> None:
+        """Move the arm to its tucked configuration (collision-checked)."""
+        self._move_joints(arm, dict(zip(pr2.ARM_JOINTS[arm], pr2.PARK_CONFIGURATIONS[arm], strict=True)), "parking")
+
+    def move_arm(self, arm: str, waypoints: Sequence[Pose]) -> None:
+        """Move through the waypoints along interpolated, collision-checked joint paths."""
+        w = self.world
+        for i, target in enumerate(waypoints):
+            sol = solve_arm(w, self.kinematics, arm, target)
+            if sol is None:
+                raise ManipulationPoseUnreachable(f"no IK solution for the {arm} arm at waypoint {i}")
+            goal = sol.joint_positions()
+            # Continuous joints take the short way round.
+            for n in goal:
+                if pr2.JOINT_LIMITS[n].continuous:
+                    cur = w.joint_position(n)
+                    goal[n] = cur + math.remainder(goal[n] - cur, 2 * math.pi)
+            self._move_joints(arm, goal, f"to waypoint {i}")
+            reached = w.tool_pose(arm)
+            if reached.distance_to(target) > 0.01 or reached.angle_to(target) > 0.09:
+                raise ManipulationGoalNotReached(
+                    f"{arm} arm ended {reached.distance_to(target):.3f} m off waypoint {i}"
+                )
+
+    def set_gripper(self, arm: str, opening: float) -> None:
+        """Open the gripper; a released object is left to physics (it topples if unstable)."""
+        self.clock.advance(SPEEDS["gripper"])
+        release_object(self.world, arm, opening, _SETTLE_STEPS)
+
+    def grip(self, arm: str, effort: float) -> None:
+        """Close on the true object between the fingers; raises GripperClosedCompletely if there is none."""
+        del effort
+        self.clock.advance(SPEEDS["gripper"])
+        grip_object(self.world, arm)
+
+    def ground_truth(self) -> BeliefState:
+        """The true world state (a :class:`foresight.belief.BeliefState`)."""
+        return self.world.ground_truth()
