@@ -108,3 +108,18 @@ def test_transport_succeeds_and_object_ends_at_target() -> None:
     assert true_pose.distance_to(target) < 1e-6
     assert ctx.belief.state.objects["bowl-1"].pose == target and ctx.belief.state.held == {}
     assert result.parameters["grasp"] == "top"
+
+
+class UnreachableRetract(FakeKnowledge):
+    def retracting_trajectory(self, object_type: str, arm: str, grasp: str, put) -> list[Pose]:
+        return [put[-1].translated(dz=2.0)]
+
+
+def test_retract_failure_after_release_does_not_fail_placing() -> None:
+    ctx, _ = make_fake_context(seed=4)
+    ctx.knowledge = UnreachableRetract()
+    result = transport(ctx, "bowl", search_location="counter", target_location="table")
+    assert result.success
+    retract = ctx.tree.get("transporting/delivering/placing/retracting")
+    assert retract.failure_type == "manipulation-pose-unreachable"
+    assert ctx.tree.get("transporting/delivering/placing").status == "succeeded"

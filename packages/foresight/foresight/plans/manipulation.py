@@ -1,11 +1,24 @@
-"""Picking up (set gripper → reach → grasp → grip → lift) and placing (reach → put → release → retract)."""
+"""Picking up (set gripper → reach → grasp → grip → lift) and placing (reach → put → release → retract).
+
+As in CRAM, a manipulation failure while lifting (the object is already in the gripper) or
+retracting (it is already released) is recorded on that subtask but does not fail the action.
+"""
 
 from __future__ import annotations
 
+from contextlib import suppress
+
 from ..designators import Designator, an_action
+from ..failures import ManipulationFailure
 from ..language import current_context, groundings, perform, plan
 
 __all__ = ["picking_up", "placing"]
+
+
+def _tolerated(action: Designator) -> None:
+    # The failed subtask stays in the tree; the action's effect is already achieved.
+    with suppress(ManipulationFailure):
+        perform(action)
 
 
 @plan("picking-up")
@@ -18,7 +31,7 @@ def picking_up(action: Designator) -> Designator:
     perform(an_action(type="reaching", arm=arm, trajectory=reach[:-1]))
     perform(an_action(type="grasping", arm=arm, trajectory=reach[-1:]))
     perform(an_action(type="gripping", arm=arm, effort=g["grasp-force"], object=obj, grasp=grasp))
-    perform(an_action(type="lifting", arm=arm, trajectory=g["lift-trajectory"]))
+    _tolerated(an_action(type="lifting", arm=arm, trajectory=g["lift-trajectory"]))
     return g
 
 
@@ -33,5 +46,5 @@ def placing(action: Designator) -> Designator:
     perform(an_action(type="reaching", arm=arm, trajectory=put[:-1]))
     perform(an_action(type="putting", arm=arm, trajectory=put[-1:]))
     perform(an_action(type="releasing", arm=arm, opening=opening, object=obj, target=target))
-    perform(an_action(type="retracting", arm=arm, trajectory=g["retract-trajectory"]))
+    _tolerated(an_action(type="retracting", arm=arm, trajectory=g["retract-trajectory"]))
     return g
