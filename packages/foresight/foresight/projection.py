@@ -155,18 +155,24 @@ def _project_once(
 ) -> tuple[TaskTree, str, PlanFailure | None, float]:
     started = time.perf_counter()
     failure: PlanFailure | None = None
-    with projection.projection_run(run_index, belief) as world:
-        if isinstance(world, ProjectionWorld):
-            run_ctx = ctx.for_projection_run(run_index, world.process_modules, world.knowledge, seed)
-        else:
-            run_ctx = ctx.for_projection_run(run_index, world, None, seed)
-        if ctx.on_projection_tree is not None:
-            ctx.on_projection_tree(run_ctx.tree)
-        with use_context(run_ctx):
-            try:
-                run_task(root_name, lambda: body({}), root_description, {"projection-run": run_index})
-            except PlanFailure as f:
-                failure = f
+    run_ctx: PlanContext | None = None
+    try:
+        with projection.projection_run(run_index, belief) as world:
+            if isinstance(world, ProjectionWorld):
+                run_ctx = ctx.for_projection_run(run_index, world.process_modules, world.knowledge, seed)
+            else:
+                run_ctx = ctx.for_projection_run(run_index, world, None, seed)
+            if ctx.on_projection_tree is not None:
+                ctx.on_projection_tree(run_ctx.tree)
+            with use_context(run_ctx):
+                try:
+                    run_task(root_name, lambda: body({}), root_description, {"projection-run": run_index})
+                except PlanFailure as f:
+                    failure = f
+    except PlanFailure as f:  # e.g. the world could not be reset: a failed run, not a fault
+        failure = f
+    if run_ctx is None:
+        return TaskTree(f"{ctx.projection_tree_prefix}/{run_index}", ctx.clock), "", failure, 0.0
     root_path = run_ctx.tree.roots[0].path if run_ctx.tree.roots else ""
     return run_ctx.tree, root_path, failure, time.perf_counter() - started
 
