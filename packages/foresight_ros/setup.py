@@ -26,6 +26,8 @@ setup(
             "projection_world = foresight_ros.nodes.projection_world:main",
             "pr2_motion = foresight_ros.nodes.pr2_motion:main",
             "perception_stub = foresight_ros.nodes.perception_stub:main",
+            "task_tree_recorder = foresight_ros.nodes.task_tree_recorder:main",
+            "task_tree = foresight_ros.cli.task_tree:main",
             "transport = foresight_ros.cli.transport:main",
             "demo = foresight_ros.cli.demo:main",
         ],

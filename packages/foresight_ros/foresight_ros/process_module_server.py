@@ -12,6 +12,8 @@ from foresight_interfaces.msg import MotionOutcome
 from foresight_interfaces.srv import Detect, Gripper, LookAt, MoveArm, MoveTorso, Navigate
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
+from rclpy.qos import qos_profile_services_default
+from rclpy.service_introspection import ServiceIntrospectionState
 
 from .channels import Channels
 from .conversions import detection_to_msg, pose_from_stamped
@@ -60,6 +62,11 @@ class ProcessModuleServer:
             node.create_service(srv_type, name, callback, callback_group=callback_group)
             for srv_type, name, callback in services
         ]
+        # Service events on <service>/_service_event let anyone watch who asks what (ros2 service echo).
+        for service in self._services:
+            service.configure_introspection(
+                node.get_clock(), qos_profile_services_default, ServiceIntrospectionState.METADATA
+            )
 
     def _run(self, name: str, response: Any, action: Callable[[], object]) -> Any:
         self.requests[name] = self.requests.get(name, 0) + 1

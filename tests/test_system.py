@@ -1,0 +1,185 @@
+"""System tests: the real nodes as processes on a private ROS domain (see conftest.py)."""
+
+from __future__ import annotations
+
+import math
+import signal
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from foresight_interfaces.msg import BeliefState, TaskTreeEvent
+from foresight_interfaces.srv import Detect, Gripper, LookAt, MoveArm, MoveTorso, Navigate
+from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC
+from foresight_ros.task_tree_publisher import TASK_TREE_QOS
+from geometry_msgs.msg import PoseStamped
+from rclpy.qos import qos_profile_system_default
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from system import Client, running_system, wait_until
+
+pytestmark = pytest.mark.system
+
+BREAKFAST = ["milk", "cup", "cereal", "bowl", "spoon"]
+REAL_SERVICES = {
+    "/pr2/navigate": Navigate,
+    "/pr2/move_torso": MoveTorso,
+    "/pr2/look_at": LookAt,
+    "/pr2/move_arm": MoveArm,
+    "/pr2/gripper": Gripper,
+    "/perception/detect": Detect,
+}
+REAL_TOPICS = {
+    "/pr2/joint_states": JointState,
+    "/pr2/base_pose": PoseStamped,
+    "/clock": Clock,
+    "/reality/ground_truth": BeliefState,
+}
+
+
+class RealChannelMonitor:
+    """Counts everything on the real channels, and the time windows of projected runs."""
+
+    def __init__(self, client: Client) -> None:
+        self._lock = threading.Lock()
+        self.real: list[tuple[str, float]] = []
+        self.windows: dict[str, list[float]] = {}
+        node = client.node
+        for name, srv in REAL_SERVICES.items():
+            node.create_subscription(
+                srv.Event, f"{name}/_service_event", lambda m, n=name: self._real(n, m), qos_profile_system_default
+            )
+        for name, msg_type in REAL_TOPICS.items():
+            node.create_subscription(msg_type, name, lambda m, n=name: self._real(n, None), 10)
+        node.create_subscription(TaskTreeEvent, PROJECTION_TASK_TREE_TOPIC, self._projection, TASK_TREE_QOS)
+
+    def _real(self, name: str, event: object) -> None:
+        stamp = time.time()
+        if event is not None:  # a service event carries the server's own time of the request
+            s = event.info.stamp  # type: ignore[attr-defined]
+            stamp = s.sec + s.nanosec * 1e-9
+        with self._lock:
+            self.real.append((name, stamp))
+
+    def _projection(self, event: TaskTreeEvent) -> None:
+        if event.parent_path:
+            return
+        with self._lock:
+            window = self.windows.setdefault(event.tree_id, [math.inf, -math.inf])
+            for t in (event.created_at, event.started_at, event.ended_at):
+                if not math.isnan(t):
+                    window[0] = min(window[0], t)
+                    window[1] = max(window[1], t)
+
+    def during_projection(self) -> list[tuple[str, float]]:
+        """Real-channel traffic inside any projected run's [created, ended] window."""
+        with self._lock:
+            return [(n, t) for n, t in self.real for lo, hi in self.windows.values() if lo < t < hi]
+
+
+@pytest.fixture(scope="module")
+def system(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[object, Client, RealChannelMonitor]]:
+    log_dir = tmp_path_factory.mktemp("system")
+    with running_system(log_dir, workers=2, projection_runs=4) as (nodes, client):
+        yield nodes, client, RealChannelMonitor(client)
+
+
+@pytest.mark.parametrize(
+    ("fields", "reason"),
+    [
+        ({"object_type": "teapot", "target_location": "table"}, "unknown object type"),
+        ({"object_type": "milk", "target_location": ""}, "no target"),
+        ({"object_type": "milk", "target_location": "roof"}, "unknown target location"),
+        ({"object_type": "milk", "arm": "third"}, "unknown arm"),
+    ],
+)
+def test_bad_goals_get_a_reason(system, fields, reason) -> None:
+    _, client, _ = system
+    result = client.transport(**fields)
+    assert not result.success
+    assert result.failure_type == "invalid-goal"
+    assert reason in result.message
+
+
+@pytest.mark.parametrize(
+    ("frame", "x", "reason"), [("map", math.nan, "NaN"), ("base_footprint", 1.0, "frame 'map'")]
+)
+def test_bad_target_pose_gets_a_reason(system, frame, x, reason) -> None:
+    _, client, _ = system
+    pose = PoseStamped()
+    pose.header.frame_id = frame
+    pose.pose.position.x = x
+    result = client.transport(object_type="milk", target_location="table", target_pose=pose)
+    assert result.failure_type == "invalid-goal" and reason in result.message
+
+
+@pytest.mark.parametrize("object_type", BREAKFAST)
+def test_transport_each_breakfast_object(system, object_type) -> None:
+    _, client, monitor = system
+    result = client.transport(object_type=object_type, target_location="table")
+    assert result.success, f"{object_type}: {result.failure_type}: {result.message}"
+    assert len(result.projection) == 4
+    assert any(r.chosen for r in result.projection)
+    assert {kv.key for kv in result.parameters} >= {"arm", "grasp"}
+    assert result.execution_time > 0.0
+    # Sleepwalking: nothing on a real channel while any projected run was going on.
+    assert monitor.windows, "no projected task tree was published"
+    assert monitor.during_projection() == []
+
+
+def test_second_goal_while_one_runs_is_refused(system) -> None:
+    _, client, _ = system
+    first: list[object] = []
+    worker = threading.Thread(target=lambda: first.append(client.transport(object_type="cup", target_location="table")))
+    worker.start()
+    time.sleep(0.5)
+    second = client.transport(object_type="milk", target_location="table")
+    worker.join(180)
+    assert second.failure_type == "executive-busy"
+    assert first and first[0].failure_type != "executive-busy"  # type: ignore[attr-defined]
+
+
+def test_cancel_mid_run(system) -> None:
+    _, client, _ = system
+    from foresight_interfaces.action import Transport
+    from foresight_ros.cli.action_client import send_goal
+
+    handles: list[object] = []
+    result_box: list[Transport.Result] = []
+
+    def run() -> None:
+        result_box.append(
+            send_goal(
+                client.node, Transport, "/executive/transport",
+                Transport.Goal(object_type="bowl", target_location="table"), timeout=120,
+                on_accepted=handles.append,
+            )
+        )
+
+    worker = threading.Thread(target=run)
+    worker.start()
+    assert wait_until(lambda: bool(handles), 30)
+    time.sleep(0.3)
+    handles[0].cancel_goal_async()  # type: ignore[attr-defined]
+    worker.join(120)
+    assert result_box and result_box[0].failure_type == "canceled"
+    # ... and the executive keeps serving.
+    assert client.transport(object_type="teapot", target_location="table").failure_type == "invalid-goal"
+
+
+def test_dead_perception_fails_in_bounded_time_and_sigterm_stops_all(tmp_path: Path) -> None:
+    with running_system(tmp_path, workers=1, projection_runs=2) as (nodes, client):
+        perception = next(n for n in nodes.nodes if n.name == "perception_stub")
+        perception.signal(signal.SIGKILL)
+        assert perception.wait(5.0) is not None
+        started = time.monotonic()
+        result = client.transport(object_type="milk", target_location="table", timeout=120)
+        elapsed = time.monotonic() - started
+        assert not result.success
+        assert result.failure_type == "backend-unavailable"
+        assert "/perception/detect" in result.message
+        assert elapsed < 60.0
+        codes = nodes.stop(signal.SIGTERM, deadline=5.0)
+        assert all(code is not None for code in codes.values()), f"needed SIGKILL: {codes}"
