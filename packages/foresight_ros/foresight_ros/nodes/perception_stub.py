@@ -7,13 +7,15 @@ distance-dependent position noise, yaw noise and axis flips of box-shaped object
 
 from __future__ import annotations
 
+import random
 import sys
 import threading
 from typing import Any
 
+from foresight.failures import PerceptionObjectNotFound
 from foresight.process_modules import Detection
 from foresight_interfaces.msg import BeliefState as BeliefStateMsg
-from foresight_world.perception import Perception
+from foresight_world.perception import detect_objects
 from foresight_world.world import World
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
@@ -34,17 +36,19 @@ DETECTION_DURATION = 1.0
 class _Detector:
     """The perception part of the process-module protocol over the stub's world copy."""
 
-    def __init__(self, world: World, perception: Perception) -> None:
+    def __init__(self, world: World, seed: int) -> None:
         self._world = world
-        self._perception = perception
+        self._rng = random.Random(seed)
         self.lock = threading.Lock()
-        self.synced = False
         self.robot_time = 0.0
 
     def detect(self, object_type: str) -> list[Detection]:
         with self.lock:
             self.robot_time += DETECTION_DURATION
-            return self._perception.detect(object_type)
+            detections = detect_objects(self._world, object_type, self._rng)
+        if not detections:
+            raise PerceptionObjectNotFound(f"no {object_type} in view")
+        return detections
 
 
 class PerceptionStubNode(Node):
@@ -55,7 +59,7 @@ class PerceptionStubNode(Node):
         scenario = declare(self, "scenario", "breakfast", "Scenario name or YAML path (its furniture)")
         seed = declare(self, "seed", 0, "Seed of the perception noise", int_range=(0, 2**31 - 1))
         self._world = World(scenario, objects=False)
-        self._detector = _Detector(self._world, Perception(self._world, seed=seed))
+        self._detector = _Detector(self._world, seed)
         group = MutuallyExclusiveCallbackGroup()
         self.create_subscription(BeliefStateMsg, GROUND_TRUTH_TOPIC, self._on_truth, LATCHED, callback_group=group)
         self._server = ProcessModuleServer(
@@ -71,7 +75,6 @@ class PerceptionStubNode(Node):
     def _on_truth(self, msg: Any) -> None:
         with self._detector.lock:
             self._world.apply_belief(belief_from_msg(msg))
-            self._detector.synced = True
 
     def destroy_node(self) -> None:
         """Release the world."""

@@ -45,11 +45,11 @@ class Pr2MotionNode(Node):
             self, "real_time_factor", 0.0, "0 = as fast as possible, 1 = the robot's own pace", float_range=(0.0, 100.0)
         )
         self._world = World(scenario)
-        self._reality = RealityEngine(self._world, seed=seed)
+        self._reality = RealityEngine(self._world, rng=seed)
         self._joints = self.create_publisher(JointState, f"{REAL.motion}/joint_states", 10)
         self._base = self.create_publisher(PoseStamped, f"{REAL.motion}/base_pose", LATCHED)
         self._truth = self.create_publisher(BeliefStateMsg, GROUND_TRUTH_TOPIC, LATCHED)
-        self._clock = self.create_publisher(Clock, "/clock", 10)
+        self._clock_publisher = self.create_publisher(Clock, "/clock", 10)
         group = MutuallyExclusiveCallbackGroup()
         self._server = ProcessModuleServer(
             self,
@@ -57,21 +57,21 @@ class Pr2MotionNode(Node):
             REAL,
             group,
             perception=False,
-            clock=lambda: self._reality.clock.now,
+            clock=self._reality.clock.now,
             after_request=self._after_motion,
         )
-        self._published_at = self._reality.clock.now
+        self._published_at = self._reality.clock.now()
         self._publish_state()
         self.get_logger().info(f"pr2_motion ready on {REAL.motion}/ (scenario {scenario}, seed {seed})")
 
     def _after_motion(self, _name: str) -> None:
         if self._rtf > 0.0:  # pace the simulated robot like a real one
-            time.sleep((self._reality.clock.now - self._published_at) / self._rtf)
-        self._published_at = self._reality.clock.now
+            time.sleep((self._reality.clock.now() - self._published_at) / self._rtf)
+        self._published_at = self._reality.clock.now()
         self._publish_state()
 
     def _publish_state(self) -> None:
-        now = self._reality.clock.now
+        now = self._reality.clock.now()
         truth = self._world.ground_truth()
         stamp = seconds_to_stamp(now)
         joints = sorted(truth.joint_positions.items())
@@ -86,7 +86,7 @@ class Pr2MotionNode(Node):
         base.header.stamp = stamp
         self._base.publish(base)
         self._truth.publish(belief_to_msg(truth, now))
-        self._clock.publish(Clock(clock=stamp))
+        self._clock_publisher.publish(Clock(clock=stamp))
 
     def destroy_node(self) -> None:
         """Release the world."""
