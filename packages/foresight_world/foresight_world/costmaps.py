@@ -87,7 +87,7 @@ def costmap(scenario: Scenario, target: Pose, purpose: str) -> tuple[Array, Arra
         raise ValueError(f"unknown costmap purpose {purpose!r} (expected one of {sorted(RINGS)})")
     ring = RINGS[purpose]
     tx, ty = target.position[0], target.position[1]
-    n = int(math.ceil(ring.outer / COSTMAP_RESOLUTION))
+    n = math.ceil(ring.outer / COSTMAP_RESOLUTION)
     offsets = np.arange(-n, n + 1) * COSTMAP_RESOLUTION
     gx, gy = np.meshgrid(tx + offsets, ty + offsets, indexing="ij")
     x, y = gx.ravel(), gy.ravel()

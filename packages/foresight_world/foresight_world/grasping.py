@@ -138,7 +138,8 @@ def grip_zone_points(tool: Pose, opening: float) -> np.ndarray:
     zs = np.linspace(-pr2.FINGER_HEIGHT / 2.0, pr2.FINGER_HEIGHT / 2.0, 3)
     grid = np.stack(np.meshgrid(xs, ys, zs, indexing="ij"), axis=-1).reshape(-1, 3)
     rot = matrix_from_quaternion(tool.orientation)
-    return grid @ rot.T + np.asarray(tool.position)
+    out: np.ndarray = grid @ rot.T + np.asarray(tool.position)
+    return out
 
 
 def points_inside(points: np.ndarray, pose: Pose, otype: ObjectType) -> int:
@@ -153,7 +154,7 @@ def points_inside(points: np.ndarray, pose: Pose, otype: ObjectType) -> int:
     return int(inside.sum())
 
 
-def object_width_along(pose: Pose, otype: ObjectType, direction: Sequence[float]) -> float:
+def object_width_along(pose: Pose, otype: ObjectType, direction: Sequence[float] | np.ndarray) -> float:
     """Extent of the object along a unit ``direction`` in map (what the fingers close on)."""
     rot = matrix_from_quaternion(pose.orientation)
     d = rot.T @ np.asarray(direction, dtype=float)

@@ -187,7 +187,7 @@ class Kinematics:
         """Tool-frame pose in map."""
         return self.arms[arm].fk(torso, joints, base)
 
-    def ik(
+    def ik(  # noqa: PLR0917 - mirrors fk's argument order
         self, arm: str, base: Pose, target: Pose, torso: float, seed: Sequence[float], resample_torso: bool = True
     ) -> IKSolution | None:
         """Solve for a tool pose in map, trying the current torso first, then resampled heights."""

@@ -135,7 +135,6 @@ PARK_CONFIGURATIONS: dict[str, tuple[float, ...]] = {
 }
 """Tucked arms: folded down beside the torso, inside the base footprint (x < 0.18 m) and above the base."""
 
-
 # --- URDF generation ---------------------------------------------------------------------------
 
 _GREY = "0.55 0.55 0.6 1"
@@ -165,7 +164,7 @@ def _link(name: str, shapes: str = "", mass: float = 0.1) -> str:
 _AXES = {"x": "1 0 0", "y": "0 1 0", "z": "0 0 1", "-y": "0 -1 0"}
 
 
-def _joint(
+def _joint(  # noqa: PLR0917 - one URDF joint element
     name: str,
     kind: str,
     parent: str,

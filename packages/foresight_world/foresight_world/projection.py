@@ -82,7 +82,7 @@ class ProjectionEngine:
 
     def navigate(self, pose: Pose) -> None:
         """Teleport the base; raises NavigationPoseUnreachable / NavigationPoseInCollision."""
-        _navigation_checks(self.world, Pose(pose.position[:2] + (0.0,), pose.orientation))
+        _navigation_checks(self.world, Pose((*pose.position[:2], 0.0), pose.orientation))
 
     def move_torso(self, height: float) -> None:
         """Set the torso (clamped to its limits)."""

@@ -132,7 +132,7 @@ class RealityEngine:
         """Drive to ``pose``; arrives with localization error."""
         w = self.world
         start = w.base_pose()
-        goal = Pose(pose.position[:2] + (0.0,), pose.orientation)
+        goal = Pose((*pose.position[:2], 0.0), pose.orientation)
         length = self._path_length(start, goal)
         if length is None:
             raise NavigationPoseUnreachable(f"no path to ({goal.position[0]:.2f}, {goal.position[1]:.2f})")
@@ -193,9 +193,27 @@ class RealityEngine:
             last = q
         self.clock.advance(joint_motion_duration(start, goal))
 
+    def _near(self, arm: str, config: tuple[float, ...], tol: float = 0.15) -> bool:
+        joints = pr2.ARM_JOINTS[arm]
+        return all(
+            abs(math.remainder(self.world.joint_position(n) - v, 2 * math.pi)) < tol
+            for n, v in zip(joints, config, strict=True)
+        )
+
+    def _free_space_move(self, arm: str, goal: dict[str, float], what: str) -> None:
+        """A move out of or into the tucked pose: the arm's motion planner finds a way, only the goal is checked."""
+        w = self.world
+        start = {n: w.joint_position(n) for n in goal}
+        w.set_joint_positions(goal)
+        hits = robot_collisions(w)
+        if hits:
+            w.set_joint_positions(start)
+            raise ManipulationPoseInCollision(f"{arm} arm {what} collides: {hits[0].a}/{hits[0].b}")
+        self.clock.advance(joint_motion_duration(start, goal))
+
     def park_arm(self, arm: str) -> None:
-        """Move the arm to its tucked configuration (collision-checked)."""
-        self._move_joints(arm, dict(zip(pr2.ARM_JOINTS[arm], pr2.PARK_CONFIGURATIONS[arm], strict=True)), "parking")
+        """Move the arm to its tucked configuration (a planned free-space move, goal checked)."""
+        self._free_space_move(arm, dict(zip(pr2.ARM_JOINTS[arm], pr2.PARK_CONFIGURATIONS[arm], strict=True)), "parking")
 
     def move_arm(self, arm: str, waypoints: Sequence[Pose]) -> None:
         """Move through the waypoints along interpolated, collision-checked joint paths."""
@@ -210,7 +228,10 @@ class RealityEngine:
                 if pr2.JOINT_LIMITS[n].continuous:
                     cur = w.joint_position(n)
                     goal[n] = cur + math.remainder(goal[n] - cur, 2 * math.pi)
-            self._move_joints(arm, goal, f"to waypoint {i}")
+            if i == 0 and self._near(arm, pr2.PARK_CONFIGURATIONS[arm]):
+                self._free_space_move(arm, goal, "out of the tucked pose")
+            else:
+                self._move_joints(arm, goal, f"to waypoint {i}")
             reached = w.tool_pose(arm)
             if reached.distance_to(target) > 0.01 or reached.angle_to(target) > 0.09:
                 raise ManipulationGoalNotReached(

@@ -33,7 +33,7 @@ def write_png(path: str | Path, rgb: Image) -> None:
     Path(path).write_bytes(png)
 
 
-def render_view(
+def render_view(  # noqa: PLR0917 - the camera's parameters
     world: World,
     eye: tuple[float, float, float],
     target: tuple[float, float, float],
@@ -58,7 +58,7 @@ def camera_image(world: World, size: tuple[int, int] = (320, 240)) -> Image:
     eye = np.asarray(cam.position)
     target = eye + rot[:, 0]
     v_fov = np.degrees(pr2.CAMERA_FOV[1])
-    return render_view(world, tuple(eye), tuple(target), tuple(rot[:, 2]), size, float(v_fov))  # type: ignore[arg-type]
+    return render_view(world, tuple(eye), tuple(target), tuple(rot[:, 2]), size, float(v_fov))
 
 
 def overview_image(world: World, size: tuple[int, int] = (480, 360), center: Pose | None = None) -> Image:

@@ -204,9 +204,9 @@ def _color(value: Any, where: str) -> tuple[float, float, float, float]:
 
 def _object_types(data: Any) -> dict[str, ObjectType]:
     types = dict(DEFAULT_OBJECT_TYPES)
-    for name, spec in _mapping(data or {}, "object_types").items():
+    for name, raw in _mapping(data or {}, "object_types").items():
         w = f"object_types.{name}"
-        spec = _mapping(spec, w)
+        spec = _mapping(raw, w)
         shape = str(_req(spec, "shape", w))
         if shape not in ("box", "cylinder"):
             raise ScenarioError(f"{w}.shape: expected 'box' or 'cylinder', got {shape!r}")
@@ -241,9 +241,9 @@ def parse_scenario(data: Any, path: Path | None = None) -> Scenario:
     rpose = _mapping(robot.get("pose", {"xy": [0.0, 0.0]}), "robot.pose")
     rx, ry = _floats(_req(rpose, "xy", "robot.pose"), 2, "robot.pose.xy")
     furniture: list[Furniture] = []
-    for i, f in enumerate(_req(d, "furniture", "scenario") or []):
+    for i, raw in enumerate(_req(d, "furniture", "scenario") or []):
         w = f"furniture[{i}]"
-        f = _mapping(f, w)
+        f = _mapping(raw, w)
         size = _floats(_req(f, "size", w), 3, f"{w}.size")
         pos = _floats(_req(f, "position", w), 3, f"{w}.position")
         furniture.append(
@@ -259,9 +259,9 @@ def parse_scenario(data: Any, path: Path | None = None) -> Scenario:
     if len(set(names)) != len(names):
         raise ScenarioError("furniture: names must be unique")
     locations: dict[str, Location] = {}
-    for lname, spec in _mapping(_req(d, "locations", "scenario"), "locations").items():
+    for lname, raw in _mapping(_req(d, "locations", "scenario"), "locations").items():
         w = f"locations.{lname}"
-        spec = _mapping(spec, w)
+        spec = _mapping(raw, w)
         fname = str(_req(spec, "furniture", w))
         if fname not in names:
             raise ScenarioError(f"{w}.furniture: unknown furniture {fname!r}")
@@ -271,9 +271,9 @@ def parse_scenario(data: Any, path: Path | None = None) -> Scenario:
         )
     types = _object_types(d.get("object_types"))
     objects: list[ObjectSpec] = []
-    for i, o in enumerate(_req(d, "objects", "scenario") or []):
+    for i, raw in enumerate(_req(d, "objects", "scenario") or []):
         w = f"objects[{i}]"
-        o = _mapping(o, w)
+        o = _mapping(raw, w)
         tname = str(_req(o, "type", w))
         if tname not in types:
             raise ScenarioError(f"{w}.type: unknown object type {tname!r} (known: {sorted(types)})")

@@ -17,16 +17,18 @@ _TURN_TOLERANCE = 0.1
 
 
 def is_supported(world: World, name: str) -> bool:
-    """Whether a surface lies right under the object's centre and around it (±1.5 cm)."""
+    """Whether a surface lies right under the object's centre and around it (±1.5 cm, less for thin objects)."""
     body = world.bodies[name]
     lo, _ = p.getAABB(body, physicsClientId=world.client)
     x, y, _ = world.object_pose(name).position
-    m = _SUPPORT_MARGIN
+    hx, hy, _ = world.object_type(world.types[name]).half_extents
+    m = min(_SUPPORT_MARGIN, 0.6 * min(hx, hy))  # rays must start inside the object
     offsets = [(0.0, 0.0), (m, 0.0), (-m, 0.0), (0.0, m), (0.0, -m)]
-    starts = [[x + dx, y + dy, lo[2] - 0.001] for dx, dy in offsets]
+    starts = [[x + dx, y + dy, lo[2] + 0.005] for dx, dy in offsets]  # inside: the object's own shape is not hit
     ends = [[x + dx, y + dy, lo[2] - 0.02] for dx, dy in offsets]
-    hits = p.rayTestBatch(starts, ends, physicsClientId=world.client)
-    return all(h[0] not in (-1, body) for h in hits)
+    # All-hits mode: a ray starting inside the object may or may not report the object itself.
+    layers = [p.rayTestBatch(starts, ends, reportHitNumber=k, physicsClientId=world.client) for k in (0, 1)]
+    return all(any(layer[i][0] not in (-1, body) for layer in layers) for i in range(len(starts)))
 
 
 def is_stable(world: World, name: str, pose: Pose | None = None, steps: int = STABILITY_STEPS) -> bool:

@@ -34,7 +34,8 @@ def object_sample_points(pose: Pose, half_extents: tuple[float, float, float], s
     """A 3×3×3 grid (27,3) in map inside the object's bounding box shrunk by ``shrink``."""
     axes = [np.linspace(-h * shrink, h * shrink, 3) for h in half_extents]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    return grid @ matrix_from_quaternion(pose.orientation).T + np.asarray(pose.position)
+    out: np.ndarray = grid @ matrix_from_quaternion(pose.orientation).T + np.asarray(pose.position)
+    return out
 
 
 def in_frustum(camera: Pose, points: np.ndarray) -> np.ndarray:
@@ -46,7 +47,8 @@ def in_frustum(camera: Pose, points: np.ndarray) -> np.ndarray:
         ok = (x > NEAR) & (x < FAR)
         ok &= np.abs(np.arctan2(local[:, 1], x)) <= h / 2.0
         ok &= np.abs(np.arctan2(local[:, 2], x)) <= v / 2.0
-    return ok
+    mask: np.ndarray = ok
+    return mask
 
 
 def visible_fraction(world: World, name: str, camera: Pose | None = None) -> float:

@@ -137,7 +137,7 @@ class World:
         self.bodies[name] = body
         self.types[name] = type_name
         self._present[name] = True
-        return body
+        return int(body)
 
     @staticmethod
     def probe(type_name: str) -> str:

@@ -1,0 +1,121 @@
+import math
+import random
+
+import numpy as np
+import pytest
+from foresight.failures import NavigationPoseInCollision
+from foresight.geometry import Pose
+from foresight_world.collision import base_collisions, robot_collisions
+from foresight_world.costmaps import base_locations, footprint_free
+from foresight_world.grasping import GRASP_TABLE, grasp_pose, pregrasp_pose
+from foresight_world.motion import head_goal
+from foresight_world.projection import ProjectionEngine
+from foresight_world.stability import is_stable
+from foresight_world.visibility import is_visible, visible_fraction
+from foresight_world.world import World
+
+
+def test_base_inside_counter_is_in_collision(world: World):
+    world.set_base_pose(Pose.from_xy_yaw(0.9, 3.5, 0.0))
+    assert any(c.b == "counter" for c in base_collisions(world))
+    engine = ProjectionEngine(world)
+    world.set_base_pose(Pose.from_xy_yaw(2.2, 1.6, 0.0))
+    with pytest.raises(NavigationPoseInCollision):
+        engine.navigate(Pose.from_xy_yaw(0.9, 3.5, 0.0))
+    assert world.base_pose().position[:2] == pytest.approx((2.2, 1.6))
+
+
+def test_free_base_pose_is_not_in_collision(world: World):
+    world.set_base_pose(Pose.from_xy_yaw(2.2, 1.6, 0.3))
+    assert robot_collisions(world) == []
+    ProjectionEngine(world).navigate(Pose.from_xy_yaw(1.0, 2.9, math.pi / 2))
+
+
+def test_footprint_check_matches_furniture():
+    from foresight_world.scenario import load_scenario
+
+    s = load_scenario("breakfast")
+    free = footprint_free(s, np.array([0.9, 0.9, 2.2]), np.array([3.5, 2.9, 1.6]), np.array([0.0, 1.57, 0.0]))
+    assert free.tolist() == [False, True, True]
+
+
+def test_arm_collides_with_furniture(world: World):
+    world.set_base_pose(Pose.from_xy_yaw(0.9, 2.95, math.pi / 2))
+    world.set_joint_positions({"r_shoulder_pan_joint": 0.0, "r_shoulder_lift_joint": 0.9, "r_elbow_flex_joint": 0.0})
+    hits = robot_collisions(world)
+    assert any(h.b == "counter" and h.a.startswith("r_") for h in hits)
+
+
+def test_cup_half_over_edge_is_unstable(world: World):
+    counter = world.scenario.furniture_named("counter")
+    edge_y = counter.position[1] - counter.size[1] / 2.0
+    z = counter.top + 0.05
+    assert is_stable(world, "cup-1", Pose((0.72, edge_y + 0.1, z)))
+    assert not is_stable(world, "cup-1", Pose((0.72, edge_y, z)))
+    assert not is_stable(world, "cup-1", Pose((0.72, edge_y - 0.03, z)))
+    assert world.object_pose("cup-1").position[:2] == pytest.approx((0.72, 3.52))  # world unchanged
+
+
+def test_box_behind_another_box_is_not_visible(world: World):
+    engine = ProjectionEngine(world)
+    engine.navigate(Pose.from_xy_yaw(1.0, 2.6, math.pi / 2))
+    milk = world.object_pose("milk-1")
+    world.set_object_pose("milk-1", Pose((1.0, 3.75, milk.position[2])))
+    world.set_object_pose("cereal-1", Pose((2.0, 3.75, world.object_pose("cereal-1").position[2])))
+    engine.look_at(world.object_pose("milk-1"))
+    assert is_visible(world, "milk-1")
+    # Put the cereal box between the camera and the milk.
+    cam = world.camera_pose().position
+    target = world.object_pose("milk-1").position
+    mid = [cam[i] + 0.6 * (target[i] - cam[i]) for i in range(2)]
+    world.set_object_pose("cereal-1", Pose((mid[0], 3.55, 1.035)))
+    assert visible_fraction(world, "milk-1") < 0.9
+    assert not is_visible(world, "milk-1")
+
+
+def test_object_outside_field_of_view_is_not_visible(world: World):
+    engine = ProjectionEngine(world)
+    engine.navigate(Pose.from_xy_yaw(1.0, 2.6, -math.pi / 2))  # facing away from the counter
+    engine.look_at(Pose((1.0, 1.0, 0.8)))
+    assert visible_fraction(world, "cereal-1") == 0.0
+
+
+def test_head_goal_limits(world: World):
+    world.set_base_pose(Pose.from_xy_yaw(1.0, 2.6, 0.0))
+    pan, tilt = head_goal(world, Pose((1.0, 3.6, 0.9)))
+    assert (
+        pan == pytest.approx(math.atan2(1.0, 0.05 + 0.017), abs=0.01) and tilt > 0
+    )  # pan axis is behind the base centre
+
+
+def test_grasp_table_and_poses():
+    assert GRASP_TABLE["cup"].grasps == ("back", "front", "left-side", "right-side")
+    assert GRASP_TABLE["bowl"].pregrasp_z == 0.2 and GRASP_TABLE["spoon"].opening == 0.04
+    from foresight_world.scenario import DEFAULT_OBJECT_TYPES
+
+    cup = DEFAULT_OBJECT_TYPES["cup"]
+    obj = Pose.from_xy_yaw(1.0, 1.0, 0.0, 1.0)
+    back = grasp_pose(obj, cup, "back")
+    pre = pregrasp_pose(back, "back", GRASP_TABLE["cup"])
+    assert pre.position[0] == pytest.approx(back.position[0] - 0.15)  # backed off along -x
+    top = grasp_pose(obj, DEFAULT_OBJECT_TYPES["spoon"], "top")
+    assert pregrasp_pose(top, "top", GRASP_TABLE["spoon"]).position[2] == pytest.approx(top.position[2] + 0.15)
+
+
+def test_base_locations_are_lazy_free_and_face_target(world: World):
+    target = world.object_pose("cereal-1")
+    poses = []
+    for pose in base_locations(world.scenario, target, "reach", random.Random(1)):
+        poses.append(pose)
+        if len(poses) == 20:
+            break
+    assert len(poses) == 20
+    for pose in poses:
+        world.set_base_pose(pose)
+        assert base_collisions(world) == []
+        d = math.hypot(target.position[0] - pose.position[0], target.position[1] - pose.position[1])
+        assert 0.2 <= d <= 1.0
+        facing = math.atan2(target.position[1] - pose.position[1], target.position[0] - pose.position[0])
+        assert abs(math.remainder(facing - pose.yaw, 2 * math.pi)) < 1e-6
+    again = list(zip(range(20), base_locations(world.scenario, target, "reach", random.Random(1)), strict=False))
+    assert [p for _, p in again] == poses  # reproducible for the same rng
