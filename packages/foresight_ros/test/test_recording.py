@@ -85,7 +85,9 @@ def test_rebuilt_trees_equal_the_live_ones(scenario: dict[str, Any]) -> None:
         rebuilt = rec.tree(tree_id)
         assert rebuilt == tree, tree_id
         assert [n.path for n in rebuilt] == [n.path for n in tree]
-        assert all(r.created_at == n.created_at and r.ended_at == n.ended_at for r, n in zip(rebuilt, tree, strict=True))
+        pairs = zip(rebuilt, tree, strict=True)
+        times = [((r.created_at, r.started_at, r.ended_at), (n.created_at, n.started_at, n.ended_at)) for r, n in pairs]
+        assert all(a == b for a, b in times)
         assert rec.gaps(tree_id) == []
     assert rec.event_topics["real/1"] == TASK_TREE_TOPIC
     assert rec.event_topics["projection/1-1/0"] == PROJECTION_TASK_TREE_TOPIC
@@ -134,8 +136,8 @@ def test_mcap_reader_sees_rosbag2_schemas_encodings_and_qos(scenario: dict[str, 
 
 def test_rosbags_reads_the_bare_mcap(scenario: dict[str, Any]) -> None:
     from rosbags.highlevel import AnyReader
-    from rosbags.rosbag2 import Reader
     from rosbags.interfaces import QosDurability, QosReliability
+    from rosbags.rosbag2 import Reader
 
     with Reader(scenario["path"]) as reader:  # a bare .mcap, no metadata.yaml
         assert reader.message_count == len(scenario["events"])
