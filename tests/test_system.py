@@ -103,9 +103,7 @@ def test_bad_goals_get_a_reason(system, fields, reason) -> None:
     assert reason in result.message
 
 
-@pytest.mark.parametrize(
-    ("frame", "x", "reason"), [("map", math.nan, "NaN"), ("base_footprint", 1.0, "frame 'map'")]
-)
+@pytest.mark.parametrize(("frame", "x", "reason"), [("map", math.nan, "NaN"), ("base_footprint", 1.0, "frame 'map'")])
 def test_bad_target_pose_gets_a_reason(system, frame, x, reason) -> None:
     _, client, _ = system
     pose = PoseStamped()
@@ -152,8 +150,11 @@ def test_cancel_mid_run(system) -> None:
     def run() -> None:
         result_box.append(
             send_goal(
-                client.node, Transport, "/executive/transport",
-                Transport.Goal(object_type="bowl", target_location="table"), timeout=120,
+                client.node,
+                Transport,
+                "/executive/transport",
+                Transport.Goal(object_type="bowl", target_location="table"),
+                timeout=120,
                 on_accepted=handles.append,
             )
         )

@@ -43,7 +43,10 @@ def test_task_tree_event_crosses_processes(processes) -> None:
         node = rclpy.create_node("toolchain_subscriber")
         received: list[TaskTreeEvent] = []
         node.create_subscription(
-            TaskTreeEvent, "/toolchain/task_tree", received.append, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+            TaskTreeEvent,
+            "/toolchain/task_tree",
+            received.append,
+            QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
         )
         executor = SingleThreadedExecutor()
         executor.add_node(node)

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Protocol
 
 from foresight.failures import PlanFailure
 from foresight.geometry import Pose
-from foresight.process_modules import ProcessModules
+from foresight.process_modules import Detection, ProcessModules
 from foresight_interfaces.msg import MotionOutcome
 from foresight_interfaces.srv import Detect, Gripper, LookAt, MoveArm, MoveTorso, Navigate
 from rclpy.callback_groups import CallbackGroup
@@ -18,15 +18,23 @@ from rclpy.service_introspection import ServiceIntrospectionState
 from .channels import Channels
 from .conversions import detection_to_msg, pose_from_stamped
 
-__all__ = ["INVALID_REQUEST", "ProcessModuleServer"]
+__all__ = ["INVALID_REQUEST", "Perceiver", "ProcessModuleServer"]
 
 INVALID_REQUEST = "invalid-request"
 
 
-class ProcessModuleServer:
-    """Motion services (and optionally perception) backed by ``engine``.
+class Perceiver(Protocol):
+    """The perception part of :class:`ProcessModules`."""
 
-    Every request runs ``engine``'s method; a :class:`PlanFailure` becomes an unsuccessful
+    def detect(self, object_type: str) -> list[Detection]:
+        """Perceive objects of ``object_type``."""
+        ...
+
+
+class ProcessModuleServer:
+    """Motion services backed by ``motions`` and/or the detect service backed by ``perception``.
+
+    Every request runs the backend's method; a :class:`PlanFailure` becomes an unsuccessful
     outcome with its kebab-case name. ``clock`` gives the robot's time for durations;
     ``after_request`` runs after each request (e.g. to publish the new robot state).
     """
@@ -34,21 +42,21 @@ class ProcessModuleServer:
     def __init__(
         self,
         node: Node,
-        engine: ProcessModules,
         channels: Channels,
         callback_group: CallbackGroup,
         *,
-        motions: bool = True,
-        perception: bool = True,
+        motions: ProcessModules | None = None,
+        perception: Perceiver | None = None,
         clock: Callable[[], float] | None = None,
         after_request: Callable[[str], None] | None = None,
     ) -> None:
-        self._engine = engine
+        self._motions = motions
+        self._perception = perception
         self._clock = clock
         self._after = after_request
         self.requests: dict[str, int] = {}
         services: list[tuple[type, str, Callable[[Any, Any], Any]]] = []
-        if motions:
+        if motions is not None:
             services += [
                 (Navigate, channels.motion_service("navigate"), self._navigate),
                 (MoveTorso, channels.motion_service("move_torso"), self._move_torso),
@@ -56,7 +64,7 @@ class ProcessModuleServer:
                 (MoveArm, channels.motion_service("move_arm"), self._move_arm),
                 (Gripper, channels.motion_service("gripper"), self._gripper),
             ]
-        if perception:
+        if perception is not None:
             services.append((Detect, channels.perception_service("detect"), self._detect))
         self._services = [
             node.create_service(srv_type, name, callback, callback_group=callback_group)
@@ -67,6 +75,16 @@ class ProcessModuleServer:
             service.configure_introspection(
                 node.get_clock(), qos_profile_services_default, ServiceIntrospectionState.METADATA
             )
+
+    @property
+    def _robot(self) -> ProcessModules:
+        assert self._motions is not None
+        return self._motions
+
+    @property
+    def _perceiver(self) -> Perceiver:
+        assert self._perception is not None
+        return self._perception
 
     def _run(self, name: str, response: Any, action: Callable[[], object]) -> Any:
         self.requests[name] = self.requests.get(name, 0) + 1
@@ -89,30 +107,30 @@ class ProcessModuleServer:
         return response
 
     def _navigate(self, request: Navigate.Request, response: Navigate.Response) -> Any:
-        return self._run("navigate", response, lambda: self._engine.navigate(pose_from_stamped(request.goal)))
+        return self._run("navigate", response, lambda: self._robot.navigate(pose_from_stamped(request.goal)))
 
     def _move_torso(self, request: MoveTorso.Request, response: MoveTorso.Response) -> Any:
-        return self._run("move_torso", response, lambda: self._engine.move_torso(request.height))
+        return self._run("move_torso", response, lambda: self._robot.move_torso(request.height))
 
     def _look_at(self, request: LookAt.Request, response: LookAt.Response) -> Any:
         p = request.target.point
-        return self._run("look_at", response, lambda: self._engine.look_at(Pose((p.x, p.y, p.z))))
+        return self._run("look_at", response, lambda: self._robot.look_at(Pose((p.x, p.y, p.z))))
 
     def _move_arm(self, request: MoveArm.Request, response: MoveArm.Response) -> Any:
         if request.configuration == "park":
-            return self._run("move_arm", response, lambda: self._engine.park_arm(request.arm))
+            return self._run("move_arm", response, lambda: self._robot.park_arm(request.arm))
         if request.configuration:
             return self._run("move_arm", response, lambda: _invalid(f"unknown configuration {request.configuration!r}"))
         waypoints = [pose_from_stamped(w) for w in request.waypoints]
-        return self._run("move_arm", response, lambda: self._engine.move_arm(request.arm, waypoints))
+        return self._run("move_arm", response, lambda: self._robot.move_arm(request.arm, waypoints))
 
     def _gripper(self, request: Gripper.Request, response: Gripper.Response) -> Any:
         if request.command == Gripper.Request.GRIP:
-            return self._run("gripper", response, lambda: self._engine.grip(request.arm, request.effort))
-        return self._run("gripper", response, lambda: self._engine.set_gripper(request.arm, request.opening))
+            return self._run("gripper", response, lambda: self._robot.grip(request.arm, request.effort))
+        return self._run("gripper", response, lambda: self._robot.set_gripper(request.arm, request.opening))
 
     def _detect(self, request: Detect.Request, response: Detect.Response) -> Any:
-        return self._run("detect", response, lambda: self._engine.detect(request.object_type))
+        return self._run("detect", response, lambda: self._perceiver.detect(request.object_type))
 
 
 def _invalid(message: str) -> None:

@@ -63,12 +63,7 @@ class PerceptionStubNode(Node):
         group = MutuallyExclusiveCallbackGroup()
         self.create_subscription(BeliefStateMsg, GROUND_TRUTH_TOPIC, self._on_truth, LATCHED, callback_group=group)
         self._server = ProcessModuleServer(
-            self,
-            self._detector,
-            REAL,
-            group,
-            motions=False,
-            clock=lambda: self._detector.robot_time,  # type: ignore[arg-type]
+            self, REAL, group, perception=self._detector, clock=lambda: self._detector.robot_time
         )
         self.get_logger().info(f"perception_stub ready on {REAL.perception}/detect (seed {seed})")
 

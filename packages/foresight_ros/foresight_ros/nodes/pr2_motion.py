@@ -53,10 +53,9 @@ class Pr2MotionNode(Node):
         group = MutuallyExclusiveCallbackGroup()
         self._server = ProcessModuleServer(
             self,
-            self._reality,
             REAL,
             group,
-            perception=False,
+            motions=self._reality,
             clock=self._reality.clock.now,
             after_request=self._after_motion,
         )

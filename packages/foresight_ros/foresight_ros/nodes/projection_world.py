@@ -36,7 +36,9 @@ class ProjectionWorldNode(Node):
         self._engine = ProjectionEngine(self._world)
         # One world, one thread at a time: all services share a mutually exclusive group.
         group = MutuallyExclusiveCallbackGroup()
-        self._server = ProcessModuleServer(self, self._engine, projection_channels(self.worker), group)
+        self._server = ProcessModuleServer(
+            self, projection_channels(self.worker), group, motions=self._engine, perception=self._engine
+        )
         self.create_service(
             SyncBelief, f"{PROJECTION_PREFIX}/{self.worker}/sync_belief", self._sync, callback_group=group
         )

@@ -1,0 +1,357 @@
+"""``task_tree``: list, show, query, export and replay recorded task trees; watch the live one.
+
+    task_tree list FILE
+    task_tree show FILE [--tree ID | --all] [--path PREFIX] [--depth N] [--no-parameters]
+    task_tree projections FILE [--object milk] [--json]
+    task_tree failures FILE [--tree ID] [--path PREFIX]
+    task_tree export FILE --format json|dot|svg -o OUT [--tree ID]
+    task_tree play FILE [--rate R] [--topics T ...]
+    task_tree watch [--topic /executive/task_tree] [--duration S]
+
+Exit code 0 on success, 1 when the file, a tree or a task cannot be found or read (or
+Graphviz is missing), 2 on usage errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import threading
+import time
+from collections import Counter
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from foresight.render import format_value
+from foresight.task_tree import TaskTree
+
+from ..channels import TASK_TREE_TOPIC
+from ..recording import (
+    Recording,
+    RecordingError,
+    failures_under,
+    message_class,
+    playback_schedule,
+    projection_rows,
+    qos_from_yaml,
+    read_recording,
+    render_task_tree,
+    tree_to_dot,
+)
+
+__all__ = ["main"]
+
+
+class _Usage(Exception):
+    """A usage error found after parsing (exit code 2)."""
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="task_tree", description="Recorded and live Foresight task trees.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("list", help="trees, topics and metadata of a recording")
+    p.add_argument("file", type=Path)
+
+    p = sub.add_parser("show", help="print trees with status, duration, parameters and failures")
+    p.add_argument("file", type=Path)
+    p.add_argument("--tree", help="tree id (default: every real tree)")
+    p.add_argument("--all", action="store_true", help="every tree, projections included")
+    p.add_argument("--path", help="only the subtree at this task path")
+    p.add_argument("--depth", type=int, help="levels below the shown root")
+    p.add_argument("--no-parameters", action="store_true", help="hide parameter lines")
+
+    p = sub.add_parser("projections", help="projection runs: outcome, failures, cost, chosen, parameters")
+    p.add_argument("file", type=Path)
+    p.add_argument("--object", help="only projections of transporting this object type (e.g. milk)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+    p = sub.add_parser("failures", help="the failed tasks of a tree (under a path)")
+    p.add_argument("file", type=Path)
+    p.add_argument("--tree", help="tree id (default: every tree)")
+    p.add_argument("--path", help="only under this task path")
+
+    p = sub.add_parser("export", help="export trees as JSON, Graphviz DOT or SVG")
+    p.add_argument("file", type=Path)
+    p.add_argument("--format", required=True, choices=["json", "dot", "svg"])
+    p.add_argument("-o", "--output", required=True, help="output file, - for stdout")
+    p.add_argument("--tree", action="append", help="tree id (repeatable; default: every tree)")
+
+    p = sub.add_parser("play", help="republish the recorded messages on their topics")
+    p.add_argument("file", type=Path)
+    p.add_argument("--rate", type=float, default=1.0, help="speed factor (2 = twice as fast)")
+    p.add_argument("--topics", nargs="+", help="only these topics")
+    p.add_argument("--wait", type=float, default=2.0, help="seconds to wait for subscribers first")
+
+    p = sub.add_parser("watch", help="print the live tree whenever it changes")
+    p.add_argument("--topic", default=TASK_TREE_TOPIC)
+    p.add_argument("--period", type=float, default=0.25, help="at most one redraw per period, seconds")
+    p.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (0: never)")
+    p.add_argument("--no-parameters", action="store_true", help="hide parameter lines")
+    return parser
+
+
+def _selected(rec: Recording, tree_ids: Sequence[str] | None, every: bool = True) -> list[TaskTree]:
+    if tree_ids:
+        return [rec.tree(t) for t in tree_ids]
+    ids = rec.tree_ids()
+    real = [t for t in ids if t.startswith("real")]
+    return [rec.tree(t) for t in (ids if every or not real else real)]
+
+
+def _warn_incomplete(rec: Recording) -> None:
+    if not rec.complete:
+        print(f"note: {rec.path} is not finished ({rec.error}); showing its complete chunks", file=sys.stderr)
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    rec = read_recording(args.file)
+    _warn_incomplete(rec)
+    print(f"{rec.path}  ({'complete' if rec.complete else 'unfinished'}, {rec.path.stat().st_size} bytes)")
+    for name, values in rec.metadata.items():
+        print(f"metadata {name}: " + ", ".join(f"{k}={v}" for k, v in values.items()))
+    print("topics:")
+    for info in rec.topics.values():
+        print(f"  {info.topic:28s} {info.type_name:40s} {info.messages:6d} msgs")
+    print("trees:")
+    for tree_id in rec.tree_ids():
+        tree = rec.tree(tree_id)
+        root = tree.roots[0] if tree.roots else None
+        status = f"{root.status}" if root else "-"
+        duration = f"{root.duration:.2f}s" if root and root.duration is not None else "-"
+        gaps = rec.gaps(tree_id)
+        lost = f"  MISSING {len(gaps)} events" if gaps else ""
+        events = len(rec.events[tree_id])
+        print(f"  {tree_id:28s} {len(tree):4d} tasks {events:5d} events  {status:10s} {duration:>8s}{lost}")
+    return 0
+
+
+def _cmd_show(args: argparse.Namespace) -> int:
+    rec = read_recording(args.file)
+    _warn_incomplete(rec)
+    trees = _selected(rec, [args.tree] if args.tree else None, every=args.all)
+    if not trees:
+        print(f"{args.file}: no task trees recorded", file=sys.stderr)
+        return 1
+    for i, tree in enumerate(trees):
+        if i:
+            print()
+        print(f"── {tree.tree_id} ──")
+        print(render_task_tree(tree, args.path, depth=args.depth, parameters=not args.no_parameters))
+    return 0
+
+
+def _cmd_projections(args: argparse.Namespace) -> int:
+    rec = read_recording(args.file)
+    _warn_incomplete(rec)
+    rows = projection_rows(rec, args.object)
+    if args.json:
+        print(json.dumps([r.to_data() for r in rows], indent=2))
+        return 0
+    if not rows:
+        what = f" of {args.object}" if args.object else ""
+        print(f"no projection runs{what} in {args.file}")
+        return 0
+    current = None
+    for row in rows:
+        if (row.real_tree, row.projecting_path) != current:
+            current = (row.real_tree, row.projecting_path)
+            print(f"{row.real_tree} {row.projecting_path} (transporting {row.object_type or '?'})")
+            print(f"  {'run':>3s}  {'tree':24s} {'outcome':22s} {'cost':>7s}  {'':6s}  failures")
+        cost = "—" if row.cost is None else f"{row.cost:.3f}"
+        outcome = row.outcome + (f" ({row.failure})" if row.failure else "")
+        failures = ", ".join(f"{n}× {name}" for name, n in Counter(row.failures).items()) or "none"
+        mark = "chosen" if row.chosen else ""
+        missing = "" if row.recorded else "  (tree not recorded)"
+        print(f"  {row.run:3d}  {row.tree_id:24s} {outcome:22s} {cost:>7s}  {mark:6s}  {failures}{missing}")
+        for key, value in row.parameters.items():
+            print(f"         {key:24s} {format_value(value)}")
+    return 0
+
+
+def _cmd_failures(args: argparse.Namespace) -> int:
+    rec = read_recording(args.file)
+    _warn_incomplete(rec)
+    found = 0
+    for tree in _selected(rec, [args.tree] if args.tree else None):
+        if args.path and not args.tree and args.path not in tree:
+            continue  # searching every tree: those without the path have nothing under it
+        for node in failures_under(tree, args.path):
+            leaf = not any(c.status == "failed" for c in node.children)
+            print(f"{tree.tree_id:24s} {node.path:56s} {node.failure_type}{' (leaf)' if leaf else ''}")
+            if node.failure_message:
+                print(f"{'':24s}   {node.failure_message}")
+            found += 1
+    if not found:
+        print("no failures")
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    rec = read_recording(args.file)
+    _warn_incomplete(rec)
+    trees = _selected(rec, args.tree)
+    if args.format == "json":
+        text = json.dumps(
+            {"file": str(rec.path), "metadata": rec.metadata, "trees": [t.to_data() for t in trees]}, indent=1
+        )
+        data = (text + "\n").encode()
+    else:
+        dot = tree_to_dot(trees)
+        if args.format == "dot":
+            data = dot.encode()
+        else:
+            binary = shutil.which("dot")
+            if binary is None:
+                raise RecordingError("Graphviz is not installed (no `dot` on PATH): use --format dot, or install it")
+            done = subprocess.run([binary, "-Tsvg"], input=dot.encode(), capture_output=True, timeout=120, check=False)
+            if done.returncode != 0:
+                raise RecordingError(f"dot failed: {done.stderr.decode().strip()}")
+            data = done.stdout
+    if args.output == "-":
+        sys.stdout.buffer.write(data)
+    else:
+        Path(args.output).write_bytes(data)
+        print(f"wrote {len(trees)} trees to {args.output}", file=sys.stderr)
+    return 0
+
+
+def _cmd_play(args: argparse.Namespace) -> int:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    rec = read_recording(args.file, keep_messages=True)
+    _warn_incomplete(rec)
+    if args.rate <= 0:
+        raise _Usage("--rate must be positive")
+    topics = [t for t in rec.topics if args.topics is None or t in args.topics]
+    unknown = sorted(set(args.topics or []) - set(rec.topics))
+    if unknown:
+        raise RecordingError(f"topics not in {args.file}: {', '.join(unknown)}")
+    rclpy.init()
+    try:
+        node = rclpy.create_node("task_tree_play")
+        publishers = {
+            t: node.create_publisher(
+                message_class(rec.topics[t].type_name),
+                t,
+                qos_from_yaml(rec.topics[t].metadata.get("offered_qos_profiles", "")),
+            )
+            for t in topics
+        }
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        deadline = time.monotonic() + args.wait
+        while time.monotonic() < deadline and any(p.get_subscription_count() == 0 for p in publishers.values()):
+            executor.spin_once(timeout_sec=0.05)
+        start = time.monotonic()
+        count = 0
+        for offset, topic, data in playback_schedule(rec, args.rate, topics):
+            delay = start + offset - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            publishers[topic].publish(data)
+            count += 1
+        executor.spin_once(timeout_sec=0.2)  # let reliable writers hand the last samples over
+        print(f"played {count} messages on {len(topics)} topics in {time.monotonic() - start:.2f}s", file=sys.stderr)
+        node.destroy_node()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        rclpy.try_shutdown()
+    return 0
+
+
+def _cmd_watch(args: argparse.Namespace) -> int:
+    import rclpy
+    from foresight_interfaces.msg import TaskTreeEvent
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+    from ..conversions import event_from_msg
+    from ..task_tree_publisher import TASK_TREE_QOS
+
+    events: dict[str, list[dict[str, Any]]] = {}
+    lock = threading.Lock()
+    changed: set[str] = set()
+
+    def on_event(msg: Any) -> None:
+        event = event_from_msg(msg)
+        with lock:
+            events.setdefault(event["tree_id"], []).append(event)
+            changed.add(event["tree_id"])
+
+    clear = sys.stdout.isatty()
+    rclpy.init()
+    try:
+        node = rclpy.create_node("task_tree_watch")
+        node.create_subscription(TaskTreeEvent, args.topic, on_event, TASK_TREE_QOS)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        print(f"watching {args.topic} (Ctrl-C to stop)", flush=True)
+        stop = time.monotonic() + args.duration if args.duration > 0 else float("inf")
+        next_draw = 0.0
+        while time.monotonic() < stop:
+            executor.spin_once(timeout_sec=0.05)
+            if time.monotonic() < next_draw:
+                continue
+            with lock:
+                dirty = sorted(changed)
+                changed.clear()
+                snapshot = {t: sorted(events[t], key=lambda e: int(e["sequence"])) for t in dirty}
+            for tree_id, tree_events in snapshot.items():
+                tree = TaskTree.from_events(tree_events, tree_id=tree_id)
+                if clear:
+                    print("\033[2J\033[H", end="")
+                print(f"── {tree_id} ({len(tree_events)} events) ──")
+                print(render_task_tree(tree, parameters=not args.no_parameters), flush=True)
+            next_draw = time.monotonic() + args.period
+        node.destroy_node()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        rclpy.try_shutdown()
+    return 0
+
+
+_COMMANDS = {
+    "list": _cmd_list,
+    "show": _cmd_show,
+    "projections": _cmd_projections,
+    "failures": _cmd_failures,
+    "export": _cmd_export,
+    "play": _cmd_play,
+    "watch": _cmd_watch,
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point."""
+    raw = list(argv if argv is not None else sys.argv)
+    try:
+        from rclpy.utilities import remove_ros_args
+
+        raw = remove_ros_args(raw)
+    except ImportError:  # reading files needs no ROS arguments
+        pass
+    try:
+        args = _parser().parse_args(raw[1:])
+    except SystemExit as e:
+        return int(e.code or 0)
+    try:
+        return _COMMANDS[args.command](args)
+    except _Usage as e:
+        print(f"task_tree: {e}", file=sys.stderr)
+        return 2
+    except RecordingError as e:
+        print(f"task_tree: {e}", file=sys.stderr)
+        return 1
+    except BrokenPipeError:  # e.g. piped into head
+        return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
