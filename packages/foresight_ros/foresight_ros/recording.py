@@ -499,9 +499,9 @@ def render_task_tree(
     tree: TaskTree, path: str | None = None, *, depth: int | None = None, parameters: bool = True
 ) -> str:
     """Unicode tree: mark, name, status, duration, failure, and parameter lines (optional)."""
-    roots = [tree.get(path)] if path else list(tree.roots)
     if path and path not in tree:
         raise RecordingError(f"no task {path!r} in tree {tree.tree_id!r}")
+    roots = [tree.get(path)] if path else list(tree.roots)
     lines: list[str] = []
 
     def visit(node: TaskNode, prefix: str, connector: str, child_prefix: str, level: int) -> None:
