@@ -26,7 +26,10 @@ furniture:
 locations:
   counter: {furniture: counter, x: [0.05, 1.75], y: [3.45, 3.95]}
   sink-area: {furniture: sink-rim-front, x: [1.82, 2.58], y: [3.41, 3.49]}
-  table: {furniture: table, x: [0.05, 0.75], y: [1.05, 2.15]}
+  # Only the outer band of the table top: the table stands against the left wall, so poses
+  # deeper than x 0.3 are rarely reachable from a free base pose (random delivery targets there,
+  # after the constant target failed or was taken by another object, made the bowl undeliverable).
+  table: {furniture: table, x: [0.3, 0.75], y: [1.05, 2.15]}
 objects:
   - {name: milk-1, type: milk, location: counter, xy: [0.25, 3.6], yaw: -1.5708}
   - {name: cup-1, type: cup, location: counter, xy: [0.72, 3.52], yaw: 0.0}
