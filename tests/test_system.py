@@ -92,7 +92,7 @@ def system(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[object, C
         ({"object_type": "teapot", "target_location": "table"}, "unknown object type"),
         ({"object_type": "milk", "target_location": ""}, "no target"),
         ({"object_type": "milk", "target_location": "roof"}, "unknown target location"),
-        ({"object_type": "milk", "arm": "third"}, "unknown arm"),
+        ({"object_type": "milk", "target_location": "table", "arm": "third"}, "unknown arm"),
     ],
 )
 def test_bad_goals_get_a_reason(system, fields, reason) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -10,6 +11,9 @@ from rclpy.action import ActionClient
 from rclpy.node import Node
 
 __all__ = ["GoalRejected", "GoalTimeout", "send_goal"]
+
+_ANSWER_WAIT = 3.0
+"""Seconds to wait for a goal response before sending the goal again."""
 
 
 class GoalRejected(RuntimeError):
@@ -40,19 +44,12 @@ def send_goal(
     try:
         if not client.wait_for_server(timeout_sec=server_timeout):
             raise GoalTimeout(f"no action server {name} after {server_timeout:.0f} s")
-        done = threading.Event()
-        sent = client.send_goal_async(
-            goal, feedback_callback=(lambda msg: feedback(msg.feedback)) if feedback else None
-        )
-        sent.add_done_callback(lambda _: done.set())
-        if not done.wait(server_timeout):
-            raise GoalTimeout(f"{name} did not answer the goal request")
-        handle = sent.result()
-        if handle is None or not handle.accepted:
+        handle = _send(client, goal, feedback, server_timeout)
+        if not handle.accepted:
             raise GoalRejected(f"{name} rejected the goal")
+        done = threading.Event()
         if on_accepted is not None:
             on_accepted(handle)
-        done.clear()
         result_future = handle.get_result_async()
         result_future.add_done_callback(lambda _: done.set())
         if not done.wait(timeout):
@@ -61,3 +58,24 @@ def send_goal(
         return result_future.result().result
     finally:
         client.destroy()
+
+
+def _send(client: ActionClient, goal: Any, feedback: Callable[[Any], None] | None, timeout: float) -> Any:
+    """Send the goal; resend when no answer comes.
+
+    ``wait_for_server`` only says the client sees the server; the server may not see the
+    client's request writer yet, and a request sent then is lost. A resend gets a new goal id.
+    """
+    callback = (lambda msg: feedback(msg.feedback)) if feedback else None
+    end = time.monotonic() + timeout
+    while True:
+        done = threading.Event()
+        sent = client.send_goal_async(goal, feedback_callback=callback)
+        sent.add_done_callback(lambda _: done.set())
+        if done.wait(min(_ANSWER_WAIT, max(0.1, end - time.monotonic()))):
+            handle = sent.result()
+            if handle is None:
+                raise GoalRejected("the goal request failed")
+            return handle
+        if time.monotonic() >= end:
+            raise GoalTimeout(f"{client._action_name} did not answer the goal request")  # noqa: SLF001
