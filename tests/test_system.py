@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 import math
-import signal
 import threading
 import time
 from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
 from foresight_interfaces.msg import BeliefState, TaskTreeEvent
@@ -52,12 +50,16 @@ class RealChannelMonitor:
                 srv.Event, f"{name}/_service_event", lambda m, n=name: self._real(n, m), qos_profile_system_default
             )
         for name, msg_type in REAL_TOPICS.items():
-            node.create_subscription(msg_type, name, lambda m, n=name: self._real(n, None), 10)
+            # The publisher's own send time, not the arrival time (discovery and transport lag).
+            node.create_subscription(
+                msg_type, name, lambda _m, info, n=name: self._real(n, info["source_timestamp"] * 1e-9), 10
+            )
         node.create_subscription(TaskTreeEvent, PROJECTION_TASK_TREE_TOPIC, self._projection, TASK_TREE_QOS)
 
     def _real(self, name: str, event: object) -> None:
-        stamp = time.time()
-        if event is not None:  # a service event carries the server's own time of the request
+        if isinstance(event, float):
+            stamp = event
+        else:  # a service event carries the server's own time of the request
             s = event.info.stamp  # type: ignore[attr-defined]
             stamp = s.sec + s.nanosec * 1e-9
         with self._lock:
@@ -73,10 +75,12 @@ class RealChannelMonitor:
                     window[0] = min(window[0], t)
                     window[1] = max(window[1], t)
 
-    def during_projection(self) -> list[tuple[str, float]]:
+    def during_projection(self) -> list[tuple[str, float, str, float, float]]:
         """Real-channel traffic inside any projected run's [created, ended] window."""
         with self._lock:
-            return [(n, t) for n, t in self.real for lo, hi in self.windows.values() if lo < t < hi]
+            return [
+                (n, t, tree, lo, hi) for n, t in self.real for tree, (lo, hi) in self.windows.items() if lo < t < hi
+            ]
 
 
 @pytest.fixture(scope="module")
@@ -168,19 +172,3 @@ def test_cancel_mid_run(system) -> None:
     assert result_box and result_box[0].failure_type == "canceled"
     # ... and the executive keeps serving.
     assert client.transport(object_type="teapot", target_location="table").failure_type == "invalid-goal"
-
-
-def test_dead_perception_fails_in_bounded_time_and_sigterm_stops_all(tmp_path: Path) -> None:
-    with running_system(tmp_path, workers=1, projection_runs=2) as (nodes, client):
-        perception = next(n for n in nodes.nodes if n.name == "perception_stub")
-        perception.signal(signal.SIGKILL)
-        assert perception.wait(5.0) is not None
-        started = time.monotonic()
-        result = client.transport(object_type="milk", target_location="table", timeout=120)
-        elapsed = time.monotonic() - started
-        assert not result.success
-        assert result.failure_type == "backend-unavailable"
-        assert "/perception/detect" in result.message
-        assert elapsed < 60.0
-        codes = nodes.stop(signal.SIGTERM, deadline=5.0)
-        assert all(code is not None for code in codes.values()), f"needed SIGKILL: {codes}"

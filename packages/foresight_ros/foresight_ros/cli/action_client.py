@@ -40,24 +40,38 @@ def send_goal(
     Returns the result message (``.result``'s content) and raises :class:`GoalRejected` or
     :class:`GoalTimeout`; ``on_accepted`` gets the goal handle (e.g. to cancel it).
     """
-    client = ActionClient(node, action_type, name)
-    try:
-        if not client.wait_for_server(timeout_sec=server_timeout):
-            raise GoalTimeout(f"no action server {name} after {server_timeout:.0f} s")
-        handle = _send(client, goal, feedback, server_timeout)
-        if not handle.accepted:
-            raise GoalRejected(f"{name} rejected the goal")
-        done = threading.Event()
-        if on_accepted is not None:
-            on_accepted(handle)
-        result_future = handle.get_result_async()
-        result_future.add_done_callback(lambda _: done.set())
-        if not done.wait(timeout):
-            handle.cancel_goal_async()
-            raise GoalTimeout(f"{name} gave no result within {timeout:.0f} s")
-        return result_future.result().result
-    finally:
-        client.destroy()
+    client = _client(node, action_type, name)
+    if not client.wait_for_server(timeout_sec=server_timeout):
+        raise GoalTimeout(f"no action server {name} after {server_timeout:.0f} s")
+    handle = _send(client, goal, feedback, server_timeout)
+    if not handle.accepted:
+        raise GoalRejected(f"{name} rejected the goal")
+    done = threading.Event()
+    if on_accepted is not None:
+        on_accepted(handle)
+    result_future = handle.get_result_async()
+    result_future.add_done_callback(lambda _: done.set())
+    if not done.wait(timeout):
+        handle.cancel_goal_async()
+        raise GoalTimeout(f"{name} gave no result within {timeout:.0f} s")
+    return result_future.result().result
+
+
+_CLIENTS: dict[tuple[int, str], ActionClient] = {}
+_CLIENTS_LOCK = threading.Lock()
+
+
+def _client(node: Node, action_type: Any, name: str) -> ActionClient:
+    """One action client per node and action, kept for the node's life.
+
+    Destroying a client while the node's executor spins in another thread can make that
+    executor fail on the client's pending feedback, so clients are reused instead.
+    """
+    with _CLIENTS_LOCK:
+        key = (id(node), name)
+        if key not in _CLIENTS:
+            _CLIENTS[key] = ActionClient(node, action_type, name)
+        return _CLIENTS[key]
 
 
 def _send(client: ActionClient, goal: Any, feedback: Callable[[Any], None] | None, timeout: float) -> Any:
@@ -71,11 +85,11 @@ def _send(client: ActionClient, goal: Any, feedback: Callable[[Any], None] | Non
     while True:
         done = threading.Event()
         sent = client.send_goal_async(goal, feedback_callback=callback)
-        sent.add_done_callback(lambda _: done.set())
+        sent.add_done_callback(lambda _, answered=done: answered.set())
         if done.wait(min(_ANSWER_WAIT, max(0.1, end - time.monotonic()))):
             handle = sent.result()
             if handle is None:
                 raise GoalRejected("the goal request failed")
             return handle
         if time.monotonic() >= end:
-            raise GoalTimeout(f"{client._action_name} did not answer the goal request")  # noqa: SLF001
+            raise GoalTimeout(f"{client._action_name} did not answer the goal request")
