@@ -39,9 +39,14 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def start_system(nodes: NodeSet, scenario: str, workers: int, seed: int, projection_runs: int) -> None:
-    """Start the reality stand-in, perception, ``workers`` projection worlds and the executive."""
+def start_system(
+    nodes: NodeSet, scenario: str, workers: int, seed: int, projection_runs: int, *, recording: Path | None = None
+) -> None:
+    """Start the reality stand-in, perception, ``workers`` projection worlds, the executive and,
+    with ``recording``, the task-tree recorder writing that MCAP file."""
     common = ["-p", f"scenario:={scenario}"]
+    if recording is not None:
+        nodes.start("task_tree_recorder", ros_args=[*common, "-p", f"seed:={seed}", "-p", f"output:={recording}"])
     nodes.start("pr2_motion", ros_args=[*common, "-p", f"seed:={seed}"])
     nodes.start("perception_stub", ros_args=[*common, "-p", f"seed:={seed + 1}"])
     names = [f"w{i}" for i in range(workers)]
@@ -97,7 +102,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     started = time.monotonic()
     print(f"demo: run folder {run_dir}", flush=True)
     with nodes.running():
-        start_system(nodes, args.scenario, args.workers, args.seed, args.projection_runs)
+        recording = (run_dir / "task_trees.mcap").resolve()
+        start_system(nodes, args.scenario, args.workers, args.seed, args.projection_runs, recording=recording)
         rclpy.init()
         node = rclpy.create_node("demo")
         executor = SingleThreadedExecutor()
@@ -136,6 +142,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(results_table(result))
     print()
     print(f"{result.message}; wall time {time.monotonic() - started:.1f} s; logs in {nodes.log_dir}")
+    print(f"task trees: {result.recording} (task_tree projections {result.recording} --object milk)")
     (run_dir / "results.json").write_text(
         json.dumps(
             [
