@@ -66,6 +66,7 @@ def start_system(
             f"projection_runs:={projection_runs}",
             "-p",
             f"projection_workers:=[{','.join(names)}]",
+            *(["-p", f"recording:={recording}"] if recording is not None else []),
         ],
     )
 
