@@ -18,7 +18,7 @@ from rclpy.node import Node
 from .channels import Channels
 from .conversions import detection_from_msg, pose_to_point_stamped, pose_to_stamped
 
-__all__ = ["BackendUnavailable", "RosProcessModules"]
+__all__ = ["BackendUnavailable", "RosProcessModules", "call_service"]
 
 
 class BackendUnavailable(RuntimeError):
@@ -61,19 +61,8 @@ class RosProcessModules:
         self._clients.clear()
 
     def _call(self, key: str, request: Any) -> Any:
-        client = self._clients[key]
-        if not client.service_is_ready() and not client.wait_for_service(timeout_sec=self._timeout):
-            raise BackendUnavailable(f"{client.srv_name} is not available (waited {self._timeout:.1f} s)")
-        done = threading.Event()
-        future = client.call_async(request)
-        future.add_done_callback(lambda _: done.set())
         self.requests += 1
-        if not done.wait(self._timeout):
-            client.remove_pending_request(future)
-            raise BackendUnavailable(f"{client.srv_name} did not answer within {self._timeout:.1f} s")
-        response = future.result()
-        if response is None:
-            raise BackendUnavailable(f"{client.srv_name} call failed: {future.exception()}")
+        response = call_service(self._clients[key], request, self._timeout)
         self.robot_time += response.outcome.duration
         _raise_on_failure(response.outcome)
         return response
@@ -110,6 +99,25 @@ class RosProcessModules:
     def grip(self, arm: str, effort: float) -> None:
         """Close ``arm``'s gripper with ``effort``."""
         self._call("gripper", Gripper.Request(arm=arm, command=Gripper.Request.GRIP, effort=float(effort)))
+
+
+def call_service(client: Client, request: Any, timeout: float) -> Any:
+    """Call a service from a thread other than the executor's; every wait is bounded by ``timeout``.
+
+    Raises :class:`BackendUnavailable` when the service is not there, does not answer, or fails.
+    """
+    if not client.service_is_ready() and not client.wait_for_service(timeout_sec=timeout):
+        raise BackendUnavailable(f"{client.srv_name} is not available (waited {timeout:.1f} s)")
+    done = threading.Event()
+    future = client.call_async(request)
+    future.add_done_callback(lambda _: done.set())
+    if not done.wait(timeout):
+        client.remove_pending_request(future)
+        raise BackendUnavailable(f"{client.srv_name} did not answer within {timeout:.1f} s")
+    response = future.result()
+    if response is None:
+        raise BackendUnavailable(f"{client.srv_name} call failed: {future.exception()}")
+    return response
 
 
 def _raise_on_failure(outcome: MotionOutcome) -> None:

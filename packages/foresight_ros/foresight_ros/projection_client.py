@@ -22,7 +22,7 @@ from rclpy.node import Node
 
 from .channels import PROJECTION_PREFIX, projection_channels
 from .conversions import belief_to_msg
-from .process_module_client import BackendUnavailable, RosProcessModules
+from .process_module_client import BackendUnavailable, RosProcessModules, call_service
 
 __all__ = ["RosProjection"]
 
@@ -82,16 +82,9 @@ class RosProjection:
             self._free.put(worker)
 
     def _reset(self, worker: str, belief: BeliefState) -> None:
-        client = self._sync[worker]
-        if not client.service_is_ready() and not client.wait_for_service(timeout_sec=self._timeout):
-            raise BackendUnavailable(f"projection worker {worker} is not available ({client.srv_name})")
-        done = threading.Event()
-        future = client.call_async(SyncBelief.Request(belief=belief_to_msg(belief)))
-        future.add_done_callback(lambda _: done.set())
-        if not done.wait(self._timeout):
-            client.remove_pending_request(future)
-            raise BackendUnavailable(f"projection worker {worker} did not sync within {self._timeout:.1f} s")
-        response = future.result()
-        if response is None or not response.success:
-            message = "no response" if response is None else response.message
-            raise BackendUnavailable(f"projection worker {worker} could not sync: {message}")
+        try:
+            response = call_service(self._sync[worker], SyncBelief.Request(belief=belief_to_msg(belief)), self._timeout)
+        except BackendUnavailable as e:
+            raise BackendUnavailable(f"projection worker {worker}: {e}") from e
+        if not response.success:
+            raise BackendUnavailable(f"projection worker {worker} could not sync: {response.message}")
