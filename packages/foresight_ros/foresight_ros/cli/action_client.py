@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
+import rclpy
 from rclpy.action import ActionClient
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-__all__ = ["GoalRejected", "GoalTimeout", "send_goal"]
+__all__ = ["GoalRejected", "GoalTimeout", "send_goal", "spinning_node"]
 
 _ANSWER_WAIT = 3.0
 """Seconds to wait for a goal response before sending the goal again."""
@@ -22,6 +25,24 @@ class GoalRejected(RuntimeError):
 
 class GoalTimeout(TimeoutError):
     """No server, no answer or no result in time."""
+
+
+@contextmanager
+def spinning_node(name: str) -> Iterator[Node]:
+    """rclpy initialised and a node spun in a background thread; all of it shut down on exit."""
+    rclpy.init()
+    node = rclpy.create_node(name)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    try:
+        yield node
+    finally:
+        executor.shutdown()
+        spinner.join(5.0)  # a spin thread still in rcl at interpreter exit aborts the process
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 def send_goal(

@@ -12,18 +12,15 @@ import argparse
 import json
 import os
 import sys
-import threading
 import time
 from collections.abc import Sequence
 from datetime import datetime
 from pathlib import Path
 
-import rclpy
 from foresight_interfaces.action import SetTable
-from rclpy.executors import SingleThreadedExecutor
 
 from ..launcher import NodeSet
-from .action_client import GoalRejected, GoalTimeout, send_goal
+from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
 
 __all__ = ["main", "results_table", "start_system"]
 
@@ -105,12 +102,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     with nodes.running():
         recording = (run_dir / "task_trees.mcap").resolve()
         start_system(nodes, args.scenario, args.workers, args.seed, args.projection_runs, recording=recording)
-        rclpy.init()
-        node = rclpy.create_node("demo")
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        spinner = threading.Thread(target=executor.spin, daemon=True)
-        spinner.start()
         current = [""]
 
         def progress(feedback: SetTable.Feedback) -> None:
@@ -119,26 +110,22 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"[{feedback.index + 1}/{feedback.total}] transporting {feedback.object_type} ...", flush=True)
 
         try:
-            goal = SetTable.Goal(projection_runs=args.projection_runs)
-            result = send_goal(
-                node,
-                SetTable,
-                "/executive/set_table",
-                goal,
-                timeout=args.timeout,
-                server_timeout=60.0,
-                feedback=progress,
-            )
+            with spinning_node("demo") as node:
+                result = send_goal(
+                    node,
+                    SetTable,
+                    "/executive/set_table",
+                    SetTable.Goal(projection_runs=args.projection_runs),
+                    timeout=args.timeout,
+                    server_timeout=60.0,
+                    feedback=progress,
+                )
         except (GoalRejected, GoalTimeout) as error:
             dead = ", ".join(n.name for n in nodes.dead())
             print(
                 f"demo: {error}" + (f" (nodes that died: {dead}; see {nodes.log_dir})" if dead else ""), file=sys.stderr
             )
             return 2
-        finally:
-            executor.shutdown()
-            node.destroy_node()
-            rclpy.try_shutdown()
     print()
     print(results_table(result))
     print()

@@ -9,14 +9,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import threading
 from collections.abc import Sequence
 
 import rclpy
 from foresight_interfaces.action import Transport
-from rclpy.executors import SingleThreadedExecutor
 
-from .action_client import GoalRejected, GoalTimeout, send_goal
+from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
 
 __all__ = ["main"]
 
@@ -45,12 +43,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         grasp=args.grasp,
         projection_runs=args.runs,
     )
-    rclpy.init()
-    node = rclpy.create_node("transport_cli")
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
     last = [""]
 
     def show(feedback: Transport.Feedback) -> None:
@@ -62,16 +54,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             last[0] = line
 
     try:
-        result = send_goal(node, Transport, "/executive/transport", goal, timeout=args.timeout, feedback=show)
+        with spinning_node("transport_cli") as node:
+            result = send_goal(node, Transport, "/executive/transport", goal, timeout=args.timeout, feedback=show)
     except (GoalRejected, GoalTimeout) as error:
         print(f"transport: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
     if args.json:
         print(json.dumps(_result_data(result), indent=2))
     else:
