@@ -33,7 +33,7 @@ from .knowledge import WorldKnowledge
 from .language import current_context, current_task, run_task, task, use_context
 from .plain import PlainData, to_plain
 from .process_modules import ProcessModules
-from .task_tree import TaskStatus, TaskTree
+from .task_tree import TaskTree, leaf_failures
 
 __all__ = [
     "FETCH_AND_DELIVER_PARAMETERS",
@@ -133,15 +133,6 @@ class ProjectionOutcome:
         }
 
 
-def _leaf_failures(tree: TaskTree) -> list[str]:
-    """Failure names of failed tasks none of whose children failed (where failures arose)."""
-    return [
-        n.failure_type
-        for n in tree
-        if n.status == TaskStatus.FAILED and not any(c.status == TaskStatus.FAILED for c in n.children)
-    ]
-
-
 def _project_once(
     ctx: PlanContext,
     *,
@@ -236,7 +227,7 @@ def with_projected_task_tree(
                     run_index=i,
                     outcome="failed" if failure is not None else "succeeded",
                     failure="" if failure is None else failure.name,
-                    failures=_leaf_failures(tree),
+                    failures=leaf_failures(tree),
                     cost=run_cost,
                     parameters=params or {},
                     tree=tree,

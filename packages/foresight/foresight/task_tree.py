@@ -23,7 +23,7 @@ from .designators import Designator
 from .failures import PlanFailure, failure_from_name
 from .plain import PlainData, from_plain, to_plain
 
-__all__ = ["EVENT_FIELDS", "TaskEvent", "TaskListener", "TaskNode", "TaskStatus", "TaskTree"]
+__all__ = ["EVENT_FIELDS", "TaskEvent", "TaskListener", "TaskNode", "TaskStatus", "TaskTree", "leaf_failures"]
 
 TaskEvent = dict[str, Any]
 """One task-tree event (see :data:`EVENT_FIELDS`)."""
@@ -338,3 +338,15 @@ def _apply_state(node: TaskNode, event: Mapping[str, Any]) -> None:
     node.created_at = event.get("created_at")
     node.started_at = event.get("started_at")
     node.ended_at = event.get("ended_at")
+
+
+def leaf_failures(tree: TaskTree, under: str | None = None) -> list[str]:
+    """Failure names where failures arose: failed tasks (at or below ``under``) none of whose children failed."""
+    prefix = None if under is None else under + "/"
+    return [
+        n.failure_type
+        for n in tree
+        if n.status == TaskStatus.FAILED
+        and (prefix is None or n.path == under or n.path.startswith(prefix))
+        and not any(c.status == TaskStatus.FAILED for c in n.children)
+    ]

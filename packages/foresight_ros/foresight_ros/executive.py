@@ -22,7 +22,7 @@ from foresight.failures import PlanFailure
 from foresight.knowledge import WorldKnowledge
 from foresight.language import TaskCanceled
 from foresight.plans.transporting import TransportResult, transport
-from foresight.task_tree import TaskStatus, TaskTree
+from foresight.task_tree import TaskTree, leaf_failures
 from foresight_interfaces.action import SetTable, Transport
 from foresight_interfaces.msg import ObjectResult, ProjectionRun
 from geometry_msgs.msg import PoseStamped
@@ -38,7 +38,7 @@ from .process_module_client import BackendUnavailable, RosProcessModules
 from .projection_client import RosProjection
 from .task_tree_publisher import TaskTreePublisher
 
-__all__ = ["Executive", "ExecutiveConfig", "leaf_failures"]
+__all__ = ["Executive", "ExecutiveConfig"]
 
 BUSY = "executive-busy"
 INVALID_GOAL = "invalid-goal"
@@ -56,18 +56,6 @@ class ExecutiveConfig:
     set_table_order: tuple[str, ...] = ("milk", "cup", "cereal", "bowl", "spoon")
     target_location: str = "table"
     recording: str = ""
-
-
-def leaf_failures(tree: TaskTree, under: str | None = None) -> list[str]:
-    """Failure names where failures arose: failed tasks none of whose children failed."""
-    prefix = None if under is None else under + "/"
-    return [
-        n.failure_type
-        for n in tree
-        if n.status == TaskStatus.FAILED
-        and (prefix is None or n.path == under or n.path.startswith(prefix))
-        and not any(c.status == TaskStatus.FAILED for c in n.children)
-    ]
 
 
 class Executive:
