@@ -17,7 +17,8 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="session", autouse=True)
 def private_ros_domain() -> Iterator[str]:
     """Keep DDS on loopback and on a domain of this test run only."""
-    domain = os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or str(100 + os.getpid() % 100)
+    # IDs above 101 put DDS ports into the ephemeral port range (random discovery failures).
+    domain = os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or str(51 + os.getpid() % 50)
     os.environ["ROS_DOMAIN_ID"] = domain
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     yield domain

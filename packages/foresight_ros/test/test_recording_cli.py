@@ -101,7 +101,7 @@ def test_errors_and_exit_codes(recorded: dict[str, Any], capsys: pytest.CaptureF
 def test_play_is_seen_by_watch(recorded: dict[str, Any]) -> None:
     if not BIN.exists():
         pytest.skip(f"{BIN} not built")
-    domain = str(150 + (os.getpid() + 7) % 50)
+    domain = str(1 + (os.getpid() + 7) % 40)  # ≤ 101, see test_recording_node.py
     env = {**os.environ, "ROS_DOMAIN_ID": domain, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     watch = subprocess.Popen(
         [str(BIN), "watch", "--duration", "5", "--no-parameters", "--period", "0.1"],

@@ -37,7 +37,7 @@ def _sibling(name: str) -> ModuleType:
 _run_scenario = _sibling("test_recording")._run_scenario
 ROOT = Path(os.environ.get("FORESIGHT_ROOT", Path(__file__).resolve().parents[3]))
 RECORDER = ROOT / "install/foresight_ros/lib/foresight_ros/task_tree_recorder"
-DOMAIN = str(150 + os.getpid() % 50)
+DOMAIN = str(1 + os.getpid() % 40)  # ≤ 101: higher IDs map DDS ports into the ephemeral range
 
 
 @pytest.fixture()
