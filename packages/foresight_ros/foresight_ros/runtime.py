@@ -2,21 +2,29 @@
 
 from __future__ import annotations
 
+import faulthandler
+import os
 import sys
+import threading
 from collections.abc import Callable, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 
-__all__ = ["run_node"]
+__all__ = ["SHUTDOWN_GRACE", "run_node"]
+
+SHUTDOWN_GRACE = 3.0
+"""Seconds the teardown may take after the spin ended (the system tests allow 5 s in all)."""
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None, threads: int = 4) -> int:
     """Create the node from ``factory`` and spin it until Ctrl-C or SIGTERM; returns the exit code.
 
     rclpy's signal handlers turn SIGINT and SIGTERM into a context shutdown, which ends the spin;
-    the node is then destroyed (its ``destroy_node`` releases worlds, files, threads).
+    the node is then destroyed (its ``destroy_node`` releases worlds, files, threads). Once the
+    spin has ended the process is out within :data:`SHUTDOWN_GRACE` seconds: a watchdog ends it
+    if the teardown (DDS, threads still in a callback) hangs.
     """
     rclpy.init(args=list(args) if args is not None else sys.argv)
     node: Node | None = None
@@ -31,7 +39,22 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None, thr
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        _exit_after(SHUTDOWN_GRACE)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _exit_after(seconds: float) -> None:
+    """End the process after ``seconds`` unless it has exited by then (a daemon timer)."""
+
+    def force() -> None:
+        sys.stderr.write(f"shutdown took more than {seconds:.1f} s; exiting now. Threads still running:\n")
+        faulthandler.dump_traceback(sys.stderr, all_threads=True)
+        sys.stderr.flush()
+        os._exit(0)
+
+    timer = threading.Timer(seconds, force)
+    timer.daemon = True
+    timer.start()
