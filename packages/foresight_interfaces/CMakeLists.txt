@@ -21,7 +21,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/LookAt.srv"
   "srv/MoveArm.srv"
   "srv/Gripper.srv"
-  "srv/SyncBelief.srv"
+  "srv/Project.srv"
   "action/Transport.action"
   "action/SetTable.action"
   DEPENDENCIES builtin_interfaces geometry_msgs diagnostic_msgs

@@ -23,7 +23,7 @@ from .task_tree import TaskTree
 
 if TYPE_CHECKING:
     from .language import Plan
-    from .projection import ProjectionContext, ProjectionOutcome
+    from .projection import ProjectionContext, ProjectionOutcome, RemoteProjectionContext
 
 __all__ = ["BeliefHolder", "CancelCheck", "PlanContext"]
 
@@ -101,12 +101,14 @@ class PlanContext:
     rules: RuleRegistry = field(default_factory=default_rules)
     plans: Mapping[str, Plan] | None = None
     """Action type → plan; None means :func:`foresight.plans.default_plans`."""
-    projection: ProjectionContext | None = None
+    projection: ProjectionContext | RemoteProjectionContext | None = None
     projection_runs: int = 3
     projection_tree_prefix: str = "projection"
     """Projection run trees get ``tree_id`` ``<prefix>/<run index>``."""
     on_projection_tree: Callable[[TaskTree], None] | None = None
-    """Called with each projection run's fresh tree before the run starts (to attach listeners)."""
+    """Called with each in-process projection run's fresh tree before the run starts (to attach listeners)."""
+    on_projection_done: Callable[[TaskTree], None] | None = None
+    """Called with each projection run's finished tree (in-process and remote runs)."""
     torso_height: float = 0.3
     robot: str = "pr2"
     is_projection: bool = False

@@ -7,6 +7,11 @@ the cheapest successful run's parameters bound. When every run fails, the real r
 bindings (online reasoning). With ``projection.workers > 1`` runs execute concurrently.
 The whole projection is recorded in the real tree as a ``projecting`` task whose parameters
 list every run with its outcome, failures and cost, and the chosen run.
+
+Two kinds of projection context: a :class:`ProjectionContext` lends process modules and the
+body runs in this process; a :class:`RemoteProjectionContext` sends a :class:`ProjectionJob`
+(the body as a named :class:`~foresight.segments.Segment`) to a worker that runs it with
+:func:`run_projection_job` and returns the run's tree.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol, TypeVar, runtime_checkable
 
 from .belief import BeliefState
-from .context import PlanContext
+from .context import BeliefHolder, PlanContext
 from .designators import Designator
 from .failures import PlanFailure
 from .geometry import Pose
@@ -33,18 +38,22 @@ from .knowledge import WorldKnowledge
 from .language import current_context, current_task, run_task, task, use_context
 from .plain import PlainData, to_plain
 from .process_modules import ProcessModules
-from .task_tree import TaskTree, leaf_failures
+from .segments import Segment, segment_body
+from .task_tree import TaskListener, TaskTree, leaf_failures
 
 __all__ = [
     "FETCH_AND_DELIVER_PARAMETERS",
     "CostFunction",
     "ParameterExtractor",
     "ProjectionContext",
+    "ProjectionJob",
     "ProjectionOutcome",
     "ProjectionRecord",
     "ProjectionWorld",
+    "RemoteProjectionContext",
     "fetch_and_deliver_parameters",
     "pick_best_parameters_by_distance",
+    "run_projection_job",
     "with_projected_task_tree",
 ]
 
@@ -79,6 +88,80 @@ class ProjectionContext(Protocol):
     ) -> AbstractContextManager[ProcessModules | ProjectionWorld]:
         """Reset a projection world to ``belief`` and give its process modules for one run."""
         ...
+
+
+@dataclass(frozen=True)
+class ProjectionJob:
+    """One projection run as data, for a worker in another process."""
+
+    run_index: int
+    tree_id: str
+    seed: int
+    belief: BeliefState
+    segment: Segment
+    root_name: str
+    root_description: Designator | None = None
+
+
+@runtime_checkable
+class RemoteProjectionContext(Protocol):
+    """Runs projection jobs elsewhere (e.g. ``projection_world`` nodes) and returns their trees."""
+
+    @property
+    def workers(self) -> int:
+        """How many runs may execute at the same time (≥ 1)."""
+        ...
+
+    def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
+        """Run ``job`` in a world reset to ``job.belief``: its finished tree and failure (None if it succeeded)."""
+        ...
+
+
+def run_projection_job(
+    job: ProjectionJob,
+    process_modules: ProcessModules,
+    knowledge: WorldKnowledge,
+    *,
+    listeners: Sequence[TaskListener] = (),
+    clock: Callable[[], float] = time.time,
+) -> tuple[TaskTree, PlanFailure | None]:
+    """The worker's side of a remote run: ``job``'s segment against these process modules.
+
+    The world behind ``process_modules`` must already be reset to ``job.belief``. ``listeners``
+    see the run's tree events as they happen. Raises ``KeyError``/``ValueError`` for an unknown
+    segment or bad arguments.
+    """
+    body = segment_body(job.segment)
+    tree = TaskTree(job.tree_id, clock)
+    for listener in listeners:
+        tree.add_listener(listener)
+    run_ctx = PlanContext(
+        process_modules=process_modules,
+        knowledge=knowledge,
+        belief=BeliefHolder(job.belief),
+        tree=tree,
+        seed=job.seed,
+        clock=clock,
+        projection=None,
+        is_projection=True,
+    )
+    return tree, _run_root(run_ctx, job.run_index, job.root_name, job.root_description, body)
+
+
+def _run_root(
+    run_ctx: PlanContext,
+    run_index: int,
+    root_name: str,
+    root_description: Designator | None,
+    body: Callable[[Mapping[str, Any]], Any],
+) -> PlanFailure | None:
+    """Run ``body({})`` as the root task of ``run_ctx.tree``; the PlanFailure it ended with, if any."""
+    with use_context(run_ctx):
+        try:
+            run_task(root_name, lambda: body({}), root_description, {"projection-run": run_index})
+        except PlanFailure as f:
+            return f
+    return None
 
 
 @dataclass
@@ -136,36 +219,43 @@ class ProjectionOutcome:
 def _project_once(
     ctx: PlanContext,
     *,
-    projection: ProjectionContext,
+    projection: ProjectionContext | RemoteProjectionContext,
     run_index: int,
     seed: int,
     belief: BeliefState,
     body: Callable[[Mapping[str, Any]], Any],
+    segment: Segment | None,
     root_name: str,
     root_description: Designator | None,
 ) -> tuple[TaskTree, str, PlanFailure | None, float]:
     started = time.perf_counter()
+    tree_id = f"{ctx.projection_tree_prefix}/{run_index}"
     failure: PlanFailure | None = None
-    run_ctx: PlanContext | None = None
+    tree: TaskTree | None = None
     try:
-        with projection.projection_run(run_index, belief) as world:
-            if isinstance(world, ProjectionWorld):
-                run_ctx = ctx.for_projection_run(run_index, world.process_modules, world.knowledge, seed)
-            else:
-                run_ctx = ctx.for_projection_run(run_index, world, None, seed)
-            if ctx.on_projection_tree is not None:
-                ctx.on_projection_tree(run_ctx.tree)
-            with use_context(run_ctx):
-                try:
-                    run_task(root_name, lambda: body({}), root_description, {"projection-run": run_index})
-                except PlanFailure as f:
-                    failure = f
+        if isinstance(projection, RemoteProjectionContext):
+            if segment is None:
+                raise TypeError("a remote projection context needs the body as a registered segment")
+            job = ProjectionJob(run_index, tree_id, seed, belief, segment, root_name, root_description)
+            tree, failure = projection.project(job)
+        else:
+            with projection.projection_run(run_index, belief) as world:
+                if isinstance(world, ProjectionWorld):
+                    run_ctx = ctx.for_projection_run(run_index, world.process_modules, world.knowledge, seed)
+                else:
+                    run_ctx = ctx.for_projection_run(run_index, world, None, seed)
+                tree = run_ctx.tree
+                if ctx.on_projection_tree is not None:
+                    ctx.on_projection_tree(tree)
+                failure = _run_root(run_ctx, run_index, root_name, root_description, body)
     except PlanFailure as f:  # e.g. the world could not be reset: a failed run, not a fault
         failure = f
-    if run_ctx is None:
-        return TaskTree(f"{ctx.projection_tree_prefix}/{run_index}", ctx.clock), "", failure, 0.0
-    root_path = run_ctx.tree.roots[0].path if run_ctx.tree.roots else ""
-    return run_ctx.tree, root_path, failure, time.perf_counter() - started
+    if tree is None:
+        return TaskTree(tree_id, ctx.clock), "", failure, 0.0
+    if ctx.on_projection_done is not None:
+        ctx.on_projection_done(tree)
+    root_path = tree.roots[0].path if tree.roots else ""
+    return tree, root_path, failure, time.perf_counter() - started
 
 
 def with_projected_task_tree(
@@ -173,8 +263,9 @@ def with_projected_task_tree(
     runs: int,
     cost: CostFunction,
     body: Callable[[Mapping[str, Any]], T],
-    projection: ProjectionContext | None = None,
+    projection: ProjectionContext | RemoteProjectionContext | None = None,
     *,
+    segment: Segment | None = None,
     extract: ParameterExtractor = fetch_and_deliver_parameters,
     ctx: PlanContext | None = None,
 ) -> T:
@@ -182,6 +273,7 @@ def with_projected_task_tree(
 
     ``body(bindings)`` gets ``{}`` in projection and the chosen parameters (names from
     ``parameters``) in the real run; without ``projection`` or with ``runs < 1`` it just runs.
+    ``segment`` names the same body for remote projection contexts (required by them).
     Failed runs are recorded, not fatal; faults and cancellation propagate.
     """
     ctx = ctx or current_context()
@@ -207,6 +299,7 @@ def with_projected_task_tree(
                 seed=base_seed + i,
                 belief=belief,
                 body=body,
+                segment=segment,
                 root_name=root_name,
                 root_description=root_description,
             )

@@ -9,4 +9,6 @@ string[] failures
 float64 cost
 bool chosen
 diagnostic_msgs/KeyValue[] parameters
+# Seconds of the run as the executive saw it (one round trip), and inside the worker.
 float64 wall_time
+float64 worker_time

@@ -1,8 +1,10 @@
 """Names of the real and projection channels (the sleepwalking rule lives here).
 
-Real motions are served under ``/pr2``, real perception under ``/perception``; projection
-worker ``w`` serves the very same interfaces under ``/projection/<w>/pr2`` and
-``/projection/<w>/perception``, plus ``/projection/<w>/sync_belief``.
+Real motions are served under ``/pr2``, real perception under ``/perception``. Projection
+lives under ``/projection``: worker ``w`` serves whole projected runs on
+``/projection/<w>/project`` and every worker publishes its runs' trees on
+``/projection/task_tree``. The executive's real process modules are the only client of the real
+channels, and no projection worker has a client of any: projecting cannot move the robot.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ __all__ = [
     "REAL",
     "TASK_TREE_TOPIC",
     "Channels",
-    "projection_channels",
+    "project_service",
 ]
 
 PROJECTION_PREFIX = "/projection"
@@ -42,6 +44,6 @@ class Channels:
 REAL = Channels(motion="/pr2", perception="/perception")
 
 
-def projection_channels(worker: str) -> Channels:
-    """The channels of projection worker ``worker`` (e.g. ``w0``)."""
-    return Channels(motion=f"{PROJECTION_PREFIX}/{worker}/pr2", perception=f"{PROJECTION_PREFIX}/{worker}/perception")
+def project_service(worker: str) -> str:
+    """The projection service of worker ``worker``, e.g. ``/projection/w0/project``."""
+    return f"{PROJECTION_PREFIX}/{worker}/project"

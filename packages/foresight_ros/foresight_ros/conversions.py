@@ -10,10 +10,15 @@ from typing import Any
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import KeyValue
 from foresight.belief import BeliefState, ObjectBelief
+from foresight.designators import Designator
 from foresight.geometry import Pose
 from foresight.process_modules import Detection
+from foresight.projection import ProjectionJob
+from foresight.segments import Segment
+from foresight.task_tree import TaskTree
 from foresight_interfaces.msg import BeliefState as BeliefStateMsg
-from foresight_interfaces.msg import ObjectState, TaskTreeEvent
+from foresight_interfaces.msg import ObjectState, TaskTreeEvent, TaskTreeSnapshot
+from foresight_interfaces.srv import Project
 from geometry_msgs.msg import Point, PointStamped, PoseStamped, Quaternion
 from geometry_msgs.msg import Pose as PoseMsg
 
@@ -25,6 +30,8 @@ __all__ = [
     "detection_to_msg",
     "event_from_msg",
     "event_to_msg",
+    "job_from_request",
+    "job_to_request",
     "key_values",
     "pose_from_msg",
     "pose_from_stamped",
@@ -33,6 +40,8 @@ __all__ = [
     "pose_to_stamped",
     "seconds_to_stamp",
     "stamp_to_seconds",
+    "tree_from_snapshot",
+    "tree_to_snapshot",
 ]
 
 STATUS_CODES: dict[str, int] = {
@@ -176,6 +185,59 @@ def event_from_msg(msg: TaskTreeEvent) -> dict[str, Any]:
         "started_at": _nan_or_time(msg.started_at),
         "ended_at": _nan_or_time(msg.ended_at),
     }
+
+
+def tree_to_snapshot(tree: TaskTree) -> TaskTreeSnapshot:
+    """A tree → the state of each of its tasks (depth first: parents before children)."""
+    tasks = []
+    for index, node in enumerate(tree):
+        state = node.state()
+        stamp = next((t for t in (node.ended_at, node.started_at, node.created_at) if t is not None), 0.0)
+        tasks.append(event_to_msg({"tree_id": tree.tree_id, "sequence": index, "stamp": stamp, **state}))
+    return TaskTreeSnapshot(tree_id=tree.tree_id, tasks=tasks)
+
+
+def tree_from_snapshot(msg: TaskTreeSnapshot) -> TaskTree:
+    """TaskTreeSnapshot → the tree (equal to the one it was taken of)."""
+    return TaskTree.from_events((event_from_msg(t) for t in msg.tasks), tree_id=msg.tree_id)
+
+
+def job_to_request(job: ProjectionJob) -> Project.Request:
+    """A projection job → the request of a worker's ``project`` service."""
+    return Project.Request(
+        run=job.run_index,
+        tree_id=job.tree_id,
+        seed=job.seed,
+        belief=belief_to_msg(job.belief),
+        segment=job.segment.name,
+        arguments_json=json.dumps(dict(job.segment.arguments)),
+        root_name=job.root_name,
+        root_description_json="" if job.root_description is None else json.dumps(job.root_description.to_data()),
+    )
+
+
+def job_from_request(request: Project.Request) -> ProjectionJob:
+    """The request of a worker's ``project`` service → the job; ValueError when it is malformed."""
+    try:
+        arguments = json.loads(request.arguments_json or "{}")
+        description = json.loads(request.root_description_json) if request.root_description_json else None
+        root = None if description is None else Designator.from_data(description)
+        belief = belief_from_msg(request.belief)
+    except (json.JSONDecodeError, KeyError, TypeError) as error:
+        raise ValueError(f"malformed projection request: {error}") from None
+    if not isinstance(arguments, dict):
+        raise ValueError("arguments_json must be a JSON object")
+    if not request.segment or not request.root_name:
+        raise ValueError("a projection request needs a segment and a root_name")
+    return ProjectionJob(
+        run_index=int(request.run),
+        tree_id=request.tree_id,
+        seed=int(request.seed),
+        belief=belief,
+        segment=Segment(request.segment, arguments),
+        root_name=request.root_name,
+        root_description=root,
+    )
 
 
 def key_values(params: Mapping[str, Any] | Iterable[tuple[str, Any]]) -> list[KeyValue]:

@@ -2,8 +2,8 @@
 
 Plans run in the action's execute thread; motions go to the real channels through
 :class:`RosProcessModules`, projection runs to ``projection_world`` workers through
-:class:`RosProjection`. The real tree goes out on ``/executive/task_tree``, every projected
-tree on ``/projection/task_tree``.
+:class:`RosProjection`. The real tree goes out on ``/executive/task_tree``; the workers
+publish every projected tree on ``/projection/task_tree``.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallb
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from .channels import PROJECTION_TASK_TREE_TOPIC, REAL, TASK_TREE_TOPIC
+from .channels import REAL, TASK_TREE_TOPIC
 from .conversions import key_values, pose_from_stamped
 from .goals import InvalidGoal, TransportRequest, validate_transport
 from .process_module_client import BackendUnavailable, RosProcessModules
@@ -75,7 +75,6 @@ class Executive:
             node, config.workers, config.request_timeout, backend_group, refresh=self._with_robot_state
         )
         self._real_events = TaskTreePublisher(node, TASK_TREE_TOPIC)
-        self._projection_events = TaskTreePublisher(node, PROJECTION_TASK_TREE_TOPIC)
         state_group = MutuallyExclusiveCallbackGroup()
         node.create_subscription(
             PoseStamped, f"{REAL.motion}/base_pose", self._on_base_pose, 10, callback_group=state_group
@@ -217,11 +216,6 @@ class Executive:
         progress = _Progress(runs, feedback)
         remove = tree.add_listener(progress.on_real_event)
         robot_time = self._real.robot_time
-
-        def attach(projected: TaskTree) -> None:
-            projected.add_listener(self._projection_events)
-            projected.add_listener(progress.on_projection_event)
-
         ctx = PlanContext(
             process_modules=self._real,
             knowledge=self._knowledge,
@@ -232,7 +226,7 @@ class Executive:
             projection=self._projection if runs > 0 else None,
             projection_runs=runs,
             projection_tree_prefix=f"projection/{tree.tree_id.split('/', 1)[1]}-{len(tree.roots)}",
-            on_projection_tree=attach,
+            on_projection_done=progress.on_projection_done,
         )
         try:
             result = transport(
@@ -264,7 +258,7 @@ class Executive:
             failure_type="" if failure is None else failure.name,
             message="delivered" if failure is None else failure.message,
             parameters=key_values(result.parameters or result.chosen_parameters),
-            projection=_projection_runs(result, self._projection.assignments),
+            projection=_projection_runs(result, self._projection.assignments, self._projection.worker_times),
             projection_time=result.projection_time,
             inference_time=result.inference_time,
             execution_time=robot_time,
@@ -289,11 +283,12 @@ class _Progress:
         phase = parts[1] if len(parts) > 1 else parts[0]
         self._emit(str(event["path"]), str(event["status"]), phase)
 
-    def on_projection_event(self, event: Mapping[str, Any]) -> None:
-        if event["parent_path"] == "" and event["status"] in ("succeeded", "failed", "evaporated"):
-            with self._lock:
-                self._done += 1
-            self._emit(f"{event['tree_id']}:{event['path']}", str(event["status"]), "projecting")
+    def on_projection_done(self, tree: TaskTree) -> None:
+        with self._lock:
+            self._done += 1
+        root = tree.roots[0] if tree.roots else None
+        status = str(root.status) if root is not None else "failed"
+        self._emit(f"{tree.tree_id}:{root.path if root else ''}", status, "projecting")
 
     def _emit(self, path: str, status: str, phase: str) -> None:
         with self._lock:
@@ -305,7 +300,9 @@ class _Progress:
         )
 
 
-def _projection_runs(result: TransportResult, workers: Mapping[int, str]) -> list[ProjectionRun]:
+def _projection_runs(
+    result: TransportResult, workers: Mapping[int, str], worker_times: Mapping[int, float]
+) -> list[ProjectionRun]:
     return [
         ProjectionRun(
             run=record.run_index,
@@ -317,6 +314,7 @@ def _projection_runs(result: TransportResult, workers: Mapping[int, str]) -> lis
             chosen=record.run_index == result.chosen_run,
             parameters=key_values(record.parameters),
             wall_time=record.duration,
+            worker_time=worker_times.get(record.run_index, math.nan),
         )
         for record in result.runs
     ]

@@ -1,28 +1,30 @@
 """The executive's projection context: projection runs on ``projection_world`` worker nodes.
 
-Implements :class:`foresight.projection.ProjectionContext` over ROS: each run takes a free
-worker, syncs the belief into it (``/projection/<w>/sync_belief``) and drives it through
-``/projection/<w>/pr2/...`` and ``/projection/<w>/perception/...``. Nothing here touches a real
-channel, so the robot cannot sleepwalk. Workers are ordinary nodes on the same ROS domain: they
-may run on other hosts.
+Implements :class:`foresight.projection.RemoteProjectionContext` over ROS: each run takes a
+free worker and sends it the whole run as one ``/projection/<w>/project`` request (belief,
+segment, seed); the worker answers with the run's task tree. One round trip per run keeps the
+cost of a run in the worker's geometry, and runs on different workers execute in parallel
+processes. Workers are ordinary nodes on the same ROS domain: they may run on other hosts.
 """
 
 from __future__ import annotations
 
 import queue
 import threading
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
+from dataclasses import replace
 
 from foresight.belief import BeliefState
-from foresight.process_modules import ProcessModules
-from foresight_interfaces.srv import SyncBelief
+from foresight.failures import PlanFailure, failure_from_name
+from foresight.projection import ProjectionJob
+from foresight.task_tree import TaskTree
+from foresight_interfaces.srv import Project
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
 
-from .channels import PROJECTION_PREFIX, projection_channels
-from .conversions import belief_to_msg
-from .process_module_client import BackendUnavailable, RosProcessModules, call_service
+from .channels import project_service
+from .conversions import job_to_request, tree_from_snapshot
+from .process_module_client import BackendUnavailable, call_service
 
 __all__ = ["RosProjection"]
 
@@ -43,48 +45,41 @@ class RosProjection:
         self._timeout = timeout
         self._refresh = refresh
         self._free: queue.Queue[str] = queue.Queue()
-        self._modules: dict[str, RosProcessModules] = {}
-        self._sync = {}
+        self._clients = {}
         for worker in workers:
             self._free.put(worker)
-            self._modules[worker] = RosProcessModules(node, projection_channels(worker), timeout, callback_group)
-            self._sync[worker] = node.create_client(
-                SyncBelief, f"{PROJECTION_PREFIX}/{worker}/sync_belief", callback_group=callback_group
-            )
+            self._clients[worker] = node.create_client(Project, project_service(worker), callback_group=callback_group)
         self._names = list(workers)
         self._lock = threading.Lock()
         self.assignments: dict[int, str] = {}
         """Run index → worker of the latest projection."""
+        self.worker_times: dict[int, float] = {}
+        """Run index → seconds the worker spent on the latest projection's run."""
 
     @property
     def workers(self) -> int:
         """How many runs may execute at once."""
         return len(self._names)
 
-    @property
-    def requests(self) -> int:
-        """Motion and perception requests sent to all workers so far."""
-        return sum(m.requests for m in self._modules.values())
-
-    @contextmanager
-    def projection_run(self, run_index: int, belief: BeliefState) -> Iterator[ProcessModules]:
-        """Take a free worker, reset it to ``belief`` and give its process modules."""
+    def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
+        """Run ``job`` on the next free worker; its tree and failure. Faults raise BackendUnavailable."""
         try:
             worker = self._free.get(timeout=self._timeout)
         except queue.Empty as e:
             raise BackendUnavailable(f"no projection worker became free within {self._timeout:.1f} s") from e
         try:
-            self._reset(worker, self._refresh(belief) if self._refresh else belief)
-            with self._lock:
-                self.assignments[run_index] = worker
-            yield self._modules[worker]
+            belief = self._refresh(job.belief) if self._refresh else job.belief
+            request = job_to_request(replace(job, belief=belief))
+            try:
+                response = call_service(self._clients[worker], request, self._timeout)
+            except BackendUnavailable as e:
+                raise BackendUnavailable(f"projection worker {worker}: {e}") from e
         finally:
             self._free.put(worker)
-
-    def _reset(self, worker: str, belief: BeliefState) -> None:
-        try:
-            response = call_service(self._sync[worker], SyncBelief.Request(belief=belief_to_msg(belief)), self._timeout)
-        except BackendUnavailable as e:
-            raise BackendUnavailable(f"projection worker {worker}: {e}") from e
-        if not response.success:
-            raise BackendUnavailable(f"projection worker {worker} could not sync: {response.message}")
+        if response.error:
+            raise BackendUnavailable(f"projection worker {worker} could not project {job.tree_id}: {response.error}")
+        with self._lock:
+            self.assignments[job.run_index] = worker
+            self.worker_times[job.run_index] = float(response.wall_time)
+        failure = None if response.success else failure_from_name(response.failure_type, response.failure_message)
+        return tree_from_snapshot(response.tree), failure

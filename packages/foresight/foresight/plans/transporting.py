@@ -5,11 +5,13 @@ parameters as constraints (``robot-location``, ``arm``, ``grasp`` for fetching;
 ``robot-location``, ``target`` for delivering); trajectories are recomputed after
 re-perceiving. If a constrained fetching or delivering fails, it is performed once more
 without the projection's constraints (projection is a suggestion, as in Section VII).
+The projected body is registered as segment ``fetch-and-deliver`` so that projection
+workers in other processes run the very same plan.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -20,10 +22,19 @@ from ..geometry import Pose
 from ..introspection import FETCH_AND_DELIVER_PARAMETERS, fetch_and_deliver_parameters, pick_best_parameters_by_distance
 from ..language import current_context, perform, plan, use_context
 from ..plain import PlainData, to_plain
-from ..projection import ProjectionContext, ProjectionOutcome, ProjectionRecord, with_projected_task_tree
+from ..projection import (
+    ProjectionContext,
+    ProjectionOutcome,
+    ProjectionRecord,
+    RemoteProjectionContext,
+    with_projected_task_tree,
+)
+from ..segments import Segment, SegmentBody, register_segment
 from ..task_tree import TaskTree
 
-__all__ = ["TransportResult", "transport", "transport_action", "transporting"]
+__all__ = ["FETCH_AND_DELIVER", "TransportResult", "fetch_and_deliver", "transport", "transport_action", "transporting"]
+
+FETCH_AND_DELIVER = "fetch-and-deliver"
 
 
 def _fetch(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> Designator:
@@ -62,21 +73,37 @@ def _deliver(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> D
     return result
 
 
+@register_segment(FETCH_AND_DELIVER)
+def fetch_and_deliver(arguments: Mapping[str, PlainData]) -> SegmentBody:
+    """The projected body of transporting: fetch the found ``object``, deliver it as ``action`` says."""
+    try:
+        found = Designator.from_data(arguments["object"])
+        action = Designator.from_data(arguments["action"])
+    except (KeyError, TypeError) as error:
+        raise ValueError(f"{FETCH_AND_DELIVER} needs designators 'object' and 'action': {error}") from None
+    return _fetch_and_deliver_body(found, action)
+
+
+def _fetch_and_deliver_body(found: Designator, action: Designator) -> Callable[[Mapping[str, Any]], Designator]:
+    def body(bound: Mapping[str, Any]) -> Designator:
+        return _deliver(_fetch(found, action, bound), action, bound)
+
+    return body
+
+
 @plan("transporting")
 def transporting(action: Designator) -> Designator:
     """Search ``object`` at ``location``, then fetch and deliver it to ``target`` with projection."""
     ctx = current_context()
     found: Designator = perform(an_action(type="searching", object=action["object"], location=action.get("location")))
-
-    def body(bound: Mapping[str, Any]) -> Designator:
-        return _deliver(_fetch(found, action, bound), action, bound)
-
+    segment = Segment(FETCH_AND_DELIVER, {"object": found.to_data(), "action": action.to_data()})
     return with_projected_task_tree(
         FETCH_AND_DELIVER_PARAMETERS,
         ctx.projection_runs,
         pick_best_parameters_by_distance,
-        body,
+        _fetch_and_deliver_body(found, action),
         projection=ctx.projection,
+        segment=segment,
     )
 
 
@@ -159,7 +186,7 @@ def transport(
     target_pose: Pose | None = None,
     arm: str | None = None,
     grasp: str | None = None,
-    projection: ProjectionContext | None = None,
+    projection: ProjectionContext | RemoteProjectionContext | None = None,
     runs: int | None = None,
 ) -> TransportResult:
     """Transport one object of ``object_type`` (projecting ``runs`` times if ``projection`` is given).

@@ -29,7 +29,9 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="demo", description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="breakfast", help="scenario name or YAML file")
     parser.add_argument("--projection-runs", type=int, default=4, help="projection runs per object (0 = off)")
-    parser.add_argument("--workers", type=int, default=2, help="projection_world workers")
+    parser.add_argument(
+        "--workers", type=int, default=os.cpu_count() or 1, help="projection_world workers (default: one per core)"
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the reality noise and the reasoning")
     parser.add_argument("--run-dir", type=Path, default=None, help="folder for logs (default runs/<time>)")
     parser.add_argument("--timeout", type=float, default=900.0, help="seconds to wait for the table to be set")

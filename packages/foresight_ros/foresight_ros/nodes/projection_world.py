@@ -1,60 +1,80 @@
-"""``ros2 run foresight_ros projection_world``: one projection worker under /projection/<worker>/.
+"""``ros2 run foresight_ros projection_world``: one projection worker, /projection/<worker>/project.
 
-It serves the same motion and perception interfaces as the real side, executed by teleporting
-through key poses in its own pybullet world, and resets that world from the executive's belief
-on /projection/<worker>/sync_belief. Start as many as you like, each with its own ``worker``.
+Each request is one projection run: the worker resets its own pybullet world to the belief it
+is sent, runs the named plan segment (``foresight.segments``) against teleporting projection
+process modules and its own geometric reasoning, publishes the run's task tree live on
+/projection/task_tree and answers with the whole tree. It has no client of any real channel,
+so projecting can never move the robot. Start as many as you like, each with its own
+``worker`` name, on this host or any other on the same ROS domain.
 """
 
 from __future__ import annotations
 
 import sys
+import time
+import traceback
 from typing import Any
 
-from foresight_interfaces.srv import SyncBelief
+from foresight.projection import run_projection_job
+from foresight_interfaces.srv import Project
+from foresight_world.knowledge import GeometricKnowledge
 from foresight_world.projection import ProjectionEngine
 from foresight_world.world import World
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 
-from ..channels import PROJECTION_PREFIX, projection_channels
-from ..conversions import belief_from_msg
+from ..channels import PROJECTION_TASK_TREE_TOPIC, project_service
+from ..conversions import job_from_request, tree_to_snapshot
 from ..parameters import declare
-from ..process_module_server import ProcessModuleServer
 from ..runtime import run_node
+from ..task_tree_publisher import TaskTreePublisher
 
 __all__ = ["ProjectionWorldNode", "main"]
 
 
 class ProjectionWorldNode(Node):
-    """A projection world: belief in, teleported motions and perception out."""
+    """A projection world: a job in, a projected run's task tree out."""
 
     def __init__(self) -> None:
         super().__init__("projection_world")
         scenario = declare(self, "scenario", "breakfast", "Scenario name or YAML path (its semantic map is used)")
-        self.worker = declare(self, "worker", "w0", "Worker name: services live under /projection/<worker>/")
+        self.worker = declare(self, "worker", "w0", "Worker name: the service is /projection/<worker>/project")
         self._world = World(scenario, objects=False)
         self._engine = ProjectionEngine(self._world)
-        # One world, one thread at a time: all services share a mutually exclusive group.
-        group = MutuallyExclusiveCallbackGroup()
-        self._server = ProcessModuleServer(
-            self, projection_channels(self.worker), group, motions=self._engine, perception=self._engine
-        )
+        self._knowledge = GeometricKnowledge(self._world)
+        self._events = TaskTreePublisher(self, PROJECTION_TASK_TREE_TOPIC)
+        self.runs = 0
+        # One world, one run at a time.
         self.create_service(
-            SyncBelief, f"{PROJECTION_PREFIX}/{self.worker}/sync_belief", self._sync, callback_group=group
+            Project, project_service(self.worker), self._project, callback_group=MutuallyExclusiveCallbackGroup()
         )
-        self.get_logger().info(f"projection world {self.worker} ready under {PROJECTION_PREFIX}/{self.worker}/")
+        self.get_logger().info(f"projection world {self.worker} ready: {project_service(self.worker)}")
 
-    def _sync(self, request: SyncBelief.Request, response: SyncBelief.Response) -> Any:
+    def _project(self, request: Project.Request, response: Project.Response) -> Any:
+        started = time.perf_counter()
         try:
-            self._world.apply_belief(belief_from_msg(request.belief))
-            response.success = True
-        except (ValueError, KeyError) as error:
-            response.success = False
-            response.message = f"cannot apply belief: {error}"
+            job = job_from_request(request)
+            self._world.apply_belief(job.belief)
+            tree, failure = run_projection_job(job, self._engine, self._knowledge, listeners=[self._events])
+        except (KeyError, ValueError) as error:  # unknown segment, bad arguments, a belief we cannot apply
+            response.error = f"{type(error).__name__}: {error}"
+            self.get_logger().warn(f"projection request {request.tree_id!r} refused: {response.error}")
+            return response
+        except Exception as error:  # a defect in a plan or the world: answer, log, keep serving
+            response.error = f"{type(error).__name__}: {error}"
+            self.get_logger().error(f"projection run {request.tree_id!r} crashed:\n{traceback.format_exc()}")
+            return response
+        self.runs += 1
+        response.success = failure is None
+        if failure is not None:
+            response.failure_type, response.failure_message = failure.name, failure.message
+        response.tree = tree_to_snapshot(tree)
+        response.wall_time = time.perf_counter() - started
         return response
 
     def destroy_node(self) -> None:
         """Release the world."""
+        self.get_logger().info(f"projection world {self.worker}: {self.runs} runs projected")
         self._world.close()
         super().destroy_node()
 
