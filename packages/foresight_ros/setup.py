@@ -30,6 +30,7 @@ setup(
             "task_tree = foresight_ros.cli.task_tree:main",
             "transport = foresight_ros.cli.transport:main",
             "demo = foresight_ros.cli.demo:main",
+            "benchmark = foresight_ros.cli.benchmark:main",
         ],
     },
 )

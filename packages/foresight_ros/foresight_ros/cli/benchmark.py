@@ -1,0 +1,408 @@
+"""``benchmark``: the scenario R times without and R times with projection, on the real system.
+
+Each scenario run starts a fresh set of nodes (pr2_motion with its noise as the reality
+stand-in, perception_stub, W projection_world workers, the executive) exactly like ``demo``,
+sets the table and stops the nodes: the reality stand-in has no reset. Run i uses seed S+i in
+both modes. The figures go to a JSON file, the paper's Tables IV–VII and a plot like its Fig. 5
+to ``results.md`` / ``results.png`` (see :mod:`foresight_ros.benchmark_report`).
+
+Exit code 0 when every scenario run completed (whatever it delivered), 1 when a run ended with a
+system error (a node died, no answer), 2 on bad input, 130 on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+from foresight_interfaces.action import SetTable, Transport
+from foresight_world.scenario import ScenarioError, load_scenario
+
+from ..benchmark_report import (
+    MODE_TITLES,
+    MODES,
+    ObjectRow,
+    ScenarioRun,
+    benchmark_document,
+    machine_info,
+    markdown_tables,
+    plot_comparison,
+    results_markdown,
+)
+from ..executive import ExecutiveConfig
+from ..goals import MAX_PROJECTION_RUNS
+from ..launcher import NodeSet
+from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
+from .demo import start_system
+
+__all__ = ["ScenarioPlan", "main", "scenario_plan"]
+
+MAX_SEED = 2**31 - 1
+"""The nodes' seed parameters are limited to 0..2^31-1 (perception uses seed + 1)."""
+
+MODE_CHOICES = {"both": MODES, "without": (MODES[0],), "with": (MODES[1],)}
+
+Say = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class ScenarioPlan:
+    """What a scenario run does: the objects in order and where each type goes."""
+
+    name: str
+    node_arg: str
+    """The ``scenario`` parameter given to the nodes (a name or an absolute YAML path)."""
+    order: tuple[str, ...]
+    targets: dict[str, str]
+    """Object type → target location."""
+
+    @property
+    def set_table(self) -> bool:
+        """Whether ``/executive/set_table`` can do it: it delivers to the executive's fixed target location.
+
+        Otherwise each object is sent as a ``/executive/transport`` goal with its target location.
+        """
+        return all(t == ExecutiveConfig().target_location for t in self.targets.values())
+
+
+def scenario_plan(source: str) -> ScenarioPlan:
+    """Object order (the scenario's objects in file order) and target locations of a scenario.
+
+    Raises :class:`ScenarioError` for a missing or malformed file or an object without a target.
+    """
+    scenario = load_scenario(source)
+    path = Path(source)
+    node_arg = str(path.resolve()) if path.exists() else source
+    targets: dict[str, str] = {}
+    for obj in scenario.objects:
+        target = scenario.targets.get(obj.name)
+        if target is None:
+            raise ScenarioError(f"{scenario.name}: object {obj.name} has no entry under targets")
+        if targets.setdefault(obj.type, target.location) != target.location:
+            raise ScenarioError(
+                f"{scenario.name}: objects of type {obj.type} go to different locations "
+                f"({targets[obj.type]}, {target.location}); the executive transports by type"
+            )
+    if not scenario.objects:
+        raise ScenarioError(f"{scenario.name}: no objects to transport")
+    return ScenarioPlan(scenario.name, node_arg, tuple(o.type for o in scenario.objects), targets)
+
+
+def _parser(root: Path) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="benchmark",
+        description="Run a table-setting scenario R times without and R times with projection and report "
+        "the paper's Tables IV-VII and Fig. 5.",
+    )
+    parser.add_argument("--scenario", default="breakfast", help="scenario name or YAML file (default: breakfast)")
+    parser.add_argument("--runs", type=int, default=10, help="scenario runs per mode (default: 10)")
+    parser.add_argument(
+        "--projection-runs", type=int, default=4, help="projection runs per object with projection (default: 4)"
+    )
+    parser.add_argument(
+        "--workers", type=int, default=os.cpu_count() or 1, help="projection_world workers (default: one per core)"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed S; run i uses S+i in both modes (default: 0)")
+    parser.add_argument(
+        "--modes", choices=sorted(MODE_CHOICES), default="both", help="which modes to run (default: both)"
+    )
+    parser.add_argument(
+        "--json", type=Path, default=root / "docs" / "results.json", help="JSON output (default: docs/results.json)"
+    )
+    parser.add_argument(
+        "--output-dir",
+        type=Path,
+        default=root / "docs",
+        help="folder for results.md and results.png (default: docs/)",
+    )
+    parser.add_argument(
+        "--run-dir", type=Path, default=None, help="folder for node logs (default: runs/benchmark-<time>)"
+    )
+    parser.add_argument("--timeout", type=float, default=900.0, help="seconds one scenario run may take (default: 900)")
+    parser.add_argument("--quiet", action="store_true", help="one line per scenario run, no per-object lines")
+    parser.add_argument(
+        "--from-json",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="run nothing: render results.md and results.png again from a JSON file of an earlier benchmark",
+    )
+    return parser
+
+
+def _check(args: argparse.Namespace) -> list[str]:
+    """Problems with the options, each a sentence."""
+    problems = []
+    if args.runs < 1:
+        problems.append(f"--runs must be at least 1, not {args.runs}")
+    if not 1 <= args.projection_runs <= MAX_PROJECTION_RUNS:
+        problems.append(f"--projection-runs must be 1..{MAX_PROJECTION_RUNS}, not {args.projection_runs}")
+    if args.workers < 1:
+        problems.append(f"--workers must be at least 1, not {args.workers}")
+    if args.seed < 0 or args.seed + max(args.runs, 1) > MAX_SEED:
+        problems.append(f"--seed must be 0..{MAX_SEED - max(args.runs, 1)} (seeds S..S+R are used)")
+    if not args.timeout > 0:
+        problems.append(f"--timeout must be positive, not {args.timeout}")
+    for label, path in (("--output-dir", args.output_dir), ("--json", args.json.parent)):
+        if path.exists() and not path.is_dir():
+            problems.append(f"{label}: {path} exists and is not a folder")
+    if args.json.is_dir():
+        problems.append(f"--json: {args.json} is a folder; give a file name")
+    return problems
+
+
+def _object_row(result: Any) -> ObjectRow:
+    """A SetTable ``ObjectResult`` as a report row."""
+    return ObjectRow(
+        object_type=result.object_type,
+        success=bool(result.success),
+        failures=int(result.failures),
+        failure_type=result.failure_type,
+        failure_types=tuple(result.failure_types),
+        arm=result.arm,
+        grasp=result.grasp,
+        projection_successes=int(result.projection_successes),
+        projection_runs=int(result.projection_runs),
+        projection_time=float(result.projection_time),
+        inference_time=float(result.inference_time),
+        execution_time=float(result.execution_time),
+    )
+
+
+def _transport_row(object_type: str, result: Any) -> ObjectRow:
+    """A ``Transport.Result`` as a report row (what the executive's SetTable makes of it)."""
+    params: dict[str, Any] = {}
+    for kv in result.parameters:
+        try:
+            params[kv.key] = json.loads(kv.value)
+        except json.JSONDecodeError:
+            params[kv.key] = kv.value
+    return ObjectRow(
+        object_type=object_type,
+        success=bool(result.success),
+        failures=int(result.failures),
+        failure_type=result.failure_type,
+        failure_types=tuple(result.failure_types),
+        arm=str(params.get("arm") or ""),
+        grasp=str(params.get("grasp") or ""),
+        projection_successes=sum(1 for r in result.projection if r.success),
+        projection_runs=len(result.projection),
+        projection_time=float(result.projection_time),
+        inference_time=float(result.inference_time),
+        execution_time=float(result.execution_time),
+    )
+
+
+def _set_table(
+    node: Any, plan: ScenarioPlan, runs: int, timeout: float, *, rows: list[ObjectRow], say: Say | None
+) -> tuple[str, float]:
+    """One SetTable goal; its rows are appended to ``rows``. Returns the message and the executive's wall time."""
+    current = [-1]
+
+    def progress(feedback: SetTable.Feedback) -> None:
+        if say is not None and feedback.index != current[0]:
+            current[0] = feedback.index
+            say(f"    [{feedback.index + 1}/{feedback.total}] {feedback.object_type}")
+
+    result = send_goal(
+        node,
+        SetTable,
+        "/executive/set_table",
+        SetTable.Goal(object_types=list(plan.order), projection_runs=runs),
+        timeout=timeout,
+        server_timeout=60.0,
+        feedback=progress,
+    )
+    rows.extend(_object_row(r) for r in result.objects)
+    return str(result.message), float(result.wall_time)
+
+
+def _transports(
+    node: Any, plan: ScenarioPlan, runs: int, timeout: float, *, rows: list[ObjectRow], say: Say | None
+) -> tuple[str, float]:
+    """One Transport goal per object (targets other than the executive's SetTable target)."""
+    started = time.monotonic()
+    end = started + timeout
+    for index, object_type in enumerate(plan.order):
+        if say is not None:
+            say(f"    [{index + 1}/{len(plan.order)}] {object_type} → {plan.targets[object_type]}")
+        goal = Transport.Goal(object_type=object_type, target_location=plan.targets[object_type], projection_runs=runs)
+        left = end - time.monotonic()
+        if left <= 0:
+            raise GoalTimeout(f"the scenario run took more than {timeout:.0f} s")
+        result = send_goal(node, Transport, "/executive/transport", goal, timeout=left, server_timeout=60.0)
+        rows.append(_transport_row(object_type, result))
+    failed = [r.object_type for r in rows if not r.success]
+    message = "table set" if not failed else f"not delivered: {', '.join(failed)}"
+    return message, time.monotonic() - started
+
+
+@dataclass(frozen=True)
+class _Settings:
+    plan: ScenarioPlan
+    workers: int
+    projection_runs: int
+    timeout: float
+
+
+def _run_scenario(
+    mode: str, index: int, seed: int, settings: _Settings, *, log_dir: Path, say: Say | None
+) -> ScenarioRun:
+    """Start a fresh system, set the table once, stop every node."""
+    runs = settings.projection_runs if mode == MODES[1] else 0
+    nodes = NodeSet(log_dir)
+    rows: list[ObjectRow] = []
+    message, plan_wall, error = "", 0.0, ""
+    started = time.monotonic()
+    with nodes.running():
+        start_system(nodes, settings.plan.node_arg, settings.workers, seed, runs)
+        drive = _set_table if settings.plan.set_table else _transports
+        try:
+            with spinning_node("benchmark") as node:
+                message, plan_wall = drive(node, settings.plan, runs, settings.timeout, rows=rows, say=say)
+        except (GoalRejected, GoalTimeout) as failure:
+            dead = ", ".join(n.name for n in nodes.dead())
+            error = f"{failure}" + (f" (nodes that died: {dead})" if dead else "") + f"; logs in {log_dir}"
+    return ScenarioRun(
+        mode=mode,
+        index=index,
+        seed=seed,
+        objects=tuple(rows),
+        wall_time=time.monotonic() - started,
+        message=message,
+        error=error,
+        plan_wall_time=plan_wall,
+    )
+
+
+def _clock(seconds: float) -> str:
+    minutes, secs = divmod(int(seconds), 60)
+    return f"{minutes}:{secs:02d}"
+
+
+def _git_commit(root: Path) -> str:
+    """HEAD of the repository at ``root``, marked when the working tree has changes; "" outside git."""
+    try:
+        head = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=False,
+        )
+        status = subprocess.run(
+            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=False,
+        )
+    except (OSError, subprocess.TimeoutExpired):
+        return ""
+    if head.returncode != 0:
+        return ""
+    return head.stdout.strip() + (" (with uncommitted changes)" if status.stdout.strip() else "")
+
+
+def _write_reports(doc: dict[str, Any], json_path: Path | None, output_dir: Path) -> tuple[Path, Path]:
+    """Write the JSON (unless ``json_path`` is None), ``results.png`` and ``results.md``."""
+    output_dir.mkdir(parents=True, exist_ok=True)
+    if json_path is not None:
+        json_path.parent.mkdir(parents=True, exist_ok=True)
+        json_path.write_text(json.dumps(doc, indent=2) + "\n")
+    png = plot_comparison(doc, output_dir / "results.png")
+    md = output_dir / "results.md"
+    md.write_text(results_markdown(doc, png.name))
+    return md, png
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point."""
+    arguments = list(argv) if argv is not None else sys.argv[1:]
+    root = Path(os.environ.get("FORESIGHT_ROOT", "."))
+    parser = _parser(root)
+    args = parser.parse_args(arguments)
+    if args.from_json is not None:
+        try:
+            doc = json.loads(args.from_json.read_text())
+        except (OSError, json.JSONDecodeError) as error:
+            parser.error(f"--from-json: cannot read {args.from_json}: {error}")
+        md, png = _write_reports(doc, None, args.output_dir)
+        print(f"benchmark: wrote {md} and {png} from {args.from_json}")
+        return 0
+    problems = _check(args)
+    try:
+        plan = scenario_plan(args.scenario)
+    except ScenarioError as error:
+        problems.append(f"--scenario: {error}")
+    if problems:
+        parser.error("; ".join(problems))
+    modes = MODE_CHOICES[args.modes]
+    run_dir = args.run_dir or root / "runs" / datetime.now().strftime("benchmark-%Y%m%d-%H%M%S")
+    settings = _Settings(plan, args.workers, args.projection_runs, args.timeout)
+    command = os.environ.get("FORESIGHT_BENCHMARK_COMMAND") or shlex.join(["benchmark", *arguments])
+    say: Say | None = None if args.quiet else (lambda line: print(line, flush=True))
+    targets = ", ".join(sorted(set(plan.targets.values())))
+    print(
+        f"benchmark: scenario {plan.name} ({', '.join(plan.order)} → {targets}); {args.runs} run(s) × "
+        f"{' and '.join(MODE_TITLES[m] for m in modes)}; seeds {args.seed}..{args.seed + args.runs - 1}; "
+        f"{args.projection_runs} projection runs on {args.workers} worker(s); "
+        f"{'SetTable' if plan.set_table else 'one Transport goal per object'}; logs in {run_dir}",
+        flush=True,
+    )
+    started = time.monotonic()
+    date = datetime.now().astimezone().isoformat(timespec="seconds")
+    results: list[ScenarioRun] = []
+    try:
+        for mode in modes:
+            for i in range(args.runs):
+                seed = args.seed + i
+                run = _run_scenario(mode, i, seed, settings, log_dir=run_dir / f"{mode}-{i + 1:02d}", say=say)
+                results.append(run)
+                status = f"ERROR: {run.error}" if run.error else run.message
+                print(
+                    f"[{MODE_TITLES[mode]}] run {i + 1}/{args.runs} seed {seed}: "
+                    f"{run.delivered} of {len(plan.order)} delivered, {run.failures} failures, "
+                    f"robot {run.runtime:.1f} s, wall {run.wall_time:.1f} s, "
+                    f"elapsed {_clock(time.monotonic() - started)} — {status}",
+                    flush=True,
+                )
+    except KeyboardInterrupt:
+        print(f"\nbenchmark: interrupted after {len(results)} scenario run(s); nodes stopped, nothing written")
+        return 130
+    wall = time.monotonic() - started
+    doc = benchmark_document(
+        results,
+        plan.order,
+        wall,
+        command=command,
+        date=date,
+        commit=_git_commit(root),
+        machine=machine_info(),
+        scenario=plan.name,
+        scenario_source=plan.node_arg,
+        projection_runs=args.projection_runs,
+        workers=args.workers,
+        seed=args.seed,
+        ros_domain_id=os.environ.get("ROS_DOMAIN_ID", ""),
+        log_dir=str(run_dir),
+    )
+    md, png = _write_reports(doc, args.json, args.output_dir)
+    print()
+    print(markdown_tables(doc))
+    print(f"benchmark: wall time {wall:.1f} s; wrote {args.json}, {md}, {png}; logs in {run_dir}")
+    return 1 if any(r.error for r in results) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
