@@ -25,8 +25,9 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+import yaml
 from foresight_interfaces.action import SetTable, Transport
-from foresight_world.scenario import ScenarioError, load_scenario
+from foresight_world.scenario import SCENARIO_DIR, ScenarioError, load_scenario, scenario_path
 
 from ..benchmark_report import (
     MODE_TITLES,
@@ -80,8 +81,17 @@ def scenario_plan(source: str) -> ScenarioPlan:
 
     Raises :class:`ScenarioError` for a missing or malformed file or an object without a target.
     """
-    scenario = load_scenario(source)
     path = Path(source)
+    if not path.exists():
+        if path.suffix or len(path.parts) > 1:
+            raise ScenarioError(f"no scenario file {path}")
+        if not scenario_path(source).is_file():
+            shipped = ", ".join(sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml")))
+            raise ScenarioError(f"no scenario named {source!r} (shipped: {shipped}) and no file of that name")
+    try:
+        scenario = load_scenario(source)
+    except yaml.YAMLError as error:
+        raise ScenarioError(f"{path}: not valid YAML: {error}") from None
     node_arg = str(path.resolve()) if path.exists() else source
     targets: dict[str, str] = {}
     for obj in scenario.objects:
@@ -243,7 +253,7 @@ def _transports(
         result = send_goal(node, Transport, "/executive/transport", goal, timeout=left, server_timeout=60.0)
         rows.append(_transport_row(object_type, result))
     failed = [r.object_type for r in rows if not r.success]
-    message = "table set" if not failed else f"not delivered: {', '.join(failed)}"
+    message = "all delivered" if not failed else f"not delivered: {', '.join(failed)}"
     return message, time.monotonic() - started
 
 
