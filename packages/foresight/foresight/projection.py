@@ -128,11 +128,12 @@ def run_projection_job(
     """The worker's side of a remote run: ``job``'s segment against these process modules.
 
     The world behind ``process_modules`` must already be reset to ``job.belief``. ``listeners``
-    see the run's tree events as they happen. Raises ``KeyError``/``ValueError`` for an unknown
-    segment or bad arguments.
+    see the run's tree events as they happen; the tree keeps no event log of its own (its
+    nodes hold the final states). Raises ``KeyError``/``ValueError`` for an unknown segment or
+    bad arguments.
     """
     body = segment_body(job.segment)
-    tree = TaskTree(job.tree_id, clock)
+    tree = TaskTree(job.tree_id, clock, record_events=False)
     for listener in listeners:
         tree.add_listener(listener)
     run_ctx = PlanContext(

@@ -30,5 +30,9 @@ class TaskTreePublisher:
         self.published = 0
 
     def __call__(self, event: Mapping[str, Any]) -> None:
-        self._publisher.publish(event_to_msg(event))
+        self.publish(event_to_msg(event))
+
+    def publish(self, msg: TaskTreeEvent) -> None:
+        """Publish an event already in message form."""
+        self._publisher.publish(msg)
         self.published += 1

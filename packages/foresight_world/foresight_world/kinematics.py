@@ -146,15 +146,13 @@ class ArmKinematics:
         for it in range(iterations):
             rot, pos, axes, origins = self.fk_batch(torso, q)
             ep = pt - pos
-            eo = 0.5 * (
-                np.cross(rot[:, :, 0], rt[:, 0]) + np.cross(rot[:, :, 1], rt[:, 1]) + np.cross(rot[:, :, 2], rt[:, 2])
-            )
+            eo = 0.5 * sum(_cross(rot[:, :, k], rt[:, k]) for k in range(3))
             perr = np.linalg.norm(ep, axis=1)
             oerr = np.linalg.norm(eo, axis=1)
             done = (perr < 1e-3) & (oerr < 5e-3)
             if done.any() or (it == 20 and perr.min() > 0.05):
                 break
-            jl = np.cross(axes, pos[:, None, :] - origins)
+            jl = _cross(axes, pos[:, None, :] - origins)
             jac = np.concatenate([jl, axes], axis=2).transpose(0, 2, 1)
             err = np.concatenate([ep, eo], axis=1)
             jjt = jac @ jac.transpose(0, 2, 1) + eye
@@ -173,6 +171,13 @@ class ArmKinematics:
         dist = np.where(ok, np.abs(q - start).sum(axis=1), np.inf)
         best = int(np.argmin(dist))
         return IKSolution(self.arm, torso, tuple(float(v) for v in q[best]), float(perr[best]), float(aerr[best]))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` for broadcastable arrays of 3-vectors, without its axis bookkeeping (2x faster here)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 class Kinematics:

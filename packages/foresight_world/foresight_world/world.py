@@ -279,11 +279,11 @@ class World:
         joints = p.getJointStates(self.robot, self._movable, physicsClientId=c)
         fingers = [j for n, j in self.joint_index.items() if "finger" in n]
         all_joints = self._movable + fingers
-        targets = [s[0] for s in joints] + [p.getJointState(self.robot, j, physicsClientId=c)[0] for j in fingers]
+        targets = [[s[0]] for s in joints] + [[p.getJointState(self.robot, j, physicsClientId=c)[0]] for j in fingers]
+        still = [[0.0]] * len(all_joints)
         for _ in range(steps):
             p.stepSimulation(physicsClientId=c)
-            for j, t in zip(all_joints, targets, strict=True):
-                p.resetJointState(self.robot, j, t, 0.0, physicsClientId=c)
+            p.resetJointStatesMultiDof(self.robot, all_joints, targets, still, physicsClientId=c)
             self.update_held()
 
     # --- state -------------------------------------------------------------------------------

@@ -2,8 +2,10 @@
 
 Each request is one projection run: the worker resets its own pybullet world to the belief it
 is sent, runs the named plan segment (``foresight.segments``) against teleporting projection
-process modules and its own geometric reasoning, publishes the run's task tree live on
-/projection/task_tree and answers with the whole tree. It has no client of any real channel,
+process modules and its own geometric reasoning, answers with the run's whole task tree and
+publishes that tree on /projection/task_tree (the final state of every task, one
+TaskTreeEvent each: a run takes a few tens of milliseconds, and publishing every intermediate
+state would cost more than the geometry). It has no client of any real channel,
 so projecting can never move the robot. Start as many as you like, each with its own
 ``worker`` name, on this host or any other on the same ROS domain.
 """
@@ -55,7 +57,7 @@ class ProjectionWorldNode(Node):
         try:
             job = job_from_request(request)
             self._world.apply_belief(job.belief)
-            tree, failure = run_projection_job(job, self._engine, self._knowledge, listeners=[self._events])
+            tree, failure = run_projection_job(job, self._engine, self._knowledge)
         except (KeyError, ValueError) as error:  # unknown segment, bad arguments, a belief we cannot apply
             response.error = f"{type(error).__name__}: {error}"
             self.get_logger().warn(f"projection request {request.tree_id!r} refused: {response.error}")
@@ -69,6 +71,8 @@ class ProjectionWorldNode(Node):
         if failure is not None:
             response.failure_type, response.failure_message = failure.name, failure.message
         response.tree = tree_to_snapshot(tree)
+        for task in response.tree.tasks:
+            self._events.publish(task)
         response.wall_time = time.perf_counter() - started
         return response
 

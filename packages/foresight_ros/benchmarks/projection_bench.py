@@ -1,0 +1,157 @@
+"""Projection speed: per-run wall time and throughput with 1 and 2 ``projection_world`` workers.
+
+Run from the repository root (after ``source scripts/env.sh``)::
+
+    python packages/foresight_ros/benchmarks/projection_bench.py [--runs 8] [--rounds 2] [--workers 1 2]
+
+For each worker count it starts the whole system (reality stand-in, perception, W workers,
+executive) and transports every breakfast object ``rounds`` times with ``runs`` projection
+runs each, then prints, side by side: the per-run wall time as the executive sees it (one
+``/projection/<w>/project`` round trip; median and p90), the time inside the worker, the
+difference (messaging: request, response with the whole tree, rebuilding it) and the
+throughput (projected runs per second of projection time). Before that it times the
+same runs in this process without ROS (``run_projection_job`` on a local world): the share
+that is geometry and plan, not messaging.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from foresight.belief import BeliefState
+from foresight.context import BeliefHolder, PlanContext
+from foresight.plans.transporting import transport
+from foresight.projection import ProjectionJob, run_projection_job
+from foresight_interfaces.action import Transport
+from foresight_ros.cli.action_client import send_goal, spinning_node
+from foresight_ros.cli.demo import start_system
+from foresight_ros.launcher import NodeSet
+from foresight_world.knowledge import GeometricKnowledge
+from foresight_world.projection import ProjectionEngine
+from foresight_world.reality import RealityEngine
+from foresight_world.world import World
+
+OBJECTS = ("milk", "cup", "cereal", "bowl", "spoon")
+
+
+@dataclass
+class Sample:
+    """Per-run figures of one configuration."""
+
+    wall: list[float] = field(default_factory=list)
+    worker: list[float] = field(default_factory=list)
+    projection_time: float = 0.0
+    runs: int = 0
+
+
+def _p90(values: list[float]) -> float:
+    return statistics.quantiles(values, n=10)[-1] if len(values) > 1 else values[0]
+
+
+class _LocalProjection:
+    """Remote-style projection in this process: the same jobs, no ROS (the geometry floor)."""
+
+    def __init__(self, scenario: str) -> None:
+        self.world = World(scenario, objects=False)
+        self.engine = ProjectionEngine(self.world)
+        self.knowledge = GeometricKnowledge(self.world)
+        self.times: list[float] = []
+
+    @property
+    def workers(self) -> int:
+        return 1
+
+    def project(self, job: ProjectionJob) -> tuple[object, object]:
+        started = time.perf_counter()
+        self.world.apply_belief(job.belief)
+        result = run_projection_job(job, self.engine, self.knowledge)
+        self.times.append(time.perf_counter() - started)
+        return result
+
+
+def in_process(scenario: str, runs: int, rounds: int, seed: int) -> Sample:
+    """Project every object ``rounds`` times in this process (reality stand-in in-process too)."""
+    sample = Sample()
+    for r in range(rounds):
+        real = World(scenario)
+        reality = RealityEngine(real, rng=seed + r)
+        projection = _LocalProjection(scenario)
+        ctx = PlanContext(
+            process_modules=reality,
+            knowledge=GeometricKnowledge(World(scenario, objects=False)),
+            belief=BeliefHolder(BeliefState(robot_pose=real.base_pose(), joint_positions=real.joint_positions())),
+            seed=seed + r,
+            projection=projection,  # type: ignore[arg-type]
+            projection_runs=runs,
+        )
+        for obj in OBJECTS:
+            result = transport(ctx, obj, target_location="table")
+            sample.projection_time += result.projection_time
+            sample.runs += len(result.runs)
+        sample.wall += projection.times
+        sample.worker += projection.times
+    return sample
+
+
+def over_ros(workers: int, runs: int, rounds: int, seed: int, log_root: Path) -> Sample:
+    """Start the system with ``workers`` workers and transport every object ``rounds`` times."""
+    sample = Sample()
+    for r in range(rounds):
+        nodes = NodeSet(log_root / f"w{workers}-r{r}")
+        with nodes.running():
+            start_system(nodes, "breakfast", workers, seed + r, runs)
+            with spinning_node(f"projection_bench_{workers}_{r}") as node:
+                for obj in OBJECTS:
+                    goal = Transport.Goal(object_type=obj, target_location="table", projection_runs=runs)
+                    result = send_goal(node, Transport, "/executive/transport", goal, timeout=300, server_timeout=60)
+                    sample.projection_time += result.projection_time
+                    sample.runs += len(result.projection)
+                    sample.wall += [p.wall_time for p in result.projection]
+                    sample.worker += [p.worker_time for p in result.projection]
+    return sample
+
+
+def main() -> None:
+    """Entry point."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=8, help="projection runs per object")
+    parser.add_argument("--rounds", type=int, default=2, help="set-table rounds per configuration (fresh system)")
+    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="worker counts to compare")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
+    print(f"projection: {args.runs} runs x {len(OBJECTS)} objects x {args.rounds} rounds, cpus {os.cpu_count()}")
+    results: dict[str, Sample] = {"in-process": in_process("breakfast", args.runs, args.rounds, args.seed)}
+    print("  in-process done", flush=True)
+    with tempfile.TemporaryDirectory(prefix="projection-bench-") as logs:
+        for w in args.workers:
+            name = f"ROS, {w} worker{'s' if w > 1 else ''}"
+            results[name] = over_ros(w, args.runs, args.rounds, args.seed, Path(logs))
+            print(f"  {w} worker(s) done", flush=True)
+    print()
+    print(
+        "| configuration | runs | wall median (s) | wall p90 (s) | worker median (s) | messaging median (s) "
+        "| runs/s | vs 1 worker |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    base = None
+    for name, s in results.items():
+        throughput = s.runs / s.projection_time
+        if name.startswith("ROS") and base is None:
+            base = throughput
+        ratio = f"{throughput / base:.2f}x" if name.startswith("ROS") and base else "-"
+        messaging = statistics.median(w - k for w, k in zip(s.wall, s.worker, strict=True))
+        print(
+            f"| {name} | {s.runs} | {statistics.median(s.wall):.3f} | {_p90(s.wall):.3f} "
+            f"| {statistics.median(s.worker):.3f} | {messaging:.3f} | {throughput:.1f} | {ratio} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
