@@ -22,6 +22,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/MoveArm.srv"
   "srv/Gripper.srv"
   "srv/Project.srv"
+  "srv/GroundTruth.srv"
   "action/Transport.action"
   "action/SetTable.action"
   DEPENDENCIES builtin_interfaces geometry_msgs diagnostic_msgs

@@ -30,8 +30,8 @@ class Detection:
 class ProcessModules(Protocol):
     """Low-level motions and perception of a PR2, real or projected."""
 
-    def navigate(self, pose: Pose) -> None:
-        """Drive the base to ``pose`` (``base_footprint`` in ``map``).
+    def navigate(self, pose: Pose) -> Pose:
+        """Drive the base to ``pose`` (``base_footprint`` in ``map``); where it arrived (localization).
 
         Raises NavigationPoseInCollision, NavigationPoseUnreachable, NavigationGoalNotReached.
         """
@@ -46,7 +46,10 @@ class ProcessModules(Protocol):
         ...
 
     def detect(self, object_type: str) -> list[Detection]:
-        """Perceive objects of ``object_type`` in view. Raises PerceptionObjectNotFound if none."""
+        """Perceive objects of ``object_type`` in view (``""``: every object in view).
+
+        Raises PerceptionObjectNotFound if none.
+        """
         ...
 
     def park_arm(self, arm: str) -> None:

@@ -162,7 +162,7 @@ class FakeProcessModules:
         """How many times the motion ``name`` was called."""
         return sum(1 for c, _ in self.calls if c == name)
 
-    def navigate(self, pose: Pose) -> None:
+    def navigate(self, pose: Pose) -> Pose:
         """Teleport the base there unless it would overlap furniture."""
         self.calls.append(("navigate", pose))
         x, y, _ = pose.position
@@ -171,6 +171,7 @@ class FakeProcessModules:
         start = self.world.robot_pose
         self._spend(start.distance_to(pose) / 0.5 + start.angle_to(pose))
         self.world.robot_pose = pose
+        return pose
 
     def move_torso(self, height: float) -> None:
         """Torso moves are free in the fake."""
@@ -183,13 +184,13 @@ class FakeProcessModules:
         self._look = target
 
     def detect(self, object_type: str) -> list[Detection]:
-        """Objects of the type near the looked-at point (noisy positions)."""
+        """Objects of the type (any type for ``""``) near the looked-at point (noisy positions)."""
         self.calls.append(("detect", object_type))
         self._spend(1.0)
         held = {name for name, _ in self.world.held.values()}
         found = []
         for name, (otype, pose) in self.world.objects.items():
-            if otype != object_type or name in held:
+            if (object_type and otype != object_type) or name in held:
                 continue
             if self._look is None or math.dist(pose.position[:2], self._look.position[:2]) > self.view_radius:
                 continue
@@ -197,7 +198,7 @@ class FakeProcessModules:
             seen = pose.translated(self._rng.gauss(0, sigma), self._rng.gauss(0, sigma)) if sigma > 0 else pose
             found.append(Detection(name, otype, seen))
         if not found:
-            raise PerceptionObjectNotFound(f"no {object_type} in view")
+            raise PerceptionObjectNotFound(f"no {object_type or 'object'} in view")
         return found
 
     def park_arm(self, arm: str) -> None:

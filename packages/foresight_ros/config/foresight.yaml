@@ -24,4 +24,5 @@ perception_stub:
   ros__parameters:
     scenario: breakfast
     seed: 0                      # seed of the perception noise
+    request_timeout: 5.0         # s the stand-in may take for its ground truth
     use_sim_time: false

@@ -16,7 +16,7 @@ from rclpy.client import Client
 from rclpy.node import Node
 
 from .channels import Channels
-from .conversions import detection_from_msg, pose_to_point_stamped, pose_to_stamped
+from .conversions import detection_from_msg, pose_from_stamped, pose_to_point_stamped, pose_to_stamped
 
 __all__ = ["BackendUnavailable", "RosProcessModules", "call_service"]
 
@@ -67,9 +67,10 @@ class RosProcessModules:
         _raise_on_failure(response.outcome)
         return response
 
-    def navigate(self, pose: Pose) -> None:
-        """Drive the base to ``pose``."""
-        self._call("navigate", Navigate.Request(goal=pose_to_stamped(pose)))
+    def navigate(self, pose: Pose) -> Pose:
+        """Drive the base to ``pose``; where it arrived."""
+        response = self._call("navigate", Navigate.Request(goal=pose_to_stamped(pose)))
+        return pose_from_stamped(response.reached) if response.reached.header.frame_id else pose
 
     def move_torso(self, height: float) -> None:
         """Move the torso to ``height`` m."""
@@ -121,5 +122,7 @@ def call_service(client: Client, request: Any, timeout: float) -> Any:
 
 
 def _raise_on_failure(outcome: MotionOutcome) -> None:
+    if not outcome.success and outcome.failure_type == BackendUnavailable.failure_type:
+        raise BackendUnavailable(outcome.message)
     if not outcome.success:
         raise failure_from_name(outcome.failure_type or "plan-failure", outcome.message)

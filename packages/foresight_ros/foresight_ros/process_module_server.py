@@ -16,7 +16,8 @@ from rclpy.qos import qos_profile_services_default
 from rclpy.service_introspection import ServiceIntrospectionState
 
 from .channels import Channels
-from .conversions import detection_to_msg, pose_from_stamped
+from .conversions import detection_to_msg, pose_from_stamped, pose_to_stamped
+from .process_module_client import BackendUnavailable
 
 __all__ = ["INVALID_REQUEST", "Perceiver", "ProcessModuleServer"]
 
@@ -98,12 +99,19 @@ class ProcessModuleServer:
         except ValueError as error:  # bad request content (unknown arm, wrong frame, NaN ...)
             result = None
             response.outcome = MotionOutcome(success=False, failure_type=INVALID_REQUEST, message=str(error))
+        except BackendUnavailable as error:  # a backend of this backend is gone: pass the fault on
+            result = None
+            response.outcome = MotionOutcome(
+                success=False, failure_type=BackendUnavailable.failure_type, message=str(error)
+            )
         if self._clock:
             response.outcome.duration = self._clock() - start
         if self._after:
             self._after(name)
         if name == "detect" and result is not None:
             response.detections = [detection_to_msg(d) for d in result]  # type: ignore[attr-defined]
+        if name == "navigate" and isinstance(result, Pose):
+            response.reached = pose_to_stamped(result)
         return response
 
     def _navigate(self, request: Navigate.Request, response: Navigate.Response) -> Any:

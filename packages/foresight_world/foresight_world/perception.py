@@ -52,11 +52,11 @@ def _noisy(world: World, name: str, rng: random.Random, noise: PerceptionNoise) 
 def detect_objects(
     world: World, object_type: str, rng: random.Random, noise: PerceptionNoise | None = None
 ) -> list[Detection]:
-    """Detections of the visible objects of ``object_type`` (not held ones), with noise."""
+    """Detections of the visible objects of ``object_type`` (any type for ``""``; not held ones), with noise."""
     noise = noise or PerceptionNoise()
     held = {h.name for h in world.held.values()}
     return [
-        Detection(n, object_type, _noisy(world, n, rng, noise))
+        Detection(n, world.types[n], _noisy(world, n, rng, noise))
         for n in world.object_names()
-        if world.types[n] == object_type and n not in held and is_visible(world, n)
+        if (not object_type or world.types[n] == object_type) and n not in held and is_visible(world, n)
     ]

@@ -80,9 +80,10 @@ class ProjectionEngine:
         self.world = world
         self.kinematics = kinematics or Kinematics()
 
-    def navigate(self, pose: Pose) -> None:
+    def navigate(self, pose: Pose) -> Pose:
         """Teleport the base; raises NavigationPoseUnreachable / NavigationPoseInCollision."""
         _navigation_checks(self.world, Pose((*pose.position[:2], 0.0), pose.orientation))
+        return self.world.base_pose()
 
     def move_torso(self, height: float) -> None:
         """Set the torso (clamped to its limits)."""
@@ -95,15 +96,16 @@ class ProjectionEngine:
         self.world.set_joint_positions({"head_pan_joint": pan, "head_tilt_joint": tilt})
 
     def detect(self, object_type: str) -> list[Detection]:
-        """The believed objects of the type that the camera sees (no noise)."""
+        """The believed objects of the type (any type for ``""``) that the camera sees (no noise)."""
         w = self.world
+        held = {h.name for h in w.held.values()}
         found = [
-            Detection(n, object_type, w.object_pose(n))
+            Detection(n, w.types[n], w.object_pose(n))
             for n in w.object_names()
-            if w.types[n] == object_type and n not in {h.name for h in w.held.values()} and is_visible(w, n)
+            if (not object_type or w.types[n] == object_type) and n not in held and is_visible(w, n)
         ]
         if not found:
-            raise PerceptionObjectNotFound(f"no {object_type} in view")
+            raise PerceptionObjectNotFound(f"no {object_type or 'object'} in view")
         return found
 
     def park_arm(self, arm: str) -> None:

@@ -128,8 +128,8 @@ class RealityEngine:
                     queue.append(n)
         return None
 
-    def navigate(self, pose: Pose) -> None:
-        """Drive to ``pose``; arrives with localization error."""
+    def navigate(self, pose: Pose) -> Pose:
+        """Drive to ``pose``; arrives with a position error, reported as localization does."""
         w = self.world
         start = w.base_pose()
         goal = Pose((*pose.position[:2], 0.0), pose.orientation)
@@ -149,6 +149,7 @@ class RealityEngine:
             w.set_base_pose(goal)  # the controller stops short of the obstacle, at the goal
         elif math.hypot(ex, ey) > n.goal_tolerance:
             raise NavigationGoalNotReached(f"arrived {math.hypot(ex, ey):.3f} m off the goal")
+        return w.base_pose()
 
     def move_torso(self, height: float) -> None:
         """Move the torso at its (slow) speed."""
@@ -170,7 +171,7 @@ class RealityEngine:
         self.clock.advance(SPEEDS["detect"])
         found = detect_objects(self.world, object_type, self.rng, self.perception_noise)
         if not found:
-            raise PerceptionObjectNotFound(f"no {object_type} in view")
+            raise PerceptionObjectNotFound(f"no {object_type or 'object'} in view")
         return found
 
     # --- arms --------------------------------------------------------------------------------

@@ -33,8 +33,8 @@ def navigating(action: Designator) -> Pose:
     pose: Pose = groundings(action).next()["location"]
     for arm in ARMS:
         ctx.process_modules.park_arm(arm)
-    ctx.process_modules.navigate(pose)
-    ctx.belief.set_robot_pose(pose)
+    reached = ctx.process_modules.navigate(pose)
+    ctx.belief.set_robot_pose(reached)
     return pose
 
 
@@ -78,14 +78,20 @@ def _choose(detections: list[Detection], obj: Designator) -> Detection:
 
 @plan("detecting")
 def detecting(action: Designator) -> Designator:
-    """Perceive ``object``; the result updates the belief and the object's ``name``/``location``."""
+    """Perceive ``object``; the result updates the object's ``name``/``location``.
+
+    Everything in view goes into the belief, not only objects of the type looked for: a
+    projection can only foresee a collision with an object the robot has seen.
+    """
     ctx = current_context()
     obj: Designator = action["object"]
-    detections = ctx.process_modules.detect(str(obj.type))
+    seen = ctx.process_modules.detect("")
+    for d in seen:
+        ctx.belief.add_object(ObjectBelief(d.name, d.type, d.pose))
+    detections = [d for d in seen if d.type == obj.type]
     if not detections:
         raise PerceptionObjectNotFound(f"no {obj.type} in view")
     found = _choose(detections, obj)
-    ctx.belief.add_object(ObjectBelief(found.name, found.type, found.pose))
     perceived = obj.augmented(name=found.name, location=found.pose)
     node = current_task()
     if node is not None:

@@ -2,7 +2,9 @@
 
 Serves /pr2/{navigate,move_torso,look_at,move_arm,gripper} and publishes /pr2/joint_states,
 /pr2/base_pose and /clock (the simulated robot clock). It alone moves the stand-in's ground
-truth, which it shares only with the perception stub on /reality/ground_truth. Swapping in a
+truth, which it shares only with the perception stub: on /reality/get_ground_truth (asked at
+every detection, so perception never sees a stale state) and, for recorders and tests, on
+the latched topic /reality/ground_truth after every motion. Swapping in a
 real PR2 means another node serving the same /pr2 interfaces; the executive does not change.
 """
 
@@ -12,6 +14,7 @@ import sys
 import time
 
 from foresight_interfaces.msg import BeliefState as BeliefStateMsg
+from foresight_interfaces.srv import GroundTruth
 from foresight_world.reality import RealityEngine
 from foresight_world.world import World
 from geometry_msgs.msg import PoseStamped
@@ -28,9 +31,10 @@ from ..parameters import declare
 from ..process_module_server import ProcessModuleServer
 from ..runtime import run_node
 
-__all__ = ["GROUND_TRUTH_TOPIC", "LATCHED", "Pr2MotionNode", "main"]
+__all__ = ["GROUND_TRUTH_SERVICE", "GROUND_TRUTH_TOPIC", "LATCHED", "Pr2MotionNode", "main"]
 
 GROUND_TRUTH_TOPIC = "/reality/ground_truth"
+GROUND_TRUTH_SERVICE = "/reality/get_ground_truth"
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -59,6 +63,8 @@ class Pr2MotionNode(Node):
             clock=self._reality.clock.now,
             after_request=self._after_motion,
         )
+        # Same group as the motions: the answer is always the state between two motions.
+        self.create_service(GroundTruth, GROUND_TRUTH_SERVICE, self._ground_truth, callback_group=group)
         self._published_at = self._reality.clock.now()
         self._publish_state()
         self.get_logger().info(f"pr2_motion ready on {REAL.motion}/ (scenario {scenario}, seed {seed})")
@@ -68,6 +74,10 @@ class Pr2MotionNode(Node):
             time.sleep((self._reality.clock.now() - self._published_at) / self._rtf)
         self._published_at = self._reality.clock.now()
         self._publish_state()
+
+    def _ground_truth(self, _request: GroundTruth.Request, response: GroundTruth.Response) -> GroundTruth.Response:
+        response.truth = belief_to_msg(self._world.ground_truth(), self._reality.clock.now())
+        return response
 
     def _publish_state(self) -> None:
         now = self._reality.clock.now()
