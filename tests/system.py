@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -11,11 +12,20 @@ from typing import Any
 
 import rclpy
 from foresight_interfaces.action import SetTable, Transport
+from foresight_interfaces.msg import BeliefState, TaskTreeEvent
+from foresight_interfaces.srv import Detect, Gripper, LookAt, MoveArm, MoveTorso, Navigate
+from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC
 from foresight_ros.cli.action_client import send_goal
 from foresight_ros.cli.demo import start_system
+from foresight_ros.conversions import event_from_msg
 from foresight_ros.launcher import NodeSet
+from foresight_ros.task_tree_publisher import TASK_TREE_QOS
+from geometry_msgs.msg import PoseStamped
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import qos_profile_system_default
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 
 
 class Client:
@@ -44,14 +54,84 @@ class Client:
         rclpy.try_shutdown(context=self.context)
 
 
+REAL_SERVICES = {
+    "/pr2/navigate": Navigate,
+    "/pr2/move_torso": MoveTorso,
+    "/pr2/look_at": LookAt,
+    "/pr2/move_arm": MoveArm,
+    "/pr2/gripper": Gripper,
+    "/perception/detect": Detect,
+}
+REAL_TOPICS = {
+    "/pr2/joint_states": JointState,
+    "/pr2/base_pose": PoseStamped,
+    "/clock": Clock,
+    "/reality/ground_truth": BeliefState,
+}
+
+
+class RealChannelMonitor:
+    """Counts everything on the real channels, and the time windows of projected runs."""
+
+    def __init__(self, client: Client) -> None:
+        self._lock = threading.Lock()
+        self.real: list[tuple[str, float]] = []
+        self.windows: dict[str, list[float]] = {}
+        self.projection_events: dict[str, list[dict[str, Any]]] = {}
+        node = client.node
+        for name, srv in REAL_SERVICES.items():
+            node.create_subscription(
+                srv.Event, f"{name}/_service_event", lambda m, n=name: self._real(n, m), qos_profile_system_default
+            )
+        for name, msg_type in REAL_TOPICS.items():
+            # The publisher's own send time, not the arrival time (discovery and transport lag).
+            node.create_subscription(
+                msg_type, name, lambda _m, info, n=name: self._real(n, info["source_timestamp"] * 1e-9), 10
+            )
+        node.create_subscription(TaskTreeEvent, PROJECTION_TASK_TREE_TOPIC, self._projection, TASK_TREE_QOS)
+
+    def _real(self, name: str, event: object) -> None:
+        if isinstance(event, float):
+            stamp = event
+        else:  # a service event carries the server's own time of the request
+            s = event.info.stamp  # type: ignore[attr-defined]
+            stamp = s.sec + s.nanosec * 1e-9
+        with self._lock:
+            self.real.append((name, stamp))
+
+    def _projection(self, event: TaskTreeEvent) -> None:
+        with self._lock:
+            self.projection_events.setdefault(event.tree_id, []).append(event_from_msg(event))
+        if event.parent_path:
+            return
+        with self._lock:
+            window = self.windows.setdefault(event.tree_id, [math.inf, -math.inf])
+            for t in (event.created_at, event.started_at, event.ended_at):
+                if not math.isnan(t):
+                    window[0] = min(window[0], t)
+                    window[1] = max(window[1], t)
+
+    def during_projection(self) -> list[tuple[str, float, str, float, float]]:
+        """Real-channel traffic inside any projected run's [created, ended] window."""
+        with self._lock:
+            return [
+                (n, t, tree, lo, hi) for n, t in self.real for tree, (lo, hi) in self.windows.items() if lo < t < hi
+            ]
+
+
 @contextmanager
 def running_system(
-    log_dir: Path, workers: int = 2, projection_runs: int = 4, seed: int = 0, scenario: str = "breakfast"
+    log_dir: Path,
+    workers: int = 2,
+    projection_runs: int = 4,
+    seed: int = 0,
+    scenario: str = "breakfast",
+    worker_scenario: str | None = None,
 ) -> Iterator[tuple[NodeSet, Client]]:
     """Start every node and a client; the executive's action server is up when this yields."""
     nodes = NodeSet(log_dir)
     with nodes.running():
-        start_system(nodes, scenario, workers, seed, projection_runs)
+        start_system(nodes, scenario, workers, seed, projection_runs, worker_scenario=worker_scenario)
         client = Client()
         try:
             from rclpy.action import ActionClient

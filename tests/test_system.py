@@ -8,79 +8,12 @@ import time
 from collections.abc import Iterator
 
 import pytest
-from foresight_interfaces.msg import BeliefState, TaskTreeEvent
-from foresight_interfaces.srv import Detect, Gripper, LookAt, MoveArm, MoveTorso, Navigate
-from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC
-from foresight_ros.task_tree_publisher import TASK_TREE_QOS
 from geometry_msgs.msg import PoseStamped
-from rclpy.qos import qos_profile_system_default
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
-from system import Client, running_system, wait_until
+from system import Client, RealChannelMonitor, running_system, wait_until
 
 pytestmark = pytest.mark.system
 
 BREAKFAST = ["milk", "cup", "cereal", "bowl", "spoon"]
-REAL_SERVICES = {
-    "/pr2/navigate": Navigate,
-    "/pr2/move_torso": MoveTorso,
-    "/pr2/look_at": LookAt,
-    "/pr2/move_arm": MoveArm,
-    "/pr2/gripper": Gripper,
-    "/perception/detect": Detect,
-}
-REAL_TOPICS = {
-    "/pr2/joint_states": JointState,
-    "/pr2/base_pose": PoseStamped,
-    "/clock": Clock,
-    "/reality/ground_truth": BeliefState,
-}
-
-
-class RealChannelMonitor:
-    """Counts everything on the real channels, and the time windows of projected runs."""
-
-    def __init__(self, client: Client) -> None:
-        self._lock = threading.Lock()
-        self.real: list[tuple[str, float]] = []
-        self.windows: dict[str, list[float]] = {}
-        node = client.node
-        for name, srv in REAL_SERVICES.items():
-            node.create_subscription(
-                srv.Event, f"{name}/_service_event", lambda m, n=name: self._real(n, m), qos_profile_system_default
-            )
-        for name, msg_type in REAL_TOPICS.items():
-            # The publisher's own send time, not the arrival time (discovery and transport lag).
-            node.create_subscription(
-                msg_type, name, lambda _m, info, n=name: self._real(n, info["source_timestamp"] * 1e-9), 10
-            )
-        node.create_subscription(TaskTreeEvent, PROJECTION_TASK_TREE_TOPIC, self._projection, TASK_TREE_QOS)
-
-    def _real(self, name: str, event: object) -> None:
-        if isinstance(event, float):
-            stamp = event
-        else:  # a service event carries the server's own time of the request
-            s = event.info.stamp  # type: ignore[attr-defined]
-            stamp = s.sec + s.nanosec * 1e-9
-        with self._lock:
-            self.real.append((name, stamp))
-
-    def _projection(self, event: TaskTreeEvent) -> None:
-        if event.parent_path:
-            return
-        with self._lock:
-            window = self.windows.setdefault(event.tree_id, [math.inf, -math.inf])
-            for t in (event.created_at, event.started_at, event.ended_at):
-                if not math.isnan(t):
-                    window[0] = min(window[0], t)
-                    window[1] = max(window[1], t)
-
-    def during_projection(self) -> list[tuple[str, float, str, float, float]]:
-        """Real-channel traffic inside any projected run's [created, ended] window."""
-        with self._lock:
-            return [
-                (n, t, tree, lo, hi) for n, t in self.real for tree, (lo, hi) in self.windows.items() if lo < t < hi
-            ]
 
 
 @pytest.fixture(scope="module")

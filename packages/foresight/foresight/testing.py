@@ -12,11 +12,13 @@ motion durations.
 
 from __future__ import annotations
 
+import json
 import math
 import random
+import threading
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from .belief import ARMS, BeliefState
 from .context import BeliefHolder, PlanContext
@@ -25,10 +27,13 @@ from .failures import (
     ManipulationPoseUnreachable,
     NavigationPoseInCollision,
     PerceptionObjectNotFound,
+    PlanFailure,
 )
 from .geometry import Pose, Quaternion, quaternion_multiply, rotate_vector
+from .plain import to_plain
 from .process_modules import Detection
-from .projection import ProjectionWorld
+from .projection import ProjectionJob, ProjectionWorld, run_projection_job
+from .segments import Segment
 from .task_tree import TaskTree
 
 __all__ = [
@@ -38,6 +43,7 @@ __all__ = [
     "FakeKnowledge",
     "FakeProcessModules",
     "FakeProjection",
+    "FakeRemoteProjection",
     "FakeWorld",
     "SimClock",
     "Surface",
@@ -344,6 +350,38 @@ class FakeKnowledge:
         for _ in range(20):
             x, y = rng.uniform(s.x[0] + 0.1, s.x[1] - 0.1), rng.uniform(s.y[0] + 0.1, s.y[1] - 0.1)
             yield Pose.from_xy_yaw(x, y, 0.0, z=s.z + 0.05)
+
+
+class FakeRemoteProjection:
+    """A :class:`~foresight.projection.RemoteProjectionContext` that runs each job as a worker would.
+
+    The job and the returned tree cross a JSON round trip, as they cross a process boundary in
+    ``projection_world``; each run gets a fresh fake world built from the job's belief.
+    """
+
+    def __init__(self, workers: int = 1, arm_reach: float = 0.8) -> None:
+        self._workers = workers
+        self.arm_reach = arm_reach
+        self.jobs: list[ProjectionJob] = []
+        self._lock = threading.Lock()
+
+    @property
+    def workers(self) -> int:
+        return self._workers
+
+    def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
+        """Run ``job`` in a fresh fake world; the tree comes back through JSON."""
+        wire = json.loads(json.dumps(to_plain(job.segment.arguments)))
+        job = replace(
+            job,
+            belief=BeliefState.from_data(json.loads(json.dumps(job.belief.to_data()))),
+            segment=Segment(job.segment.name, wire),
+        )
+        with self._lock:
+            self.jobs.append(job)
+        pm = FakeProcessModules(FakeWorld.from_belief(job.belief), arm_reach=self.arm_reach, grip_tolerance=0.05)
+        tree, failure = run_projection_job(job, pm, FakeKnowledge())
+        return TaskTree.from_data(json.loads(json.dumps(tree.to_data()))), failure
 
 
 class FakeProjection:

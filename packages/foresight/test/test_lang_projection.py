@@ -3,14 +3,16 @@ from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from typing import Any
 
+import pytest
 from foresight.belief import BeliefState
 from foresight.geometry import Pose
 from foresight.introspection import action_subtask
 from foresight.language import current_context, run_task, use_context
 from foresight.plans.transporting import transport
 from foresight.projection import ProjectionContext, ProjectionWorld, with_projected_task_tree
+from foresight.segments import Segment, segment_body
 from foresight.task_tree import TaskTree
-from foresight.testing import FakeProcessModules, FakeProjection, FakeWorld, make_fake_context
+from foresight.testing import FakeProcessModules, FakeProjection, FakeRemoteProjection, FakeWorld, make_fake_context
 
 
 def _choice_body(bound: Mapping[str, Any]) -> float:
@@ -131,3 +133,46 @@ def test_concurrent_projected_runs_keep_separate_trees() -> None:
         navs = list(action_subtask(tree, "transporting", "navigating"))
         assert len(navs) == projection.pms[i].count("navigate")
     assert "transporting/projecting" in ctx.tree and "transporting/fetching" in ctx.tree
+
+
+def _record_view(result) -> list[tuple[Any, ...]]:
+    return [(r.outcome, r.failures, r.cost, r.parameters) for r in result.runs]
+
+
+def test_remote_runs_project_the_same_as_in_process_runs() -> None:
+    """The segment rebuilt from plain data on a 'worker' gives the runs the in-process body gives."""
+    results = {}
+    for name, projection in {"local": FakeProjection(workers=2), "remote": FakeRemoteProjection(workers=2)}.items():
+        ctx, _ = make_fake_context(seed=5, projection=projection, runs=4, perception_noise=0.005)
+        results[name] = transport(ctx, "milk", search_location="counter", target_location="table")
+    local, remote = results["local"], results["remote"]
+    assert remote.success and len(remote.runs) == 4
+    assert _record_view(remote) == _record_view(local)
+    assert remote.chosen_run == local.chosen_run and remote.chosen_parameters == local.chosen_parameters
+    assert remote.parameters == local.parameters  # the real run used the same grounding
+
+
+def test_remote_jobs_carry_the_segment_belief_and_tree_ids() -> None:
+    projection = FakeRemoteProjection()
+    ctx, _ = make_fake_context(seed=2, projection=projection, runs=3)
+    result = transport(ctx, "cup", search_location="counter", target_location="table")
+    jobs = sorted(projection.jobs, key=lambda j: j.run_index)
+    assert [j.tree_id for j in jobs] == [r.tree.tree_id for r in result.runs] == [f"projection/{i}" for i in range(3)]
+    assert {j.segment.name for j in jobs} == {"fetch-and-deliver"}
+    assert len({j.seed for j in jobs}) == 3  # each run samples on its own
+    assert all("cup-1" in j.belief.objects for j in jobs)  # the run starts from the belief after searching
+    assert all(j.root_name == "transporting" for j in jobs)
+
+
+def test_remote_projection_needs_a_segment() -> None:
+    ctx, _ = make_fake_context(seed=1)
+    with use_context(ctx), pytest.raises(TypeError, match="segment"):
+        remote = FakeRemoteProjection()
+        with_projected_task_tree(["x"], 2, lambda t, p, s: 1.0, _choice_body, remote, extract=_extract_x)
+
+
+def test_unknown_segments_are_refused() -> None:
+    with pytest.raises(KeyError, match="unknown plan segment 'juggling'"):
+        segment_body(Segment("juggling"))
+    with pytest.raises(ValueError, match="needs designators"):
+        segment_body(Segment("fetch-and-deliver", {"object": 3}))

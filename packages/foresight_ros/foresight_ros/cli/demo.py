@@ -39,10 +39,18 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def start_system(
-    nodes: NodeSet, scenario: str, workers: int, seed: int, projection_runs: int, *, recording: Path | None = None
+    nodes: NodeSet,
+    scenario: str,
+    workers: int,
+    seed: int,
+    projection_runs: int,
+    *,
+    recording: Path | None = None,
+    worker_scenario: str | None = None,
 ) -> None:
     """Start the reality stand-in, perception, ``workers`` projection worlds, the executive and,
-    with ``recording``, the task-tree recorder writing that MCAP file."""
+    with ``recording``, the task-tree recorder writing that MCAP file. ``worker_scenario`` gives
+    the projection worlds another semantic map than the rest (e.g. one that is out of date)."""
     common = ["-p", f"scenario:={scenario}"]
     if recording is not None:
         nodes.start("task_tree_recorder", ros_args=[*common, "-p", f"seed:={seed}", "-p", f"output:={recording}"])
@@ -53,7 +61,14 @@ def start_system(
         nodes.start(
             "projection_world",
             name=f"projection_world_{name}",
-            ros_args=[*common, "-r", f"__node:=projection_world_{name}", "-p", f"worker:={name}"],
+            ros_args=[
+                "-p",
+                f"scenario:={worker_scenario or scenario}",
+                "-r",
+                f"__node:=projection_world_{name}",
+                "-p",
+                f"worker:={name}",
+            ],
         )
     nodes.start(
         "executive",
