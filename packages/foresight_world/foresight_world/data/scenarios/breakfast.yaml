@@ -41,4 +41,4 @@ targets:
   cup-1: {location: table, xy: [0.62, 1.55], yaw: 0.0}
   cereal-1: {location: table, xy: [0.55, 1.95], yaw: 3.1416}
   bowl-1: {location: table, xy: [0.62, 1.76], yaw: 0.0}
-  spoon-1: {location: table, xy: [0.66, 1.9], yaw: 1.5708}
+  spoon-1: {location: table, xy: [0.64, 1.42], yaw: 0.0}
