@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING
 
 import pytest
 import yaml
-from foresight_ros.cli.benchmark import main, scenario_plan
+from foresight_ros.benchmark_report import ObjectRow
+from foresight_ros.cli.benchmark import _system_error, main, scenario_plan
 from foresight_world.scenario import SCENARIO_DIR, ScenarioError
 
 if TYPE_CHECKING:
@@ -32,6 +33,7 @@ def test_bad_input_is_refused_with_a_reason(capsys: pytest.CaptureFixture[str], 
     assert "--projection-runs must be 1..64" in _usage_error(capsys, "--projection-runs", "0")
     assert "--workers must be at least 1" in _usage_error(capsys, "--workers", "-2")
     assert "--seed must be" in _usage_error(capsys, "--seed", "-1")
+    assert "--retries must be 0 or more" in _usage_error(capsys, "--retries", "-1")
     assert "invalid int value" in _usage_error(capsys, "--runs", "many")
     (tmp_path / "file").write_text("")
     assert "is not a folder" in _usage_error(capsys, "--output-dir", str(tmp_path / "file"))
@@ -54,6 +56,17 @@ def test_scenario_plans_come_from_the_scenario_file(tmp_path: Path) -> None:
     broken.write_text(yaml.safe_dump(data))
     with pytest.raises(ScenarioError, match="cup-1 has no entry under targets"):
         scenario_plan(str(broken))
+
+
+def test_system_errors_are_told_apart_from_plan_failures() -> None:
+    order = ("milk", "cup")
+    delivered = ObjectRow("milk", True, 2)
+    undeliverable = ObjectRow("cup", False, 9, failure_type="object-undeliverable")
+    assert _system_error([delivered, undeliverable], order, "not delivered: cup") == ""
+    assert _system_error([delivered], order, "x") == "the executive ended after 1 of 2 objects: x"
+    assert _system_error([], order, "executive-busy: another goal is running").startswith("the executive ended after 0")
+    busy = ObjectRow("cup", False, 0, failure_type="backend-unavailable")
+    assert _system_error([delivered, busy], order, "") == "cup: backend-unavailable"
 
 
 @pytest.mark.system

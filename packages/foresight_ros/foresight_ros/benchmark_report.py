@@ -73,6 +73,8 @@ class ScenarioRun:
     error: str = ""
     plan_wall_time: float = 0.0
     """Wall-clock seconds the executive spent on the goal(s)."""
+    retried: tuple[str, ...] = ()
+    """System errors of earlier attempts of this run, discarded and repeated on fresh nodes."""
 
     @property
     def delivered(self) -> int:
@@ -159,6 +161,7 @@ def aggregate(runs: Sequence[ScenarioRun], object_order: Sequence[str]) -> dict[
         "runs": n,
         "seeds": [r.seed for r in runs],
         "errors": [{"run": r.index + 1, "seed": r.seed, "error": r.error} for r in runs if r.error],
+        "repeated": [{"run": r.index + 1, "seed": r.seed, "errors": list(r.retried)} for r in runs if r.retried],
         "wall_time_s": sum(r.wall_time for r in runs),
         "total": total,
         "objects": objects,
@@ -190,7 +193,7 @@ def runs_from_document(doc: Mapping[str, Any]) -> list[ScenarioRun]:
         objects = tuple(
             ObjectRow(**{**o, "failure_types": tuple(o.get("failure_types", ()))}) for o in raw.get("objects", [])
         )
-        runs.append(ScenarioRun(**{**raw, "objects": objects}))
+        runs.append(ScenarioRun(**{**raw, "objects": objects, "retried": tuple(raw.get("retried", ()))}))
     return runs
 
 
@@ -376,7 +379,14 @@ def _run_list(runs: Sequence[ScenarioRun], order_len: int) -> list[str]:
             str(r.failures),
             _num(r.runtime, 1),
             _num(r.wall_time, 1),
-            r.error or ("" if r.delivered == order_len else r.message),
+            "; ".join(
+                note
+                for note in (
+                    r.error or ("" if r.delivered == order_len else r.message),
+                    f"system error, repeated {len(r.retried)}×" if r.retried else "",
+                )
+                if note
+            ),
         ]
         for r in runs
     ]
@@ -455,6 +465,13 @@ def results_markdown(doc: Mapping[str, Any], plot_name: str | None) -> str:
     if errors:
         lines += ["**System errors** (objects not attempted count as not delivered):", ""]
         lines += [f"- {MODE_TITLES[m]}, run {e['run']} (seed {e['seed']}): {e['error']}" for m, e in errors]
+        lines.append("")
+    repeated = [(m, e) for m in modes for e in doc[m].get("repeated", [])]
+    if repeated:
+        lines += ["Scenario runs repeated on fresh nodes with the same seed after a system error (not counted):", ""]
+        lines += [
+            f"- {MODE_TITLES[m]}, run {e['run']} (seed {e['seed']}): {'; '.join(e['errors'])}" for m, e in repeated
+        ]
         lines.append("")
     if plot_name:
         lines += [f"![Success rate and failures per run, with and without projection]({plot_name})", ""]

@@ -66,6 +66,7 @@ def _with_projection() -> list[ScenarioRun]:
             ),
             wall_time=9.0,
             error="no answer",
+            retried=("lost goal",),
         ),
     ]  # fmt: skip
 
@@ -107,6 +108,7 @@ def test_total_figures_average_per_scenario_run_and_per_object_attempt() -> None
     assert total["arms"] == {"left": 3, "right": 1, "none": 1}
     assert total["failure_types"] == {"a": 3, "b": 8}
     assert figures["errors"] == [{"run": 3, "seed": 7, "error": "no answer"}]
+    assert figures["repeated"] == [{"run": 3, "seed": 7, "errors": ["lost goal"]}]
     assert figures["wall_time_s"] == pytest.approx(24.0)
 
 
@@ -198,7 +200,7 @@ def test_markdown_has_the_papers_tables_and_rows() -> None:
     # the comparison: 19 vs 3.67 failures per run is 5.2×, short of the 20× target
     assert "| Failures per run | 19.00 | 3.67 |" in text
     assert "5.2× | missed |" in text
-    assert "| with projection | 3 | 7 | 1 of 2 | 2 | 60.0 | 9.0 | no answer |" in text
+    assert "| with projection | 3 | 7 | 1 of 2 | 2 | 60.0 | 9.0 | no answer; system error, repeated 1× |" in text
 
 
 def test_comparison_without_failures_with_projection() -> None:
@@ -229,6 +231,8 @@ def test_results_markdown_names_machine_command_and_plot() -> None:
     assert "61.5 s" in text
     assert "](results.png)" in text
     assert "run 3 (seed 7): no answer" in text
+    assert "repeated on fresh nodes" in text
+    assert "run 3 (seed 7): lost goal" in text
     assert "seeds 5–7" in text
 
 

@@ -20,7 +20,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -52,6 +52,9 @@ MAX_SEED = 2**31 - 1
 """The nodes' seed parameters are limited to 0..2^31-1 (perception uses seed + 1)."""
 
 MODE_CHOICES = {"both": MODES, "without": (MODES[0],), "with": (MODES[1],)}
+
+SYSTEM_FAILURES = ("executive-busy", "backend-unavailable", "canceled")
+"""Object failure types that are faults of the system, not of the robot's plan."""
 
 Say = Callable[[str], None]
 
@@ -139,6 +142,14 @@ def _parser(root: Path) -> argparse.ArgumentParser:
         "--run-dir", type=Path, default=None, help="folder for node logs (default: runs/benchmark-<time>)"
     )
     parser.add_argument("--timeout", type=float, default=900.0, help="seconds one scenario run may take (default: 900)")
+    parser.add_argument(
+        "--retries",
+        type=int,
+        default=2,
+        help="times a scenario run that hit a system error (a node not answering, a lost goal) is repeated on "
+        "fresh nodes with the same seed (default: 2); the errors are reported",
+    )
+    parser.add_argument("--record", action="store_true", help="record each scenario run's task trees to MCAP")
     parser.add_argument("--quiet", action="store_true", help="one line per scenario run, no per-object lines")
     parser.add_argument(
         "--from-json",
@@ -161,6 +172,8 @@ def _check(args: argparse.Namespace) -> list[str]:
         problems.append(f"--workers must be at least 1, not {args.workers}")
     if args.seed < 0 or args.seed + max(args.runs, 1) > MAX_SEED:
         problems.append(f"--seed must be 0..{MAX_SEED - max(args.runs, 1)} (seeds S..S+R are used)")
+    if args.retries < 0:
+        problems.append(f"--retries must be 0 or more, not {args.retries}")
     if not args.timeout > 0:
         problems.append(f"--timeout must be positive, not {args.timeout}")
     for label, path in (("--output-dir", args.output_dir), ("--json", args.json.parent)):
@@ -263,6 +276,17 @@ class _Settings:
     workers: int
     projection_runs: int
     timeout: float
+    record: bool
+
+
+def _system_error(rows: Sequence[ObjectRow], order: Sequence[str], message: str) -> str:
+    """Why a completed goal does not measure the robot ("" when it does)."""
+    for row in rows:
+        if row.failure_type in SYSTEM_FAILURES:
+            return f"{row.object_type}: {row.failure_type}"
+    if len(rows) < len(order):
+        return f"the executive ended after {len(rows)} of {len(order)} objects: {message}"
+    return ""
 
 
 def _run_scenario(
@@ -274,15 +298,19 @@ def _run_scenario(
     rows: list[ObjectRow] = []
     message, plan_wall, error = "", 0.0, ""
     started = time.monotonic()
+    recording = (log_dir / "task_trees.mcap").resolve() if settings.record else None
     with nodes.running():
-        start_system(nodes, settings.plan.node_arg, settings.workers, seed, runs)
+        start_system(nodes, settings.plan.node_arg, settings.workers, seed, runs, recording=recording)
         drive = _set_table if settings.plan.set_table else _transports
         try:
             with spinning_node("benchmark") as node:
                 message, plan_wall = drive(node, settings.plan, runs, settings.timeout, rows=rows, say=say)
+            error = _system_error(rows, settings.plan.order, message)
         except (GoalRejected, GoalTimeout) as failure:
+            error = str(failure)
+        if error:
             dead = ", ".join(n.name for n in nodes.dead())
-            error = f"{failure}" + (f" (nodes that died: {dead})" if dead else "") + f"; logs in {log_dir}"
+            error += (f" (nodes that died: {dead})" if dead else "") + f"; logs in {log_dir}"
     return ScenarioRun(
         mode=mode,
         index=index,
@@ -293,6 +321,26 @@ def _run_scenario(
         error=error,
         plan_wall_time=plan_wall,
     )
+
+
+def _repeated_run(
+    mode: str, index: int, seed: int, settings: _Settings, *, log_dir: Path, retries: int, say: Say | None
+) -> ScenarioRun:
+    """:func:`_run_scenario`, repeated on fresh nodes while it ends in a system error (up to ``retries`` times).
+
+    The errors of discarded attempts stay in ``retried``; the wall time includes them.
+    """
+    errors: list[str] = []
+    spent = 0.0
+    for attempt in range(retries + 1):
+        folder = log_dir if attempt == 0 else log_dir.with_name(f"{log_dir.name}-repeat{attempt}")
+        run = _run_scenario(mode, index, seed, settings, log_dir=folder, say=say)
+        spent += run.wall_time
+        if not run.error or attempt == retries:
+            break
+        errors.append(run.error)
+        print(f"    system error: {run.error}; repeating run {index + 1} on fresh nodes", flush=True)
+    return replace(run, retried=tuple(errors), wall_time=spent)
 
 
 def _clock(seconds: float) -> str:
@@ -359,7 +407,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error("; ".join(problems))
     modes = MODE_CHOICES[args.modes]
     run_dir = args.run_dir or root / "runs" / datetime.now().strftime("benchmark-%Y%m%d-%H%M%S")
-    settings = _Settings(plan, args.workers, args.projection_runs, args.timeout)
+    settings = _Settings(plan, args.workers, args.projection_runs, args.timeout, args.record)
     command = os.environ.get("FORESIGHT_BENCHMARK_COMMAND") or shlex.join(["benchmark", *arguments])
     say: Say | None = None if args.quiet else (lambda line: print(line, flush=True))
     targets = ", ".join(sorted(set(plan.targets.values())))
@@ -377,7 +425,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         for mode in modes:
             for i in range(args.runs):
                 seed = args.seed + i
-                run = _run_scenario(mode, i, seed, settings, log_dir=run_dir / f"{mode}-{i + 1:02d}", say=say)
+                run = _repeated_run(
+                    mode, i, seed, settings, log_dir=run_dir / f"{mode}-{i + 1:02d}", retries=args.retries, say=say
+                )
                 results.append(run)
                 status = f"ERROR: {run.error}" if run.error else run.message
                 print(
