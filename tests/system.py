@@ -78,7 +78,7 @@ class RealChannelMonitor:
         self.real: list[tuple[str, float]] = []
         self.windows: dict[str, list[float]] = {}
         self.projection_events: dict[str, list[dict[str, Any]]] = {}
-        node = client.node
+        node = self._node = client.node
         for name, srv in REAL_SERVICES.items():
             node.create_subscription(
                 srv.Event, f"{name}/_service_event", lambda m, n=name: self._real(n, m), qos_profile_system_default
@@ -110,6 +110,19 @@ class RealChannelMonitor:
                 if not math.isnan(t):
                     window[0] = min(window[0], t)
                     window[1] = max(window[1], t)
+
+    def wait_for_publishers(self, projection_publishers: int, timeout: float = 20.0) -> None:
+        """Block until this node sees every real topic's publisher and ``projection_publishers`` tree publishers."""
+        node = self._node
+        ready = wait_until(
+            lambda: (
+                node.count_publishers(PROJECTION_TASK_TREE_TOPIC) >= projection_publishers
+                and all(node.count_publishers(t) >= 1 for t in REAL_TOPICS)
+            ),
+            timeout,
+        )
+        assert ready, "the monitor did not discover the publishers"
+        time.sleep(0.5)  # discovery seen here; give the matching of reader and writers a moment
 
     def during_projection(self) -> list[tuple[str, float, str, float, float]]:
         """Real-channel traffic inside any projected run's [created, ended] window."""

@@ -41,9 +41,10 @@ def projected_cup(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Tr
     """
     with running_system(tmp_path_factory.mktemp("projected"), workers=2, projection_runs=4, seed=0) as (_, client):
         monitor = RealChannelMonitor(client)
+        monitor.wait_for_publishers(projection_publishers=2)
         result = client.transport(object_type="cup", target_location="table")
         ids = {r.tree_id for r in result.projection}
-        wait_until(lambda: ids <= set(monitor.windows), 10.0)
+        assert wait_until(lambda: ids <= set(monitor.windows), 10.0), "projected trees missing on /projection/task_tree"
     yield result, monitor
 
 

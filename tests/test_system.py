@@ -20,7 +20,9 @@ BREAKFAST = ["milk", "cup", "cereal", "bowl", "spoon"]
 def system(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[object, Client, RealChannelMonitor]]:
     log_dir = tmp_path_factory.mktemp("system")
     with running_system(log_dir, workers=2, projection_runs=4) as (nodes, client):
-        yield nodes, client, RealChannelMonitor(client)
+        monitor = RealChannelMonitor(client)
+        monitor.wait_for_publishers(projection_publishers=2)
+        yield nodes, client, monitor
 
 
 @pytest.mark.parametrize(

@@ -5,3 +5,7 @@ string failure_type
 string message
 # Duration of the motion on the robot's clock (simulated seconds for the reality stand-in).
 float64 duration
+# The stamp of the robot state (/pr2/joint_states, /pr2/base_pose) published after this motion;
+# zero when the backend publishes no state. A client that waits for a state at least this new
+# sees the motion's effect.
+builtin_interfaces/Time state_stamp

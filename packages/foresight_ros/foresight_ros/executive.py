@@ -32,13 +32,16 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from .channels import REAL, TASK_TREE_TOPIC
-from .conversions import key_values, pose_from_stamped
+from .conversions import key_values, pose_from_stamped, stamp_to_seconds
 from .goals import InvalidGoal, TransportRequest, validate_transport
 from .process_module_client import BackendUnavailable, RosProcessModules
 from .projection_client import RosProjection
 from .task_tree_publisher import TaskTreePublisher
 
 __all__ = ["Executive", "ExecutiveConfig"]
+
+_STATE_WAIT = 2.0
+"""Seconds to wait for the robot state that follows the last motion before projecting."""
 
 BUSY = "executive-busy"
 INVALID_GOAL = "invalid-goal"
@@ -67,6 +70,8 @@ class Executive:
         self._knowledge = knowledge
         self._belief = BeliefHolder()
         self._joints: dict[str, float] = {}
+        self._joints_stamp = 0.0
+        self._joints_changed = threading.Condition()
         self._goal_lock = threading.Lock()
         self._goals = 0
         backend_group = ReentrantCallbackGroup()
@@ -115,10 +120,21 @@ class Executive:
         self._belief.set_robot_pose(pose_from_stamped(msg))
 
     def _on_joints(self, msg: JointState) -> None:
-        self._joints = dict(zip(msg.name, (float(p) for p in msg.position), strict=False))
+        with self._joints_changed:
+            self._joints = dict(zip(msg.name, (float(p) for p in msg.position), strict=False))
+            self._joints_stamp = stamp_to_seconds(msg.header.stamp)
+            self._joints_changed.notify_all()
 
     def _with_robot_state(self, belief: BeliefState) -> BeliefState:
-        return replace(belief, joint_positions={**belief.joint_positions, **self._joints})
+        """The belief with the joint state that follows the last real motion (waits for it, bounded)."""
+        wanted = self._real.state_stamp - 1e-9
+        with self._joints_changed:
+            if not self._joints_changed.wait_for(lambda: self._joints_stamp >= wanted, _STATE_WAIT):
+                self._node.get_logger().warn(
+                    f"no /pr2/joint_states after the last motion within {_STATE_WAIT:.0f} s; projecting from older ones"
+                )
+            joints = dict(self._joints)
+        return replace(belief, joint_positions={**belief.joint_positions, **joints})
 
     # --- goals ---------------------------------------------------------------------------
     def _execute_transport(self, handle: Any) -> Transport.Result:

@@ -16,7 +16,7 @@ from rclpy.client import Client
 from rclpy.node import Node
 
 from .channels import Channels
-from .conversions import detection_from_msg, pose_from_stamped, pose_to_point_stamped, pose_to_stamped
+from .conversions import detection_from_msg, pose_from_stamped, pose_to_point_stamped, pose_to_stamped, stamp_to_seconds
 
 __all__ = ["BackendUnavailable", "RosProcessModules", "call_service"]
 
@@ -53,6 +53,8 @@ class RosProcessModules:
         """Requests sent so far (for tests and statistics)."""
         self.robot_time = 0.0
         """Sum of the motion durations the backend reported, seconds of robot time."""
+        self.state_stamp = 0.0
+        """Newest robot-state stamp the backend reported after a motion (0: none); see MotionOutcome."""
 
     def destroy(self) -> None:
         """Destroy the service clients."""
@@ -64,6 +66,7 @@ class RosProcessModules:
         self.requests += 1
         response = call_service(self._clients[key], request, self._timeout)
         self.robot_time += response.outcome.duration
+        self.state_stamp = max(self.state_stamp, stamp_to_seconds(response.outcome.state_stamp))
         _raise_on_failure(response.outcome)
         return response
 

@@ -16,7 +16,7 @@ from rclpy.qos import qos_profile_services_default
 from rclpy.service_introspection import ServiceIntrospectionState
 
 from .channels import Channels
-from .conversions import detection_to_msg, pose_from_stamped, pose_to_stamped
+from .conversions import detection_to_msg, pose_from_stamped, pose_to_stamped, seconds_to_stamp
 from .process_module_client import BackendUnavailable
 
 __all__ = ["INVALID_REQUEST", "Perceiver", "ProcessModuleServer"]
@@ -37,7 +37,8 @@ class ProcessModuleServer:
 
     Every request runs the backend's method; a :class:`PlanFailure` becomes an unsuccessful
     outcome with its kebab-case name. ``clock`` gives the robot's time for durations;
-    ``after_request`` runs after each request (e.g. to publish the new robot state).
+    ``after_request`` runs after each request (e.g. to publish the new robot state) and
+    ``state_stamp`` gives the stamp of that published state for the outcome.
     """
 
     def __init__(
@@ -50,11 +51,13 @@ class ProcessModuleServer:
         perception: Perceiver | None = None,
         clock: Callable[[], float] | None = None,
         after_request: Callable[[str], None] | None = None,
+        state_stamp: Callable[[], float] | None = None,
     ) -> None:
         self._motions = motions
         self._perception = perception
         self._clock = clock
         self._after = after_request
+        self._state_stamp = state_stamp
         self.requests: dict[str, int] = {}
         services: list[tuple[type, str, Callable[[Any, Any], Any]]] = []
         if motions is not None:
@@ -108,6 +111,8 @@ class ProcessModuleServer:
             response.outcome.duration = self._clock() - start
         if self._after:
             self._after(name)
+        if self._state_stamp:
+            response.outcome.state_stamp = seconds_to_stamp(self._state_stamp())
         if name == "detect" and result is not None:
             response.detections = [detection_to_msg(d) for d in result]  # type: ignore[attr-defined]
         if name == "navigate" and isinstance(result, Pose):

@@ -3,10 +3,17 @@
 Fast and without noise: every motion is checked at its goal only (IK, collisions,
 visibility), objects resting on the belief state the world was synced with. It raises the
 Table I failures of :mod:`foresight.failures` and satisfies ``ProcessModules``.
+
+Reality is noisy, so an arm pose that IK reaches only from the exact base pose is not a pose
+the real robot can count on: with a ``reach_margin`` (default :data:`REACH_MARGIN`) a waypoint
+must also be reachable with the base that much farther away from it, else the move fails
+with ManipulationPoseUnreachable, as it would in reality after a small navigation or
+perception error.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -25,13 +32,19 @@ from . import pr2
 from .collision import grasped_candidate, robot_collisions
 from .costmaps import footprint_free
 from .grasping import object_width_along
-from .kinematics import Kinematics, matrix_from_quaternion
+from .kinematics import IKSolution, Kinematics, matrix_from_quaternion
 from .motion import head_goal, solve_arm
 from .stability import STABILITY_STEPS
 from .visibility import is_visible
 from .world import World
 
-__all__ = ["ProjectionEngine", "grip_object", "release_object"]
+__all__ = ["REACH_MARGIN", "ProjectionEngine", "grip_object", "release_object"]
+
+REACH_MARGIN = 0.015
+"""Metres the base may be off (away from a waypoint) while the waypoint stays reachable.
+
+One and a half standard deviations of reality's base error (σ 1 cm), about one of a close-range
+re-perception of the object (σ ≈ 1.3 cm at 0.8 m)."""
 
 
 def grip_object(world: World, arm: str) -> str:
@@ -76,9 +89,10 @@ def _navigation_checks(world: World, pose: Pose) -> None:
 class ProjectionEngine:
     """Teleporting process modules over a (belief-synced) :class:`World`."""
 
-    def __init__(self, world: World, kinematics: Kinematics | None = None) -> None:
+    def __init__(self, world: World, kinematics: Kinematics | None = None, reach_margin: float = REACH_MARGIN) -> None:
         self.world = world
         self.kinematics = kinematics or Kinematics()
+        self.reach_margin = reach_margin
 
     def navigate(self, pose: Pose) -> Pose:
         """Teleport the base; raises NavigationPoseUnreachable / NavigationPoseInCollision."""
@@ -119,6 +133,10 @@ class ProjectionEngine:
             sol = solve_arm(w, self.kinematics, arm, target)
             if sol is None:
                 raise ManipulationPoseUnreachable(f"no IK solution for the {arm} arm at waypoint {i}")
+            if not self._reachable_with_margin(arm, target, sol):
+                raise ManipulationPoseUnreachable(
+                    f"{arm} arm reaches waypoint {i} only within {self.reach_margin:.3f} m of this base pose"
+                )
             previous = {n: w.joint_position(n) for n in sol.joint_positions()}
             w.set_joint_positions(sol.joint_positions())
             hits = robot_collisions(w)
@@ -126,6 +144,18 @@ class ProjectionEngine:
                 w.set_joint_positions(previous)
                 what = ", ".join(f"{h.a}/{h.b}" for h in hits[:3])
                 raise ManipulationPoseInCollision(f"{arm} arm at waypoint {i} collides: {what}")
+
+    def _reachable_with_margin(self, arm: str, target: Pose, sol: IKSolution) -> bool:
+        """Whether IK still reaches ``target`` with the base ``reach_margin`` farther away from it."""
+        if self.reach_margin <= 0.0:
+            return True
+        base = self.world.base_pose()
+        dx, dy = target.position[0] - base.position[0], target.position[1] - base.position[1]
+        norm = math.hypot(dx, dy)
+        if norm < 1e-6:
+            return True
+        away = base.translated(-self.reach_margin * dx / norm, -self.reach_margin * dy / norm)
+        return self.kinematics.ik(arm, away, target, sol.torso, sol.joints, resample_torso=False) is not None
 
     def set_gripper(self, arm: str, opening: float) -> None:
         """Open to ``opening``; a held object is released (a few physics steps let it settle)."""

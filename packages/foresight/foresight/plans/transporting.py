@@ -3,8 +3,9 @@
 searching → with_projected_task_tree(fetching, delivering). The real run gets the chosen
 parameters as constraints (``robot-location``, ``arm``, ``grasp`` for fetching;
 ``robot-location``, ``target`` for delivering); trajectories are recomputed after
-re-perceiving. If a constrained fetching or delivering fails, it is performed once more
-without the projection's constraints (projection is a suggestion, as in Section VII).
+re-perceiving. Projection is a suggestion (Section VII): if a constrained fetching or
+delivering fails, the constraints are relaxed one step at a time — first the base location
+(noise can make a projected base pose marginal), then everything.
 The projected body is registered as segment ``fetch-and-deliver`` so that projection
 workers in other processes run the very same plan.
 """
@@ -37,40 +38,43 @@ __all__ = ["FETCH_AND_DELIVER", "TransportResult", "fetch_and_deliver", "transpo
 FETCH_AND_DELIVER = "fetch-and-deliver"
 
 
+def _perform_relaxing(attempts: list[Designator]) -> Designator:
+    """Perform the first description; on a failure the next, less constrained one; the last failure if all fail."""
+    distinct = [a for i, a in enumerate(attempts) if a not in attempts[:i]]
+    for attempt in distinct[:-1]:
+        try:
+            result: Designator = perform(attempt)
+            return result
+        except PlanFailure:
+            continue
+    last: Designator = perform(distinct[-1])
+    return last
+
+
 def _fetch(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> Designator:
-    fetch = an_action(
-        type="fetching",
-        object=obj,
-        arm=bound.get("arm") or action.get("arm"),
-        grasp=bound.get("grasp") or action.get("grasp"),
-        robot_location=bound.get("fetch-robot-location"),
+    """Fetch with the projection's arm, grasp and base; then with its arm and grasp only; then unconstrained."""
+    given = {"arm": action.get("arm"), "grasp": action.get("grasp")}
+    chosen = {"arm": bound.get("arm") or given["arm"], "grasp": bound.get("grasp") or given["grasp"]}
+    return _perform_relaxing(
+        [
+            an_action(type="fetching", object=obj, **chosen, robot_location=bound.get("fetch-robot-location")),
+            an_action(type="fetching", object=obj, **chosen),
+            an_action(type="fetching", object=obj, **given),
+        ]
     )
-    try:
-        result: Designator = perform(fetch)
-    except PlanFailure:
-        if not bound:
-            raise
-        result = perform(an_action(type="fetching", object=obj, arm=action.get("arm"), grasp=action.get("grasp")))
-    return result
 
 
 def _deliver(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> Designator:
+    """Deliver to the projection's target from its base; then to its target from any base; then unconstrained."""
     target = bound.get("obj-target-location")
-    robot_location = bound.get("deliver-robot-location")
-    constrained = target is not None or robot_location is not None
-    deliver = an_action(
-        type="delivering",
-        object=obj,
-        target=a_location(pose=target) if isinstance(target, Pose) else action.get("target"),
-        robot_location=robot_location,
+    chosen = a_location(pose=target) if isinstance(target, Pose) else action.get("target")
+    return _perform_relaxing(
+        [
+            an_action(type="delivering", object=obj, target=chosen, robot_location=bound.get("deliver-robot-location")),
+            an_action(type="delivering", object=obj, target=chosen),
+            an_action(type="delivering", object=obj, target=action.get("target")),
+        ]
     )
-    try:
-        result: Designator = perform(deliver)
-    except PlanFailure:
-        if not constrained:
-            raise
-        result = perform(an_action(type="delivering", object=obj, target=action.get("target")))
-    return result
 
 
 @register_segment(FETCH_AND_DELIVER)

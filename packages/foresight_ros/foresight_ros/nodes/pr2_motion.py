@@ -62,6 +62,7 @@ class Pr2MotionNode(Node):
             motions=self._reality,
             clock=self._reality.clock.now,
             after_request=self._after_motion,
+            state_stamp=self._reality.clock.now,
         )
         # Same group as the motions: the answer is always the state between two motions.
         self.create_service(GroundTruth, GROUND_TRUTH_SERVICE, self._ground_truth, callback_group=group)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import sys
 import time
 import traceback
+from dataclasses import replace
 from typing import Any
 
 from foresight.projection import run_projection_job
@@ -44,6 +45,8 @@ class ProjectionWorldNode(Node):
         self._world = World(scenario, objects=False)
         self._engine = ProjectionEngine(self._world)
         self._knowledge = GeometricKnowledge(self._world)
+        # Joints a belief leaves out start where they started, not where the last run left them.
+        self._initial_joints = self._world.joint_positions()
         self._events = TaskTreePublisher(self, PROJECTION_TASK_TREE_TOPIC)
         self.runs = 0
         # One world, one run at a time.
@@ -56,7 +59,8 @@ class ProjectionWorldNode(Node):
         started = time.perf_counter()
         try:
             job = job_from_request(request)
-            self._world.apply_belief(job.belief)
+            joints = {**self._initial_joints, **job.belief.joint_positions}
+            self._world.apply_belief(replace(job.belief, joint_positions=joints))
             tree, failure = run_projection_job(job, self._engine, self._knowledge)
         except (KeyError, ValueError) as error:  # unknown segment, bad arguments, a belief we cannot apply
             response.error = f"{type(error).__name__}: {error}"
