@@ -17,6 +17,8 @@ __all__ = ["GoalRejected", "GoalTimeout", "send_goal", "spinning_node"]
 
 _ANSWER_WAIT = 3.0
 """Seconds to wait for a goal response before sending the goal again."""
+_SETTLE = 0.5
+"""Seconds a new client waits after it sees the server, before its first goal."""
 
 
 class GoalRejected(RuntimeError):
@@ -61,9 +63,14 @@ def send_goal(
     Returns the result message (``.result``'s content) and raises :class:`GoalRejected` or
     :class:`GoalTimeout`; ``on_accepted`` gets the goal handle (e.g. to cancel it).
     """
-    client = _client(node, action_type, name)
+    client, fresh = _client(node, action_type, name)
     if not client.wait_for_server(timeout_sec=server_timeout):
         raise GoalTimeout(f"no action server {name} after {server_timeout:.0f} s")
+    if fresh:
+        # Seeing the server proves only our side of discovery. A goal sent before the server has
+        # matched our response reader is accepted and run, but its answer is lost; the resend
+        # is then refused as busy. Discovery has no completion signal, so give it a moment.
+        time.sleep(_SETTLE)
     handle = _send(client, goal, feedback, server_timeout)
     if not handle.accepted:
         raise GoalRejected(f"{name} rejected the goal")
@@ -82,17 +89,18 @@ _CLIENTS: dict[tuple[int, str], ActionClient] = {}
 _CLIENTS_LOCK = threading.Lock()
 
 
-def _client(node: Node, action_type: Any, name: str) -> ActionClient:
-    """One action client per node and action, kept for the node's life.
+def _client(node: Node, action_type: Any, name: str) -> tuple[ActionClient, bool]:
+    """One action client per node and action, kept for the node's life; True if just created.
 
     Destroying a client while the node's executor spins in another thread can make that
     executor fail on the client's pending feedback, so clients are reused instead.
     """
     with _CLIENTS_LOCK:
         key = (id(node), name)
-        if key not in _CLIENTS:
+        fresh = key not in _CLIENTS
+        if fresh:
             _CLIENTS[key] = ActionClient(node, action_type, name)
-        return _CLIENTS[key]
+        return _CLIENTS[key], fresh
 
 
 def _send(client: ActionClient, goal: Any, feedback: Callable[[Any], None] | None, timeout: float) -> Any:
