@@ -39,7 +39,7 @@ from .language import current_context, current_task, run_task, task, use_context
 from .plain import PlainData, to_plain
 from .process_modules import ProcessModules
 from .segments import Segment, segment_body
-from .task_tree import TaskListener, TaskTree, leaf_failures
+from .task_tree import TaskTree, leaf_failures
 
 __all__ = [
     "FETCH_AND_DELIVER_PARAMETERS",
@@ -122,20 +122,16 @@ def run_projection_job(
     process_modules: ProcessModules,
     knowledge: WorldKnowledge,
     *,
-    listeners: Sequence[TaskListener] = (),
     clock: Callable[[], float] = time.time,
 ) -> tuple[TaskTree, PlanFailure | None]:
     """The worker's side of a remote run: ``job``'s segment against these process modules.
 
-    The world behind ``process_modules`` must already be reset to ``job.belief``. ``listeners``
-    see the run's tree events as they happen; the tree keeps no event log of its own (its
-    nodes hold the final states). Raises ``KeyError``/``ValueError`` for an unknown segment or
-    bad arguments.
+    The world behind ``process_modules`` must already be reset to ``job.belief``. The tree keeps
+    no event log (its nodes hold the final states). Raises ``KeyError``/``ValueError`` for an
+    unknown segment or bad arguments.
     """
     body = segment_body(job.segment)
     tree = TaskTree(job.tree_id, clock, record_events=False)
-    for listener in listeners:
-        tree.add_listener(listener)
     run_ctx = PlanContext(
         process_modules=process_modules,
         knowledge=knowledge,
