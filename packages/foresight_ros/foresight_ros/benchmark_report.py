@@ -163,6 +163,7 @@ def aggregate(runs: Sequence[ScenarioRun], object_order: Sequence[str]) -> dict[
         "errors": [{"run": r.index + 1, "seed": r.seed, "error": r.error} for r in runs if r.error],
         "repeated": [{"run": r.index + 1, "seed": r.seed, "errors": list(r.retried)} for r in runs if r.retried],
         "wall_time_s": sum(r.wall_time for r in runs),
+        "plan_wall_time_s": sum(r.plan_wall_time for r in runs),
         "total": total,
         "objects": objects,
     }
@@ -333,6 +334,11 @@ def _comparison(doc: Mapping[str, Any]) -> list[str]:
             _num(doc[WITHOUT]["wall_time_s"], 1),
             _num(doc[WITH]["wall_time_s"], 1),
         ],
+        [
+            "… of it in the executive's goals (s)",
+            _num(doc[WITHOUT].get("plan_wall_time_s", 0.0), 1),
+            _num(doc[WITH].get("plan_wall_time_s", 0.0), 1),
+        ],
     ]
     lines = _table(["", MODE_TITLES[WITHOUT], MODE_TITLES[WITH]], rows)
     ratio = off["failures_per_run"] / on["failures_per_run"] if on["failures_per_run"] else float("inf")
@@ -379,6 +385,7 @@ def _run_list(runs: Sequence[ScenarioRun], order_len: int) -> list[str]:
             str(r.failures),
             _num(r.runtime, 1),
             _num(r.wall_time, 1),
+            _num(r.plan_wall_time, 1),
             "; ".join(
                 note
                 for note in (
@@ -390,7 +397,8 @@ def _run_list(runs: Sequence[ScenarioRun], order_len: int) -> list[str]:
         ]
         for r in runs
     ]
-    return _table(["mode", "run", "seed", "delivered", "failures", "runtime (s, sim.)", "wall (s)", "note"], rows)
+    header = ["mode", "run", "seed", "delivered", "failures", "runtime (s, sim.)", "wall (s)", "goal wall (s)", "note"]
+    return _table(header, rows)
 
 
 def markdown_tables(doc: Mapping[str, Any]) -> str:

@@ -200,7 +200,7 @@ def test_markdown_has_the_papers_tables_and_rows() -> None:
     # the comparison: 19 vs 3.67 failures per run is 5.2×, short of the 20× target
     assert "| Failures per run | 19.00 | 3.67 |" in text
     assert "5.2× | missed |" in text
-    assert "| with projection | 3 | 7 | 1 of 2 | 2 | 60.0 | 9.0 | no answer; system error, repeated 1× |" in text
+    assert "| with projection | 3 | 7 | 1 of 2 | 2 | 60.0 | 9.0 | 0.0 | no answer; system error, repeated 1× |" in text
 
 
 def test_comparison_without_failures_with_projection() -> None:

@@ -372,6 +372,13 @@ def _git_commit(root: Path) -> str:
     return head.stdout.strip() + (" (with uncommitted changes)" if status.stdout.strip() else "")
 
 
+def _commits(at_start: str, at_end: str) -> str:
+    """The commit the benchmark ran on, or both when the repository changed while it ran."""
+    if at_start == at_end:
+        return at_start
+    return f"{at_start} at the start, {at_end} at the end (the repository changed during the benchmark)"
+
+
 def _write_reports(doc: dict[str, Any], json_path: Path | None, output_dir: Path) -> tuple[Path, Path]:
     """Write the JSON (unless ``json_path`` is None), ``results.png`` and ``results.md``."""
     output_dir.mkdir(parents=True, exist_ok=True)
@@ -420,6 +427,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     started = time.monotonic()
     date = datetime.now().astimezone().isoformat(timespec="seconds")
+    commit = _git_commit(root)  # the nodes run the working tree as it is when each starts
     results: list[ScenarioRun] = []
     try:
         for mode in modes:
@@ -447,7 +455,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         wall,
         command=command,
         date=date,
-        commit=_git_commit(root),
+        commit=_commits(commit, _git_commit(root)),
         machine=machine_info(),
         scenario=plan.name,
         scenario_source=plan.node_arg,
