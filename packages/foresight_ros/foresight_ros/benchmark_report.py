@@ -27,6 +27,7 @@ __all__ = [
     "machine_info",
     "markdown_tables",
     "plot_comparison",
+    "reaggregate",
     "results_markdown",
     "runs_from_document",
 ]
@@ -35,6 +36,9 @@ WITHOUT = "without_projection"
 WITH = "with_projection"
 MODES = (WITHOUT, WITH)
 MODE_TITLES = {WITHOUT: "without projection", WITH: "with projection"}
+
+MANIPULATION_PREFIXES = ("manipulation-", "gripper-")
+"""Failure types the paper's Fig. 5 counts as manipulation failures (reaching, grasping, placing)."""
 
 FAILURE_RATIO_TARGET = 20.0
 SUCCESS_TARGET = 0.99
@@ -102,12 +106,18 @@ def distribution(counts: Mapping[str, int]) -> str:
     return " / ".join(f"{name} {n}" for name, n in items) or "-"
 
 
+def _is_manipulation(failure_type: str) -> bool:
+    return failure_type.startswith(MANIPULATION_PREFIXES)
+
+
 def _figures(rows: Sequence[ObjectRow], runs: int, slots: int) -> dict[str, Any]:
     """Figures over ``rows``; ``slots`` is how many deliveries were due (runs × objects)."""
     failures = sum(r.failures for r in rows)
+    manipulation = sum(1 for r in rows for t in r.failure_types if _is_manipulation(t))
     delivered = sum(1 for r in rows if r.success)
     return {
         "failures_per_run": failures / runs,
+        "manipulation_failures_per_run": manipulation / runs,
         "success_rate": delivered / slots if slots else 0.0,
         "projection_time_s": _mean([r.projection_time for r in rows]),
         "inference_time_s": _mean([r.inference_time for r in rows]),
@@ -185,6 +195,12 @@ def benchmark_document(
     doc.update(info)
     doc["raw"] = [asdict(r) for r in runs]
     return doc
+
+
+def reaggregate(doc: Mapping[str, Any]) -> dict[str, Any]:
+    """The document computed again from its raw rows (e.g. after a figure was added); the rest is kept."""
+    info = {k: v for k, v in doc.items() if k not in (*MODES, "wall_time_s", "object_order", "raw")}
+    return benchmark_document(runs_from_document(doc), doc.get("object_order", []), doc.get("wall_time_s", 0.0), **info)
 
 
 def runs_from_document(doc: Mapping[str, Any]) -> list[ScenarioRun]:
@@ -319,6 +335,11 @@ def _comparison(doc: Mapping[str, Any]) -> list[str]:
     off, on = doc[WITHOUT]["total"], doc[WITH]["total"]
     rows = [
         ["Failures per run", _num(off["failures_per_run"]), _num(on["failures_per_run"])],
+        [
+            "Manipulation failures per run (Fig. 5 of the paper)",
+            _num(off["manipulation_failures_per_run"]),
+            _num(on["manipulation_failures_per_run"]),
+        ],
         ["Failures per object", _num(off["failures_per_object"]), _num(on["failures_per_object"])],
         ["Success rate", _pct(off["success_rate"]), _pct(on["success_rate"])],
         ["Objects delivered", f"{off['delivered']} of {off['due']}", f"{on['delivered']} of {on['due']}"],
@@ -341,6 +362,12 @@ def _comparison(doc: Mapping[str, Any]) -> list[str]:
         ],
     ]
     lines = _table(["", MODE_TITLES[WITHOUT], MODE_TITLES[WITH]], rows)
+    lines += [
+        "",
+        f"Failures per run, without / with projection: {_ratio(off['failures_per_run'], on['failures_per_run'])}; "
+        "manipulation failures only: "
+        f"{_ratio(off['manipulation_failures_per_run'], on['manipulation_failures_per_run'])}.",
+    ]
     ratio = off["failures_per_run"] / on["failures_per_run"] if on["failures_per_run"] else float("inf")
     fewer = off["failures_per_run"] > 0 and ratio >= FAILURE_RATIO_TARGET
     faster = on["runtime_s"] < off["runtime_s"]
@@ -483,7 +510,7 @@ def results_markdown(doc: Mapping[str, Any], plot_name: str | None) -> str:
         lines.append("")
     if plot_name:
         lines += [f"![Success rate and failures per run, with and without projection]({plot_name})", ""]
-    return "\n".join(lines) + markdown_tables(doc)
+    return "\n".join(lines) + "\n" + markdown_tables(doc)
 
 
 def _seeds(doc: Mapping[str, Any]) -> str:

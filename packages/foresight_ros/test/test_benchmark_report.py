@@ -17,6 +17,7 @@ from foresight_ros.benchmark_report import (
     machine_info,
     markdown_tables,
     plot_comparison,
+    reaggregate,
     results_markdown,
     runs_from_document,
 )
@@ -142,6 +143,21 @@ def test_repeated_object_types_are_due_once_per_occurrence() -> None:
     assert figures["objects"]["cup"]["failures_per_run"] == pytest.approx(2.0)
 
 
+def test_manipulation_failures_are_counted_by_type() -> None:
+    types = ("manipulation-pose-unreachable", "perception-object-not-found", "gripper-closed-completely")
+    runs = [ScenarioRun("with_projection", i, i, (_row("milk", True, 3, 1.0, failure_types=types),)) for i in range(2)]
+    total = aggregate(runs, ("milk",))["total"]
+    assert total["failures_per_run"] == pytest.approx(3.0)
+    assert total["manipulation_failures_per_run"] == pytest.approx(2.0)
+
+
+def test_reaggregate_recomputes_figures_from_raw_rows() -> None:
+    doc = json.loads(json.dumps(benchmark_document(_with_projection(), ORDER, 5.0, command="x", machine={"a": 1})))
+    stale = {**doc, "with_projection": {"runs": 99}}
+    again = reaggregate(stale)
+    assert json.loads(json.dumps(again)) == doc
+
+
 def test_aggregate_needs_runs() -> None:
     with pytest.raises(ValueError, match="no scenario runs"):
         aggregate([], ORDER)
@@ -200,6 +216,9 @@ def test_markdown_has_the_papers_tables_and_rows() -> None:
     # the comparison: 19 vs 3.67 failures per run is 5.2×, short of the 20× target
     assert "| Failures per run | 19.00 | 3.67 |" in text
     assert "5.2× | missed |" in text
+    assert (
+        "Failures per run, without / with projection: 5.2×; manipulation failures only: - (no failures at all)." in text
+    )
     assert "| with projection | 3 | 7 | 1 of 2 | 2 | 60.0 | 9.0 | 0.0 | no answer; system error, repeated 1× |" in text
 
 

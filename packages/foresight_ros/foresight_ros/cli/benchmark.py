@@ -38,6 +38,7 @@ from ..benchmark_report import (
     machine_info,
     markdown_tables,
     plot_comparison,
+    reaggregate,
     results_markdown,
 )
 from ..executive import ExecutiveConfig
@@ -156,7 +157,8 @@ def _parser(root: Path) -> argparse.ArgumentParser:
         type=Path,
         default=None,
         metavar="FILE",
-        help="run nothing: render results.md and results.png again from a JSON file of an earlier benchmark",
+        help="run nothing: compute the figures again from the rows of an earlier benchmark's JSON file and "
+        "write the JSON (--json), results.md and results.png",
     )
     return parser
 
@@ -402,8 +404,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             doc = json.loads(args.from_json.read_text())
         except (OSError, json.JSONDecodeError) as error:
             parser.error(f"--from-json: cannot read {args.from_json}: {error}")
-        md, png = _write_reports(doc, None, args.output_dir)
-        print(f"benchmark: wrote {md} and {png} from {args.from_json}")
+        try:
+            doc = reaggregate(doc)
+        except (KeyError, TypeError, ValueError) as error:
+            parser.error(f"--from-json: {args.from_json} is not a benchmark result: {error!r}")
+        md, png = _write_reports(doc, args.json, args.output_dir)
+        print(f"benchmark: wrote {args.json}, {md} and {png} from the rows in {args.from_json}")
         return 0
     problems = _check(args)
     try:
