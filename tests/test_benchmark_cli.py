@@ -33,6 +33,8 @@ def test_bad_input_is_refused_with_a_reason(capsys: pytest.CaptureFixture[str], 
     assert "--projection-runs must be 1..64" in _usage_error(capsys, "--projection-runs", "0")
     assert "--workers must be at least 1" in _usage_error(capsys, "--workers", "-2")
     assert "--seed must be" in _usage_error(capsys, "--seed", "-1")
+    assert "--objects: toast not in scenario breakfast" in _usage_error(capsys, "--objects", "milk,toast")
+    assert "--objects: give at least one" in _usage_error(capsys, "--objects", ",")
     assert "--retries must be 0 or more" in _usage_error(capsys, "--retries", "-1")
     assert "invalid int value" in _usage_error(capsys, "--runs", "many")
     (tmp_path / "file").write_text("")
@@ -84,6 +86,8 @@ def test_one_run_per_mode_writes_every_output(processes: Processes, tmp_path: Pa
         "1",
         "--seed",
         "3",
+        "--objects",
+        "cereal,cup",
         "--json",
         str(out / "r.json"),
         "--output-dir",
@@ -103,11 +107,12 @@ def test_one_run_per_mode_writes_every_output(processes: Processes, tmp_path: Pa
     for mode in ("without_projection", "with_projection"):
         assert doc[mode]["runs"] == 1
         assert doc[mode]["seeds"] == [3]
-        assert set(doc[mode]["objects"]) == {"milk", "cup", "cereal", "bowl", "spoon"}
+        assert list(doc[mode]["objects"]) == ["cereal", "cup"]
         assert doc[mode]["total"]["runtime_s"] > 0
     assert doc["without_projection"]["total"]["projection_time_s"] == 0.0
     assert doc["with_projection"]["total"]["projection_time_s"] > 0.0
-    assert 0 < doc["with_projection"]["total"]["projection_runs"] <= 2 * 5
+    assert 0 < doc["with_projection"]["total"]["projection_runs"] <= 2 * 2
+    assert [o["object_type"] for o in doc["raw"][0]["objects"]] == ["cereal", "cup"]
     assert doc["wall_time_s"] > 0
     assert (out / "results.png").read_bytes()[:4] == b"\x89PNG"
     text = (out / "results.md").read_text()

@@ -112,6 +112,17 @@ def scenario_plan(source: str) -> ScenarioPlan:
     return ScenarioPlan(scenario.name, node_arg, tuple(o.type for o in scenario.objects), targets)
 
 
+def _only(plan: ScenarioPlan, objects: str) -> ScenarioPlan:
+    """``plan`` with only the comma-separated object types of ``objects``, in that order."""
+    order = tuple(o.strip() for o in objects.split(",") if o.strip())
+    if not order:
+        raise ValueError("give at least one object type")
+    unknown = [o for o in order if o not in plan.targets]
+    if unknown:
+        raise ValueError(f"{', '.join(unknown)} not in scenario {plan.name} (objects: {', '.join(plan.order)})")
+    return replace(plan, order=order, targets={o: plan.targets[o] for o in order})
+
+
 def _parser(root: Path) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="benchmark",
@@ -119,6 +130,12 @@ def _parser(root: Path) -> argparse.ArgumentParser:
         "the paper's Tables IV-VII and Fig. 5.",
     )
     parser.add_argument("--scenario", default="breakfast", help="scenario name or YAML file (default: breakfast)")
+    parser.add_argument(
+        "--objects",
+        default=None,
+        metavar="TYPE,...",
+        help="transport only these object types, in this order (default: all of the scenario's, in its order)",
+    )
     parser.add_argument("--runs", type=int, default=10, help="scenario runs per mode (default: 10)")
     parser.add_argument(
         "--projection-runs", type=int, default=4, help="projection runs per object with projection (default: 4)"
@@ -414,8 +431,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     problems = _check(args)
     try:
         plan = scenario_plan(args.scenario)
+        if args.objects is not None:
+            plan = _only(plan, args.objects)
     except ScenarioError as error:
         problems.append(f"--scenario: {error}")
+    except ValueError as error:
+        problems.append(f"--objects: {error}")
     if problems:
         parser.error("; ".join(problems))
     modes = MODE_CHOICES[args.modes]
