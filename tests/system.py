@@ -19,9 +19,9 @@ from foresight_ros.cli.action_client import send_goal
 from foresight_ros.cli.demo import start_system
 from foresight_ros.conversions import event_from_msg
 from foresight_ros.launcher import NodeSet
+from foresight_ros.runtime import YieldingExecutor
 from foresight_ros.task_tree_publisher import TASK_TREE_QOS
 from geometry_msgs.msg import PoseStamped
-from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_system_default
 from rosgraph_msgs.msg import Clock
@@ -35,7 +35,7 @@ class Client:
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         self.node: Node = rclpy.create_node(name, context=self.context)
-        self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
+        self.executor = YieldingExecutor(num_threads=4, context=self.context)
         self.executor.add_node(self.node)
         self._thread = threading.Thread(target=self.executor.spin, daemon=True)
         self._thread.start()

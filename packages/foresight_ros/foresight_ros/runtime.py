@@ -4,18 +4,34 @@ from __future__ import annotations
 
 import faulthandler
 import os
+import signal
 import sys
 import threading
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 
-__all__ = ["SHUTDOWN_GRACE", "run_node"]
+__all__ = ["SHUTDOWN_GRACE", "YieldingExecutor", "run_node"]
 
 SHUTDOWN_GRACE = 3.0
 """Seconds the teardown may take after the spin ended (the system tests allow 5 s in all)."""
+
+
+class YieldingExecutor(MultiThreadedExecutor):
+    """rclpy's MultiThreadedExecutor, yielding the CPU after every callback it hands to its pool.
+
+    In rclpy 7.1.6 (the pinned Jazzy wheel) the spinning thread keeps the GIL and re-submits
+    callbacks still queued in the pool, so thousands pile up and every service answer waits
+    behind them (ros2/rclpy#1452; fixed upstream by the same yield). Measured here: a
+    "looking" motion took 175 ms instead of 2 ms.
+    """
+
+    def _spin_once_impl(self, *args: Any, **kwargs: Any) -> None:
+        super()._spin_once_impl(*args, **kwargs)
+        os.sched_yield()
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None, threads: int = 4) -> int:
@@ -24,13 +40,14 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None, thr
     rclpy's signal handlers turn SIGINT and SIGTERM into a context shutdown, which ends the spin;
     the node is then destroyed (its ``destroy_node`` releases worlds, files, threads). Once the
     spin has ended the process is out within :data:`SHUTDOWN_GRACE` seconds: a watchdog ends it
-    if the teardown (DDS, threads still in a callback) hangs.
+    if the teardown (DDS, threads still in a callback) hangs. SIGUSR1 prints every thread's stack.
     """
     rclpy.init(args=list(args) if args is not None else sys.argv)
+    faulthandler.register(signal.SIGUSR1, all_threads=True)  # `kill -USR1 <pid>`: where is every thread?
     node: Node | None = None
     try:
         node = factory()
-        executor = MultiThreadedExecutor(num_threads=threads)
+        executor = YieldingExecutor(num_threads=threads)
         executor.add_node(node)
         try:
             executor.spin()
