@@ -46,11 +46,9 @@ def test_scenario_plans_come_from_the_scenario_file(tmp_path: Path) -> None:
     breakfast = scenario_plan("breakfast")
     assert breakfast.order == ("milk", "cup", "cereal", "bowl", "spoon")
     assert set(breakfast.targets.values()) == {"table"}
-    assert breakfast.set_table
     assert breakfast.node_arg == "breakfast"
     island = scenario_plan(str(SCENARIO_DIR / "island_kitchen.yaml"))
     assert set(island.targets.values()) == {"island"}
-    assert not island.set_table  # the executive's SetTable delivers to "table" only
     assert Path(island.node_arg).is_absolute()
     data = yaml.safe_load((SCENARIO_DIR / "breakfast.yaml").read_text())
     del data["targets"]["cup-1"]

@@ -13,7 +13,7 @@ import math
 import threading
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from foresight.belief import BeliefState
@@ -58,6 +58,9 @@ class ExecutiveConfig:
     request_timeout: float = 10.0
     set_table_order: tuple[str, ...] = ("milk", "cup", "cereal", "bowl", "spoon")
     target_location: str = "table"
+    """Where SetTable delivers an object type that ``targets`` does not name."""
+    targets: Mapping[str, str] = field(default_factory=dict)
+    """Object type → SetTable's target location (from the scenario's targets)."""
     recording: str = ""
 
 
@@ -166,7 +169,8 @@ class Executive:
             rows: list[ObjectResult] = []
             tree = self._new_tree()
             for index, object_type in enumerate(order):
-                goal = Transport.Goal(object_type=object_type, target_location=self._config.target_location)
+                target = self._config.targets.get(object_type, self._config.target_location)
+                goal = Transport.Goal(object_type=object_type, target_location=target)
                 goal.projection_runs = runs
 
                 def forward(f: Transport.Feedback, i: int = index, o: str = object_type) -> None:

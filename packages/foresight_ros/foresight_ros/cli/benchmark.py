@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from foresight_interfaces.action import SetTable, Transport
+from foresight_interfaces.action import SetTable
 from foresight_world.scenario import SCENARIO_DIR, ScenarioError, load_scenario, scenario_path
 
 from ..benchmark_report import (
@@ -41,7 +41,6 @@ from ..benchmark_report import (
     reaggregate,
     results_markdown,
 )
-from ..executive import ExecutiveConfig
 from ..goals import MAX_PROJECTION_RUNS
 from ..launcher import NodeSet
 from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
@@ -70,14 +69,6 @@ class ScenarioPlan:
     order: tuple[str, ...]
     targets: dict[str, str]
     """Object type → target location."""
-
-    @property
-    def set_table(self) -> bool:
-        """Whether ``/executive/set_table`` can do it: it delivers to the executive's fixed target location.
-
-        Otherwise each object is sent as a ``/executive/transport`` goal with its target location.
-        """
-        return all(t == ExecutiveConfig().target_location for t in self.targets.values())
 
 
 def scenario_plan(source: str) -> ScenarioPlan:
@@ -221,30 +212,6 @@ def _object_row(result: Any) -> ObjectRow:
     )
 
 
-def _transport_row(object_type: str, result: Any) -> ObjectRow:
-    """A ``Transport.Result`` as a report row (what the executive's SetTable makes of it)."""
-    params: dict[str, Any] = {}
-    for kv in result.parameters:
-        try:
-            params[kv.key] = json.loads(kv.value)
-        except json.JSONDecodeError:
-            params[kv.key] = kv.value
-    return ObjectRow(
-        object_type=object_type,
-        success=bool(result.success),
-        failures=int(result.failures),
-        failure_type=result.failure_type,
-        failure_types=tuple(result.failure_types),
-        arm=str(params.get("arm") or ""),
-        grasp=str(params.get("grasp") or ""),
-        projection_successes=sum(1 for r in result.projection if r.success),
-        projection_runs=len(result.projection),
-        projection_time=float(result.projection_time),
-        inference_time=float(result.inference_time),
-        execution_time=float(result.execution_time),
-    )
-
-
 def _set_table(
     node: Any, plan: ScenarioPlan, runs: int, timeout: float, *, rows: list[ObjectRow], say: Say | None
 ) -> tuple[str, float]:
@@ -267,26 +234,6 @@ def _set_table(
     )
     rows.extend(_object_row(r) for r in result.objects)
     return str(result.message), float(result.wall_time)
-
-
-def _transports(
-    node: Any, plan: ScenarioPlan, runs: int, timeout: float, *, rows: list[ObjectRow], say: Say | None
-) -> tuple[str, float]:
-    """One Transport goal per object (targets other than the executive's SetTable target)."""
-    started = time.monotonic()
-    end = started + timeout
-    for index, object_type in enumerate(plan.order):
-        if say is not None:
-            say(f"    [{index + 1}/{len(plan.order)}] {object_type} → {plan.targets[object_type]}")
-        goal = Transport.Goal(object_type=object_type, target_location=plan.targets[object_type], projection_runs=runs)
-        left = end - time.monotonic()
-        if left <= 0:
-            raise GoalTimeout(f"the scenario run took more than {timeout:.0f} s")
-        result = send_goal(node, Transport, "/executive/transport", goal, timeout=left, server_timeout=60.0)
-        rows.append(_transport_row(object_type, result))
-    failed = [r.object_type for r in rows if not r.success]
-    message = "all delivered" if not failed else f"not delivered: {', '.join(failed)}"
-    return message, time.monotonic() - started
 
 
 @dataclass(frozen=True)
@@ -320,10 +267,9 @@ def _run_scenario(
     recording = (log_dir / "task_trees.mcap").resolve() if settings.record else None
     with nodes.running():
         start_system(nodes, settings.plan.node_arg, settings.workers, seed, runs, recording=recording)
-        drive = _set_table if settings.plan.set_table else _transports
         try:
             with spinning_node("benchmark") as node:
-                message, plan_wall = drive(node, settings.plan, runs, settings.timeout, rows=rows, say=say)
+                message, plan_wall = _set_table(node, settings.plan, runs, settings.timeout, rows=rows, say=say)
             error = _system_error(rows, settings.plan.order, message)
         except (GoalRejected, GoalTimeout) as failure:
             error = str(failure)
@@ -448,8 +394,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(
         f"benchmark: scenario {plan.name} ({', '.join(plan.order)} → {targets}); {args.runs} run(s) × "
         f"{' and '.join(MODE_TITLES[m] for m in modes)}; seeds {args.seed}..{args.seed + args.runs - 1}; "
-        f"{args.projection_runs} projection runs on {args.workers} worker(s); "
-        f"{'SetTable' if plan.set_table else 'one Transport goal per object'}; logs in {run_dir}",
+        f"{args.projection_runs} projection runs on {args.workers} worker(s); logs in {run_dir}",
         flush=True,
     )
     started = time.monotonic()

@@ -33,7 +33,13 @@ class ExecutiveNode(Node):
             raise ValueError(f"unknown cost_function {cost!r}; available: pick_best_parameters_by_distance")
         # The executive knows the kitchen's fixed furniture, never the true object poses.
         self._world = World(scenario, objects=False)
+        # SetTable transports the scenario's objects in its order, each to its own target location.
+        spec = self._world.scenario
+        order = tuple(dict.fromkeys(o.type for o in spec.objects))
+        targets = {o.type: spec.targets[o.name].location for o in spec.objects if o.name in spec.targets}
         config = ExecutiveConfig(
+            set_table_order=order or ExecutiveConfig.set_table_order,
+            targets=targets,
             projection_runs=runs,
             workers=tuple(workers),
             seed=seed,
