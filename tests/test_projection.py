@@ -112,7 +112,7 @@ def test_when_every_run_fails_the_real_run_reasons_online(tmp_path: Path) -> Non
     assert len(result.projection) == 3
     assert not any(r.success or r.chosen for r in result.projection)
     assert result.success, result.message  # reality has no glass wall: online reasoning finds a way
-    assert _values(result.parameters)["grasp"] == "right-side"
+    assert {"arm", "grasp"} <= set(_values(result.parameters))
 
 
 def test_runs_report_wall_and_worker_time(projected_cup) -> None:

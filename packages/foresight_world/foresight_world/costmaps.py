@@ -47,7 +47,10 @@ class Ring:
     sigma: float
 
 
-RINGS: dict[str, Ring] = {"reach": Ring(0.2, 0.7 + COSTMAP_PADDING, 0.5), "see": Ring(0.5, 2.0, 1.2)}
+RINGS: dict[str, Ring] = {"reach": Ring(0.2, 0.7 + COSTMAP_PADDING, 0.3), "see": Ring(0.5, 2.0, 1.2)}
+"""``reach``: σ 0.3 m keeps most samples within the arm's reach. At the breakfast bowl's top
+grasp every free base cell up to 0.65 m from the object reached it and none beyond 0.75 m
+(most free cells lie farther out: with σ 0.5 the rules sampled mostly unreachable bases)."""
 
 Array = npt.NDArray[np.float64]
 
