@@ -68,10 +68,20 @@ def test_transport_each_breakfast_object(system, object_type) -> None:
 
 def test_second_goal_while_one_runs_is_refused(system) -> None:
     _, client, _ = system
+    from foresight_interfaces.action import Transport
+    from foresight_ros.cli.action_client import send_goal
+
     first: list[object] = []
-    worker = threading.Thread(target=lambda: first.append(client.transport(object_type="cup", target_location="table")))
+    running = threading.Event()
+
+    def run() -> None:
+        goal = Transport.Goal(object_type="cup", target_location="table", projection_runs=8)
+        started = lambda _: running.set()  # noqa: E731 - the first feedback: the goal runs
+        first.append(send_goal(client.node, Transport, "/executive/transport", goal, timeout=180, feedback=started))
+
+    worker = threading.Thread(target=run)
     worker.start()
-    time.sleep(0.5)
+    assert running.wait(60), "the first goal sent no feedback"
     second = client.transport(object_type="milk", target_location="table")
     worker.join(180)
     assert second.failure_type == "executive-busy"

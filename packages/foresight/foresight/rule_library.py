@@ -201,14 +201,25 @@ def retracting_trajectory(action: Designator, b: Mapping[str, Any], r: Reasoning
 
 # --- searching / navigating / looking ----------------------------------------------------
 def search_location(action: Designator, b: Mapping[str, Any], r: Reasoning) -> Iterator[Pose]:
-    """Points to look at for the object type (at the given ``location`` name or anywhere likely)."""
+    """Points to look at for the object type (at the given ``location`` name or anywhere likely).
+
+    Without a location, where the belief already has objects of the type (seen while looking
+    for something else) comes first.
+    """
     loc = action.get("location")
     pose = location_pose(loc)
     if pose is not None:
         yield pose
         return
+    otype = _object_type(action)
+    if loc is None:
+        state = r.belief.state
+        held = set(state.held.values())
+        for obj in state.objects.values():
+            if obj.type == otype and obj.name not in held:
+                yield obj.pose
     name = loc.get("on") if isinstance(loc, Designator) else loc
-    yield from r.knowledge.search_locations(_object_type(action), None if name is None else str(name))
+    yield from r.knowledge.search_locations(otype, None if name is None else str(name))
 
 
 def search_robot_location(action: Designator, b: Mapping[str, Any], r: Reasoning) -> Iterator[Pose]:
