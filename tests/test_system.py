@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import threading
-import time
 from collections.abc import Iterator
 
 import pytest
@@ -102,17 +101,18 @@ def test_cancel_mid_run(system) -> None:
                 client.node,
                 Transport,
                 "/executive/transport",
-                Transport.Goal(object_type="bowl", target_location="table"),
+                Transport.Goal(object_type="bowl", target_location="table", projection_runs=8),
                 timeout=120,
                 on_accepted=handles.append,
+                feedback=lambda _: running.set(),
             )
         )
 
+    running = threading.Event()
     worker = threading.Thread(target=run)
     worker.start()
-    assert wait_until(lambda: bool(handles), 30)
-    time.sleep(0.3)
-    handles[0].cancel_goal_async()  # type: ignore[attr-defined]
+    assert wait_until(lambda: bool(handles), 30) and running.wait(30)
+    handles[0].cancel_goal_async()  # type: ignore[attr-defined]  (at the first progress: a transport takes ~1 s)
     worker.join(120)
     assert result_box and result_box[0].failure_type == "canceled"
     # ... and the executive keeps serving.
