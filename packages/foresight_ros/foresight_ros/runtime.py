@@ -7,6 +7,7 @@ import os
 import signal
 import sys
 import threading
+import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -44,6 +45,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None, thr
     """
     rclpy.init(args=list(args) if args is not None else sys.argv)
     faulthandler.register(signal.SIGUSR1, all_threads=True)  # `kill -USR1 <pid>`: where is every thread?
+    _exit_after_shutdown(SHUTDOWN_GRACE)
     node: Node | None = None
     try:
         node = factory()
@@ -61,6 +63,22 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None, thr
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _exit_after_shutdown(seconds: float) -> None:
+    """Once SIGINT/SIGTERM has shut the context down, end the process after ``seconds`` at the latest.
+
+    The spin normally ends at once and :func:`_exit_after` takes over; this covers a spin that
+    does not wake up (a node once ignored SIGTERM for 5 s under load in a test run).
+    """
+    context = rclpy.get_default_context()
+
+    def watch() -> None:
+        while context.ok():
+            time.sleep(0.1)
+        _exit_after(seconds)
+
+    threading.Thread(target=watch, name="shutdown-watch", daemon=True).start()
 
 
 def _exit_after(seconds: float) -> None:
