@@ -10,7 +10,7 @@ runs each, then prints, side by side: the per-run wall time as the executive see
 ``/projection/<w>/project`` round trip; median and p90), the time inside the worker, the
 difference (messaging: request, response with the whole tree, rebuilding it) and the
 throughput (projected runs per second of projection time). Before that it times the
-same runs in this process without ROS (``run_projection_job`` on a local world): the share
+same runs in this process without ROS (the workers' :class:`ProjectionWorker`): the share
 that is geometry and plan, not messaging.
 """
 
@@ -26,15 +26,17 @@ from pathlib import Path
 
 from foresight.belief import BeliefState
 from foresight.context import BeliefHolder, PlanContext
+from foresight.failures import PlanFailure
 from foresight.plans.transporting import transport
-from foresight.projection import ProjectionJob, run_projection_job
+from foresight.projection import ProjectionJob
+from foresight.task_tree import TaskTree
 from foresight_interfaces.action import Transport
 from foresight_ros.cli.action_client import send_goal, spinning_node
 from foresight_ros.cli.demo import start_system
 from foresight_ros.launcher import NodeSet
 from foresight_world.knowledge import GeometricKnowledge
-from foresight_world.projection import ProjectionEngine
 from foresight_world.reality import RealityEngine
+from foresight_world.worker import ProjectionWorker
 from foresight_world.world import World
 
 OBJECTS = ("milk", "cup", "cereal", "bowl", "spoon")
@@ -54,23 +56,16 @@ def _p90(values: list[float]) -> float:
     return statistics.quantiles(values, n=10)[-1] if len(values) > 1 else values[0]
 
 
-class _LocalProjection:
-    """Remote-style projection in this process: the same jobs, no ROS (the geometry floor)."""
+class _TimedWorker(ProjectionWorker):
+    """The workers' own projection, in this process, timing every run (the geometry floor)."""
 
     def __init__(self, scenario: str) -> None:
-        self.world = World(scenario, objects=False)
-        self.engine = ProjectionEngine(self.world)
-        self.knowledge = GeometricKnowledge(self.world)
+        super().__init__(scenario)
         self.times: list[float] = []
 
-    @property
-    def workers(self) -> int:
-        return 1
-
-    def project(self, job: ProjectionJob) -> tuple[object, object]:
+    def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
         started = time.perf_counter()
-        self.world.apply_belief(job.belief)
-        result = run_projection_job(job, self.engine, self.knowledge)
+        result = super().project(job)
         self.times.append(time.perf_counter() - started)
         return result
 
@@ -81,13 +76,13 @@ def in_process(scenario: str, runs: int, rounds: int, seed: int) -> Sample:
     for r in range(rounds):
         real = World(scenario)
         reality = RealityEngine(real, rng=seed + r)
-        projection = _LocalProjection(scenario)
+        projection = _TimedWorker(scenario)
         ctx = PlanContext(
             process_modules=reality,
             knowledge=GeometricKnowledge(World(scenario, objects=False)),
             belief=BeliefHolder(BeliefState(robot_pose=real.base_pose(), joint_positions=real.joint_positions())),
             seed=seed + r,
-            projection=projection,  # type: ignore[arg-type]
+            projection=projection,
             projection_runs=runs,
         )
         for obj in OBJECTS:

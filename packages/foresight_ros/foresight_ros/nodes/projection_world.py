@@ -15,14 +15,10 @@ from __future__ import annotations
 import sys
 import time
 import traceback
-from dataclasses import replace
 from typing import Any
 
-from foresight.projection import run_projection_job
 from foresight_interfaces.srv import Project
-from foresight_world.knowledge import GeometricKnowledge
-from foresight_world.projection import ProjectionEngine
-from foresight_world.world import World
+from foresight_world.worker import ProjectionWorker
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 
@@ -42,11 +38,7 @@ class ProjectionWorldNode(Node):
         super().__init__("projection_world")
         scenario = declare(self, "scenario", "breakfast", "Scenario name or YAML path (its semantic map is used)")
         self.worker = declare(self, "worker", "w0", "Worker name: the service is /projection/<worker>/project")
-        self._world = World(scenario, objects=False)
-        self._engine = ProjectionEngine(self._world)
-        self._knowledge = GeometricKnowledge(self._world)
-        # Joints a belief leaves out start where they started, not where the last run left them.
-        self._initial_joints = self._world.joint_positions()
+        self._worker = ProjectionWorker(scenario)
         self._events = TaskTreePublisher(self, PROJECTION_TASK_TREE_TOPIC)
         self.runs = 0
         # One world, one run at a time.
@@ -58,10 +50,7 @@ class ProjectionWorldNode(Node):
     def _project(self, request: Project.Request, response: Project.Response) -> Any:
         started = time.perf_counter()
         try:
-            job = job_from_request(request)
-            joints = {**self._initial_joints, **job.belief.joint_positions}
-            self._world.apply_belief(replace(job.belief, joint_positions=joints))
-            tree, failure = run_projection_job(job, self._engine, self._knowledge)
+            tree, failure = self._worker.project(job_from_request(request))
         except (KeyError, ValueError) as error:  # unknown segment, bad arguments, a belief we cannot apply
             response.error = f"{type(error).__name__}: {error}"
             self.get_logger().warn(f"projection request {request.tree_id!r} refused: {response.error}")
@@ -83,7 +72,7 @@ class ProjectionWorldNode(Node):
     def destroy_node(self) -> None:
         """Release the world."""
         self.get_logger().info(f"projection world {self.worker}: {self.runs} runs projected")
-        self._world.close()
+        self._worker.close()
         super().destroy_node()
 
 

@@ -1,0 +1,54 @@
+"""``ProjectionWorker``: one projection world that runs projection jobs (what a ``projection_world`` node does).
+
+It owns a world without objects, its teleporting :class:`ProjectionEngine` and its own
+:class:`GeometricKnowledge`. Each job resets the world to the job's belief (joints the belief
+leaves out go back to where they started, not where the last run left them) and runs the
+job's segment. It satisfies :class:`foresight.projection.RemoteProjectionContext` with one
+worker, so it also serves projection in-process.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from foresight.belief import BeliefState
+from foresight.failures import PlanFailure
+from foresight.projection import ProjectionJob, run_projection_job
+from foresight.task_tree import TaskTree
+
+from .knowledge import GeometricKnowledge
+from .projection import ProjectionEngine
+from .scenario import Scenario
+from .world import World
+
+__all__ = ["ProjectionWorker"]
+
+
+class ProjectionWorker:
+    """A projection world for one run at a time."""
+
+    def __init__(self, scenario: Scenario | str | Path) -> None:
+        self.world = World(scenario, objects=False)
+        self.engine = ProjectionEngine(self.world)
+        self.knowledge = GeometricKnowledge(self.world)
+        self._initial_joints = self.world.joint_positions()
+
+    @property
+    def workers(self) -> int:
+        """One run at a time."""
+        return 1
+
+    def reset(self, belief: BeliefState) -> None:
+        """Make the world show ``belief``; joints it does not name go back to their start positions."""
+        joints = {**self._initial_joints, **belief.joint_positions}
+        self.world.apply_belief(replace(belief, joint_positions=joints))
+
+    def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
+        """Reset the world to ``job.belief`` and run the job; ``KeyError``/``ValueError`` for a bad job."""
+        self.reset(job.belief)
+        return run_projection_job(job, self.engine, self.knowledge)
+
+    def close(self) -> None:
+        """Release the world."""
+        self.world.close()
