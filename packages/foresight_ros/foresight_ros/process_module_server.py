@@ -90,7 +90,14 @@ class ProcessModuleServer:
         assert self._perception is not None
         return self._perception
 
-    def _run(self, name: str, response: Any, action: Callable[[], object]) -> Any:
+    def _run(
+        self,
+        name: str,
+        response: Any,
+        action: Callable[[], object],
+        fill: Callable[[Any, Any], None] | None = None,
+    ) -> Any:
+        """Run ``action`` as request ``name``; ``fill(response, result)`` adds what it returned."""
         self.requests[name] = self.requests.get(name, 0) + 1
         start = self._clock() if self._clock else 0.0
         try:
@@ -113,14 +120,14 @@ class ProcessModuleServer:
             self._after(name)
         if self._state_stamp:
             response.outcome.state_stamp = seconds_to_stamp(self._state_stamp())
-        if name == "detect" and result is not None:
-            response.detections = [detection_to_msg(d) for d in result]  # type: ignore[attr-defined]
-        if name == "navigate" and isinstance(result, Pose):
-            response.reached = pose_to_stamped(result)
+        if fill is not None and result is not None:
+            fill(response, result)
         return response
 
     def _navigate(self, request: Navigate.Request, response: Navigate.Response) -> Any:
-        return self._run("navigate", response, lambda: self._robot.navigate(pose_from_stamped(request.goal)))
+        return self._run(
+            "navigate", response, lambda: self._robot.navigate(pose_from_stamped(request.goal)), _fill_reached
+        )
 
     def _move_torso(self, request: MoveTorso.Request, response: MoveTorso.Response) -> Any:
         return self._run("move_torso", response, lambda: self._robot.move_torso(request.height))
@@ -143,7 +150,15 @@ class ProcessModuleServer:
         return self._run("gripper", response, lambda: self._robot.set_gripper(request.arm, request.opening))
 
     def _detect(self, request: Detect.Request, response: Detect.Response) -> Any:
-        return self._run("detect", response, lambda: self._perceiver.detect(request.object_type))
+        return self._run("detect", response, lambda: self._perceiver.detect(request.object_type), _fill_detections)
+
+
+def _fill_reached(response: Navigate.Response, reached: Pose) -> None:
+    response.reached = pose_to_stamped(reached)
+
+
+def _fill_detections(response: Detect.Response, detections: list[Detection]) -> None:
+    response.detections = [detection_to_msg(d) for d in detections]
 
 
 def _invalid(message: str) -> None:
