@@ -23,6 +23,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/Gripper.srv"
   "srv/Project.srv"
   "srv/GroundTruth.srv"
+  "srv/Reset.srv"
   "action/Transport.action"
   "action/SetTable.action"
   DEPENDENCIES builtin_interfaces geometry_msgs diagnostic_msgs
