@@ -18,7 +18,7 @@ from .belief import BeliefState, ObjectBelief
 from .geometry import Pose
 from .knowledge import WorldKnowledge
 from .process_modules import ProcessModules
-from .rules import Reasoning, RuleRegistry, default_rules
+from .rules import CANDIDATE_ORDERS, Reasoning, RuleRegistry, default_rules
 from .task_tree import TaskTree
 
 if TYPE_CHECKING:
@@ -54,6 +54,12 @@ class BeliefHolder:
         """Add or replace a perceived object."""
         with self._lock:
             self._state = self._state.with_object(obj)
+
+    def reset(self, state: BeliefState | None = None) -> None:
+        """Forget everything (objects, what the arms hold and how) and believe ``state`` instead."""
+        with self._lock:
+            self._state = state or BeliefState()
+            self._grasps = {}
 
     def set_robot_pose(self, pose: Pose) -> None:
         """Record where the base is."""
@@ -111,11 +117,16 @@ class PlanContext:
     """Called with each projection run's finished tree (in-process and remote runs)."""
     torso_height: float = 0.3
     robot: str = "pr2"
+    candidate_order: str = "sampled"
+    """How the rules order arms and grasps: one of :data:`foresight.rules.CANDIDATE_ORDERS`."""
     is_projection: bool = False
     projection_log: list[ProjectionOutcome] = field(default_factory=list)
     extras: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        if self.candidate_order not in CANDIDATE_ORDERS:
+            known = ", ".join(CANDIDATE_ORDERS)
+            raise ValueError(f"candidate_order must be one of {known}, not {self.candidate_order!r}")
         if self.rng is None:
             self.rng = random.Random(self.seed)
         if self.plans is None:
@@ -139,7 +150,7 @@ class PlanContext:
 
     def reasoning(self) -> Reasoning:
         """The explicit world-knowledge interface the rules get."""
-        return Reasoning(self.knowledge, self.belief, self.random, self.robot)
+        return Reasoning(self.knowledge, self.belief, self.random, self.robot, self.candidate_order)
 
     def for_projection_run(
         self, run_index: int, process_modules: ProcessModules, knowledge: WorldKnowledge | None, seed: int

@@ -8,7 +8,7 @@ child of the current task, and keeps its status; cancellation is checked before 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from contextvars import ContextVar
 from typing import Any, TypeVar
@@ -16,7 +16,7 @@ from typing import Any, TypeVar
 from .context import PlanContext
 from .designators import Designator
 from .failures import DesignatorGroundingFailed, PlanFailure
-from .rules import Groundings, action_grounding
+from .rules import Groundings, RelaxingGroundings, action_grounding, relaxation_levels
 from .task_tree import TaskNode
 
 __all__ = [
@@ -31,6 +31,7 @@ __all__ = [
     "next_solution",
     "perform",
     "plan",
+    "relaxed_groundings",
     "run_task",
     "task",
     "use_context",
@@ -176,6 +177,14 @@ def groundings(action: Designator) -> Groundings:
             tree.set_grounded(node, grounded)
 
     return action_grounding(action, ctx.reasoning(), ctx.rules, on_take=record)
+
+
+def relaxed_groundings(action: Designator, relaxation: Sequence[Sequence[str]]) -> RelaxingGroundings:
+    """The groundings of ``action`` with its ``prefer`` soft constraints first, relaxed group by group.
+
+    See :func:`foresight.rules.relaxation_levels`; every grounding taken is recorded on the current task.
+    """
+    return RelaxingGroundings([groundings(level) for level in relaxation_levels(action, relaxation)])
 
 
 def next_solution(solutions: Groundings, different: str | None = None) -> Designator:

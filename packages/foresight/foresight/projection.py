@@ -101,6 +101,8 @@ class ProjectionJob:
     segment: Segment
     root_name: str
     root_description: Designator | None = None
+    candidate_order: str = "sampled"
+    """How the run's rules order arms and grasps (:data:`foresight.rules.CANDIDATE_ORDERS`): the real run's."""
 
 
 @runtime_checkable
@@ -141,6 +143,7 @@ def run_projection_job(
         clock=clock,
         projection=None,
         is_projection=True,
+        candidate_order=job.candidate_order,
     )
     return tree, _run_root(run_ctx, job.run_index, job.root_name, job.root_description, body)
 
@@ -233,7 +236,9 @@ def _project_once(
         if isinstance(projection, RemoteProjectionContext):
             if segment is None:
                 raise TypeError("a remote projection context needs the body as a registered segment")
-            job = ProjectionJob(run_index, tree_id, seed, belief, segment, root_name, root_description)
+            job = ProjectionJob(
+                run_index, tree_id, seed, belief, segment, root_name, root_description, ctx.candidate_order
+            )
             tree, failure = projection.project(job)
         else:
             with projection.projection_run(run_index, belief) as world:

@@ -84,20 +84,20 @@ def robot_base_location(action: Designator, b: Mapping[str, Any], r: Reasoning) 
 
 
 def arm(action: Designator, b: Mapping[str, Any], r: Reasoning) -> Iterator[str]:
-    """arm: free arms in :data:`ARMS` order, or the given one if it is free."""
+    """arm: the free arms (sampled or :data:`ARMS` order, see :meth:`Reasoning.ordered`), or the given one if free."""
     held = r.belief.state.held
     given = action.get("arm")
-    for candidate in (str(given),) if given is not None else ARMS:
+    for candidate in (str(given),) if given is not None else r.ordered(ARMS):
         if candidate not in held:
             yield candidate
 
 
 def grasp_pose(action: Designator, b: Mapping[str, Any], r: Reasoning) -> Iterator[str]:
-    """grasp_pose: the object type's grasps in knowledge order, or the given one if known."""
+    """grasp_pose: the object type's grasps (sampled or knowledge order), or the given one if known."""
     grasps = list(r.knowledge.grasps(_object_type(action)))
     given = action.get("grasp")
     if given is None:
-        yield from grasps
+        yield from r.ordered(grasps)
     elif str(given) in grasps:
         yield str(given)
 

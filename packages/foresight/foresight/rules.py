@@ -7,7 +7,9 @@ properties grounded before it (``bindings``) and the explicit world-knowledge in
 :func:`action_grounding` enumerates the combinations depth first (the last rule varies fastest),
 so the next grounding after a failure changes the innermost parameter first, and
 :meth:`Groundings.next_different` skips to the next value of an outer one (relocation).
-Constraints in the description (``arm="left"``) restrict a rule to that value.
+Constraints in the description (``arm="left"``) restrict a rule to that value; soft
+constraints (a ``prefer`` description, e.g. the parameters a projection chose) come first and
+are relaxed step by step by :class:`RelaxingGroundings`, within the plan's one retry budget.
 """
 
 from __future__ import annotations
@@ -23,14 +25,21 @@ from .failures import DesignatorGroundingFailed
 from .knowledge import WorldKnowledge
 
 __all__ = [
+    "CANDIDATE_ORDERS",
     "BeliefSource",
     "Groundings",
     "Reasoning",
+    "RelaxingGroundings",
     "Rule",
     "RuleRegistry",
     "action_grounding",
     "default_rules",
+    "relaxation_levels",
 ]
+
+CANDIDATE_ORDERS = ("sampled", "fixed")
+"""How rules order discrete candidates (arms, grasps): ``sampled`` is a seeded random order (the
+paper's baseline: the robot samples an arm and a grasp); ``fixed`` is knowledge order (ablation)."""
 
 
 class BeliefSource(Protocol):
@@ -50,6 +59,15 @@ class Reasoning:
     belief: BeliefSource
     rng: random.Random
     robot: str = "pr2"
+    candidate_order: str = "sampled"
+    """One of :data:`CANDIDATE_ORDERS`."""
+
+    def ordered(self, candidates: Iterable[Any]) -> list[Any]:
+        """``candidates`` in this reasoning's order: shuffled with ``rng`` when sampled, as given when fixed."""
+        items = list(candidates)
+        if self.candidate_order == "sampled":
+            self.rng.shuffle(items)
+        return items
 
 
 Rule = Callable[[Designator, Mapping[str, Any], Reasoning], Iterable[Any]]
@@ -180,6 +198,77 @@ class Groundings:
         if self._on_take is not None:
             self._on_take(grounded)
         return grounded
+
+
+class RelaxingGroundings:
+    """Groundings of a sequence of descriptions, from the most constrained to the least.
+
+    ``next()`` and ``next_different(prop)`` work on the current level as :class:`Groundings`
+    does; when a level has nothing left, the first grounding of the next level follows. A plan
+    that grounds with this keeps one set of retry counters across every level, so relaxing a
+    soft constraint never buys extra attempts.
+    """
+
+    def __init__(self, levels: Sequence[Groundings]) -> None:
+        if not levels:
+            raise ValueError("at least one level of groundings")
+        self._levels = list(levels)
+        self._level = 0
+
+    @property
+    def level(self) -> int:
+        """Index of the level the current grounding came from."""
+        return self._level
+
+    @property
+    def current(self) -> Designator | None:
+        """The grounding taken last."""
+        return self._levels[self._level].current
+
+    @property
+    def taken(self) -> int:
+        """Groundings taken over all levels."""
+        return sum(g.taken for g in self._levels)
+
+    def next(self) -> Designator:
+        """The next grounding."""
+        return self._advance(None)
+
+    def next_different(self, prop: str) -> Designator:
+        """The next grounding with a different ``prop`` (on this level, else the next level's first)."""
+        return self._advance(prop)
+
+    def _advance(self, prop: str | None) -> Designator:
+        groundings = self._levels[self._level]
+        try:
+            return groundings.next() if prop is None or not groundings.taken else groundings.next_different(prop)
+        except DesignatorGroundingFailed:
+            if self._level + 1 >= len(self._levels):
+                raise
+        self._level += 1
+        return self._advance(None)
+
+
+def relaxation_levels(action: Designator, relaxation: Sequence[Sequence[str]]) -> list[Designator]:
+    """The descriptions :class:`RelaxingGroundings` walks through, most constrained first.
+
+    ``action``'s ``prefer`` property (an action description) holds soft constraints; the first
+    level adds them all, each later level drops the next group of ``relaxation``, the last is
+    ``action`` without preferences. Equal neighbours are merged; without ``prefer``: ``[action]``.
+    """
+    prefer = action.get("prefer")
+    base = action.without("prefer")
+    if not isinstance(prefer, Designator):
+        return [base]
+    soft = {k: v for k, v in prefer.properties.items() if k not in base}
+    levels = [base.augmented(soft) if soft else base]
+    for group in relaxation:
+        keys = {normalize_key(k) for k in group}
+        soft = {k: v for k, v in soft.items() if k not in keys}
+        levels.append(base.augmented(soft) if soft else base)
+    if levels[-1] != base:
+        levels.append(base)
+    return [d for i, d in enumerate(levels) if i == 0 or d != levels[i - 1]]
 
 
 def action_grounding(

@@ -411,8 +411,13 @@ def make_fake_context(
     runs: int = 3,
     perception_noise: float = 0.0,
     arm_reach: float = 0.8,
+    candidate_order: str = "sampled",
 ) -> tuple[PlanContext, FakeProcessModules]:
-    """A context over the fake kitchen with a simulated clock; returns it and the process modules."""
+    """A context over the fake kitchen with a simulated clock; returns it and the process modules.
+
+    ``candidate_order="fixed"`` makes the rules yield arms and grasps in knowledge order, so a
+    test can name the candidates in the order they come.
+    """
     clock = SimClock(1000.0)
     world = world or default_world(seed=seed)
     pm = FakeProcessModules(world, arm_reach=arm_reach, perception_noise=perception_noise, clock=clock, seed=seed)
@@ -425,5 +430,6 @@ def make_fake_context(
         clock=clock.now,
         projection=projection,
         projection_runs=runs,
+        candidate_order=candidate_order,
     )
     return ctx, pm

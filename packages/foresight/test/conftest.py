@@ -12,7 +12,7 @@ from foresight.testing import FakeProcessModules, make_fake_context
 
 @pytest.fixture
 def fake() -> tuple[PlanContext, FakeProcessModules]:
-    return make_fake_context(seed=3)
+    return make_fake_context(seed=3, candidate_order="fixed")
 
 
 def _described(pm: FakeProcessModules, name: str = "cup-1") -> Designator:

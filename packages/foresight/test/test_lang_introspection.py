@@ -23,7 +23,7 @@ from foresight.testing import make_fake_context
 @pytest.fixture(params=["live", "loaded"])
 def recorded(request):
     """A real run (no projection) whose first grip closes on nothing: picking-up fails once."""
-    ctx, pm = make_fake_context(seed=5)
+    ctx, pm = make_fake_context(seed=5, candidate_order="fixed")
     pm.fail_grips = 1
     result = transport(ctx, "cup", search_location="counter", target_location="table")
     assert result.success

@@ -8,6 +8,7 @@ from foresight.belief import BeliefState
 from foresight.geometry import Pose
 from foresight.introspection import action_subtask
 from foresight.language import current_context, run_task, use_context
+from foresight.plans.fetching import RELOCATION_RETRIES
 from foresight.plans.transporting import transport
 from foresight.projection import ProjectionContext, ProjectionWorld, with_projected_task_tree
 from foresight.segments import Segment, segment_body
@@ -61,12 +62,13 @@ def test_transport_binds_the_chosen_parameters_in_the_real_run() -> None:
     assert ok and result.chosen_run == min(ok, key=lambda r: r.cost).run_index
     chosen = result.chosen_parameters
     assert set(chosen) == {"fetch-robot-location", "arm", "grasp", "deliver-robot-location", "obj-target-location"}
+    # The choice goes to the real run as soft constraints (``prefer``), not as hard ones.
     fetch = ctx.tree.get("transporting/fetching").description
-    assert fetch["robot-location"] == chosen["fetch-robot-location"]
-    assert (fetch["arm"], fetch["grasp"]) == (chosen["arm"], chosen["grasp"])
+    assert "arm" not in fetch and fetch["prefer"]["robot-location"] == chosen["fetch-robot-location"]
+    assert (fetch["prefer"]["arm"], fetch["prefer"]["grasp"]) == (chosen["arm"], chosen["grasp"])
     deliver = ctx.tree.get("transporting/delivering").description
-    assert deliver["robot-location"] == chosen["deliver-robot-location"]
-    assert deliver["target"]["pose"] == chosen["obj-target-location"]
+    assert deliver["prefer"]["robot-location"] == chosen["deliver-robot-location"]
+    assert deliver["prefer"]["target"]["pose"] == chosen["obj-target-location"]
     assert result.parameters == chosen  # the suggestion worked in reality: nothing else was used
     # Sleepwalking: the real process modules moved only for the real tree's tasks.
     assert pm.count("navigate") == len(list(action_subtask(ctx.tree, "transporting", "navigating")))
@@ -86,12 +88,35 @@ def test_all_runs_fail_then_the_real_run_is_unconstrained() -> None:
 
 def test_failed_suggestion_falls_back_to_online_reasoning() -> None:
     ctx, pm = make_fake_context(seed=11, projection=FakeProjection(), runs=2)
-    pm.fail_grips = 2  # reality: the suggested grasp closes on nothing twice
+    pm.fail_grips = 2  # reality: the suggested grasp closes on nothing twice (one regrasp allowed)
     result = transport(ctx, "cup", search_location="counter", target_location="table")
     assert result.success
-    assert ctx.tree.get("transporting/fetching").failure_type == "object-unfetchable"
-    fallback = ctx.tree.get("transporting/fetching-2")
-    assert fallback.status == "succeeded" and "robot-location" not in fallback.description
+    fetching = ctx.tree.get("transporting/fetching")
+    assert fetching.status == "succeeded" and "transporting/fetching-2" not in ctx.tree
+    # The same fetching relaxed the projected base pose (one relocation of its own budget).
+    assert fetching.parameters["relocations"] == 1
+    assert result.parameters["fetch-robot-location"] != result.chosen_parameters["fetch-robot-location"]
+
+
+def _fetch_navigations(ctx: Any) -> int:
+    return len(list(action_subtask(ctx.tree, "transporting/fetching", "navigating")))
+
+
+@pytest.mark.parametrize("seed", [2, 9])
+def test_equal_budgets_when_projection_predicts_nothing_useful(seed: int) -> None:
+    """Reality reaches nothing, projection everything: both modes give up after the same attempts."""
+    results = {}
+    for runs in (0, 4):
+        ctx, _ = make_fake_context(seed=seed, projection=FakeProjection(arm_reach=0.8), runs=runs, arm_reach=0.05)
+        result = transport(ctx, "cup", search_location="counter", target_location="table")
+        results[runs] = (result, _fetch_navigations(ctx), ctx.tree.get("transporting/fetching"))
+    (base, base_navs, base_fetch), (proj, proj_navs, proj_fetch) = results[0], results[4]
+    assert proj.chosen_parameters  # projection suggested something; reality could not use it
+    assert base.failure is not None and proj.failure is not None
+    assert base.failure.name == proj.failure.name == "object-unfetchable"
+    assert base_navs == proj_navs == 1 + RELOCATION_RETRIES
+    assert base_fetch.parameters["relocations"] == proj_fetch.parameters["relocations"] == RELOCATION_RETRIES
+    assert "transporting/fetching-2" not in proj.tree
 
 
 class BarrierProjection:

@@ -2,7 +2,8 @@ import pytest
 from foresight.designators import an_action
 from foresight.failures import DesignatorGroundingFailed
 from foresight.geometry import Pose
-from foresight.rules import RuleRegistry, action_grounding
+from foresight.rules import RelaxingGroundings, RuleRegistry, action_grounding, relaxation_levels
+from foresight.testing import make_fake_context
 
 
 def test_fetching_grounding_order_and_next_grounding(fake, cup) -> None:
@@ -76,3 +77,44 @@ def test_rules_are_lazy_and_registry_is_explicit(fake, cup) -> None:
     assert [g.next()["n"] for _ in range(3)] == [0, 1, 2]
     assert len(calls) == 3
     assert reg.rules_for("fetching") == [] and "fetching" in ctx.rules.action_types()
+
+
+def _arm_grasp_order(seed: int, order: str, cup_of) -> list[tuple[str, str]]:
+    ctx, pm = make_fake_context(seed=seed, candidate_order=order)
+    g = action_grounding(an_action(type="fetching", object=cup_of(pm)), ctx.reasoning(), ctx.rules)
+    return [(d["arm"], d["grasp"]) for d in (g.next() for _ in range(8))]
+
+
+def test_sampled_candidate_order_depends_on_the_seed_and_repeats_for_it(cup) -> None:
+    orders = {seed: _arm_grasp_order(seed, "sampled", cup) for seed in range(6)}
+    assert all(orders[seed] == _arm_grasp_order(seed, "sampled", cup) for seed in orders)
+    assert len({tuple(o) for o in orders.values()}) > 1
+    # Sampled is a permutation of the same candidates; fixed is knowledge order.
+    everything = sorted((a, g) for a in ("left", "right") for g in ("back", "front", "left-side", "right-side"))
+    assert all(sorted(o) == everything for o in orders.values())
+    fixed = _arm_grasp_order(4, "fixed", cup)
+    assert fixed[:4] == [("left", g) for g in ("back", "front", "left-side", "right-side")]
+
+
+def test_relaxing_groundings_drop_soft_constraints_in_order(fake, cup) -> None:
+    ctx, pm = fake
+    base = Pose.from_xy_yaw(0.9, 0.1, 0.0)
+    prefer = an_action(arm="right", grasp="front", robot_location=base)
+    action = an_action(type="fetching", object=cup(pm), prefer=prefer)
+    levels = relaxation_levels(action, (("robot-location",), ("arm", "grasp")))
+    assert [sorted(k for k in ("arm", "grasp", "robot-location") if k in d) for d in levels] == [
+        ["arm", "grasp", "robot-location"],
+        ["arm", "grasp"],
+        [],
+    ]
+    g = RelaxingGroundings([action_grounding(d, ctx.reasoning(), ctx.rules) for d in levels])
+    first = g.next()
+    assert (first["arm"], first["grasp"], first["robot-location"]) == ("right", "front", base) and g.level == 0
+    second = g.next()  # level 0 has one grounding: the next comes from level 1, a new base
+    assert g.level == 1 and (second["arm"], second["grasp"]) == ("right", "front")
+    assert second["robot-location"] != base
+    third = g.next_different("robot-location")
+    assert g.level == 1 and third["robot-location"] != second["robot-location"]
+    assert relaxation_levels(an_action(type="fetching", object=cup(pm)), ()) == [
+        an_action(type="fetching", object=cup(pm))
+    ]

@@ -8,11 +8,13 @@ executive:
     seed: 0
     request_timeout: 10.0        # s; a backend that does not answer in time fails the goal
     recording: ""                # path of the session's MCAP recording, reported in results
+    candidate_order: sampled     # arm and grasp candidates: sampled (seeded random, the paper's baseline) or fixed
     use_sim_time: false
 projection_world:
   ros__parameters:
     scenario: breakfast
     worker: w0                   # serves /projection/<worker>/...
+    reach_margin: 0.015          # m the base may be off while a waypoint counts as reachable (1.5 σ of the base error); 0 = off
     use_sim_time: false
 pr2_motion:
   ros__parameters:

@@ -14,6 +14,7 @@ from foresight.designators import Designator
 from foresight.geometry import Pose
 from foresight.process_modules import Detection
 from foresight.projection import ProjectionJob
+from foresight.rules import CANDIDATE_ORDERS
 from foresight.segments import Segment
 from foresight.task_tree import TaskTree
 from foresight_interfaces.msg import BeliefState as BeliefStateMsg
@@ -213,6 +214,7 @@ def job_to_request(job: ProjectionJob) -> Project.Request:
         arguments_json=json.dumps(dict(job.segment.arguments)),
         root_name=job.root_name,
         root_description_json="" if job.root_description is None else json.dumps(job.root_description.to_data()),
+        candidate_order=job.candidate_order,
     )
 
 
@@ -229,6 +231,9 @@ def job_from_request(request: Project.Request) -> ProjectionJob:
         raise ValueError("arguments_json must be a JSON object")
     if not request.segment or not request.root_name:
         raise ValueError("a projection request needs a segment and a root_name")
+    order = request.candidate_order or "sampled"
+    if order not in CANDIDATE_ORDERS:
+        raise ValueError(f"candidate_order must be one of {', '.join(CANDIDATE_ORDERS)}, not {order!r}")
     return ProjectionJob(
         run_index=int(request.run),
         tree_id=request.tree_id,
@@ -237,6 +242,7 @@ def job_from_request(request: Project.Request) -> ProjectionJob:
         segment=Segment(request.segment, arguments),
         root_name=request.root_name,
         root_description=root,
+        candidate_order=order,
     )
 
 

@@ -25,6 +25,7 @@ from foresight.plans.transporting import TransportResult, transport
 from foresight.task_tree import TaskTree, leaf_failures
 from foresight_interfaces.action import SetTable, Transport
 from foresight_interfaces.msg import ObjectResult, ProjectionRun
+from foresight_interfaces.srv import Reset
 from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
@@ -38,7 +39,10 @@ from .process_module_client import BackendUnavailable, RosProcessModules
 from .projection_client import RosProjection
 from .task_tree_publisher import TaskTreePublisher
 
-__all__ = ["Executive", "ExecutiveConfig"]
+__all__ = ["MAX_SEED", "RESET_SERVICE", "Executive", "ExecutiveConfig"]
+
+RESET_SERVICE = "/executive/reset"
+MAX_SEED = 2**31 - 1
 
 _STATE_WAIT = 2.0
 """Seconds to wait for the robot state that follows the last motion before projecting."""
@@ -62,16 +66,22 @@ class ExecutiveConfig:
     targets: Mapping[str, str] = field(default_factory=dict)
     """Object type → SetTable's target location (from the scenario's targets)."""
     recording: str = ""
+    scenario: str = ""
+    """The ``scenario`` parameter the semantic map came from (a reset for another one is refused)."""
+    candidate_order: str = "sampled"
+    """How the rules order arms and grasps (``sampled``: the paper's baseline; ``fixed``: ablation)."""
 
 
 class Executive:
     """Owns the belief, the backends and the two action servers of one executive node."""
 
-    def __init__(self, node: Node, config: ExecutiveConfig, knowledge: WorldKnowledge) -> None:
+    def __init__(
+        self, node: Node, config: ExecutiveConfig, knowledge: WorldKnowledge, belief: BeliefHolder | None = None
+    ) -> None:
         self._node = node
         self._config = config
         self._knowledge = knowledge
-        self._belief = BeliefHolder()
+        self._belief = belief or BeliefHolder()
         self._joints: dict[str, float] = {}
         self._joints_stamp = 0.0
         self._joints_changed = threading.Condition()
@@ -91,6 +101,7 @@ class Executive:
             JointState, f"{REAL.motion}/joint_states", self._on_joints, 10, callback_group=state_group
         )
         action_group = ReentrantCallbackGroup()
+        self._reset_service = node.create_service(Reset, RESET_SERVICE, self._on_reset, callback_group=action_group)
         self._servers = [
             ActionServer(
                 node,
@@ -116,6 +127,7 @@ class Executive:
         """Destroy the action servers and backends."""
         for server in self._servers:
             server.destroy()
+        self._node.destroy_service(self._reset_service)
         self._real.destroy()
 
     # --- robot state ---------------------------------------------------------------------
@@ -138,6 +150,41 @@ class Executive:
                 )
             joints = dict(self._joints)
         return replace(belief, joint_positions={**belief.joint_positions, **joints})
+
+    # --- scenario runs -------------------------------------------------------------------
+    def _on_reset(self, request: Reset.Request, response: Reset.Response) -> Reset.Response:
+        response.success, response.message = self.reset(request)
+        if not response.success:
+            self._node.get_logger().warn(f"reset refused: {response.message}")
+        return response
+
+    def reset(self, request: Reset.Request) -> tuple[bool, str]:
+        """Start a new scenario run: forget the belief and the goal count, take ``request.seed``.
+
+        The robot's pose and joints are kept (the stand-in publishes its own reset state);
+        refused while a goal runs or for another scenario than the node's.
+        """
+        if request.scenario and request.scenario != self._config.scenario:
+            return (
+                False,
+                f"the executive's semantic map is {self._config.scenario!r}; restart it for {request.scenario!r}",
+            )
+        if not 0 <= request.seed <= MAX_SEED:
+            return False, f"seed must be 0..{MAX_SEED}, not {request.seed}"
+        if not self._goal_lock.acquire(blocking=False):
+            return False, "a goal is running"
+        try:
+            self._config = replace(self._config, seed=int(request.seed))
+            self._goals = 0
+            state = self._belief.state
+            self._belief.reset(BeliefState(robot_pose=state.robot_pose, joint_positions=state.joint_positions))
+            # The stand-in's clock starts again at 0: forget the stamps of the run before.
+            self._real.state_stamp = 0.0
+            with self._joints_changed:
+                self._joints_stamp = -math.inf
+        finally:
+            self._goal_lock.release()
+        return True, f"reset: seed {request.seed}"
 
     # --- goals ---------------------------------------------------------------------------
     def _execute_transport(self, handle: Any) -> Transport.Result:
@@ -247,6 +294,7 @@ class Executive:
             projection_runs=runs,
             projection_tree_prefix=f"projection/{tree.tree_id.split('/', 1)[1]}-{len(tree.roots)}",
             on_projection_done=progress.on_projection_done,
+            candidate_order=self._config.candidate_order,
         )
         try:
             result = transport(

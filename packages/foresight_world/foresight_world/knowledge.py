@@ -7,7 +7,9 @@ import random
 from collections.abc import Iterator, Sequence
 
 import pybullet as p
+from foresight.belief import BeliefState
 from foresight.geometry import Pose
+from foresight.rules import BeliefSource
 
 from .costmaps import base_locations
 from .grasping import GRASP_TABLE, GraspSpec, grasp_pose, lift_poses, pregrasp_pose, put_poses, retract_poses
@@ -28,11 +30,26 @@ class GeometricKnowledge:
             or a projection world); it is left unchanged.
         target_samples: how many random placements ``target_locations`` tries after the
             scenario's own target.
+        belief: a belief the world follows (the executive's): before each placement check the
+            world is made to show the belief's current state, so a target never overlaps an
+            object that was perceived or placed. None for a world kept up to date otherwise
+            (a projection worker resets its world to each job's belief).
     """
 
-    def __init__(self, world: World, target_samples: int = 30) -> None:
+    def __init__(self, world: World, target_samples: int = 30, belief: BeliefSource | None = None) -> None:
         self.world = world
         self.target_samples = target_samples
+        self._belief = belief
+        self._shown: BeliefState | None = None
+
+    def follow_belief(self) -> None:
+        """Make the world show the followed belief if it changed since last time (no-op without one)."""
+        if self._belief is None:
+            return
+        state = self._belief.state
+        if state is not self._shown:
+            self.world.apply_belief(state)
+            self._shown = state
 
     def _spec(self, object_type: str) -> GraspSpec:
         try:
@@ -108,6 +125,7 @@ class GeometricKnowledge:
 
     def placement_ok(self, object_type: str, pose: Pose) -> bool:
         """Whether an object of the type at ``pose`` is free of other objects and stable."""
+        self.follow_belief()
         w = self.world
         probe = w.probe(object_type)
         with w.saved():
@@ -120,12 +138,16 @@ class GeometricKnowledge:
             return is_stable(w, probe)
 
     def target_locations(self, object_type: str, location: str, rng: random.Random) -> Iterator[Pose]:
-        """The scenario's target for the type on ``location`` first, then random stable free poses there."""
+        """The scenario's target for the type on ``location`` first (if free), then random stable free poses there."""
         s = self.world.scenario
         if location not in s.locations:
             raise KeyError(f"unknown location {location!r}")
         for target in s.targets.values():
-            if target.type == object_type and target.location == location:
+            if (
+                target.type == object_type
+                and target.location == location
+                and self.placement_ok(object_type, target.pose)
+            ):
                 yield target.pose
         loc = s.locations[location]
         otype = self.world.object_type(object_type)

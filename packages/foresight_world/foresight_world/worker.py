@@ -18,7 +18,7 @@ from foresight.projection import ProjectionJob, run_projection_job
 from foresight.task_tree import TaskTree
 
 from .knowledge import GeometricKnowledge
-from .projection import ProjectionEngine
+from .projection import REACH_MARGIN, ProjectionEngine
 from .scenario import Scenario
 from .world import World
 
@@ -28,9 +28,9 @@ __all__ = ["ProjectionWorker"]
 class ProjectionWorker:
     """A projection world for one run at a time."""
 
-    def __init__(self, scenario: Scenario | str | Path) -> None:
+    def __init__(self, scenario: Scenario | str | Path, reach_margin: float = REACH_MARGIN) -> None:
         self.world = World(scenario, objects=False)
-        self.engine = ProjectionEngine(self.world)
+        self.engine = ProjectionEngine(self.world, reach_margin=reach_margin)
         self.knowledge = GeometricKnowledge(self.world)
         self._initial_joints = self.world.joint_positions()
 

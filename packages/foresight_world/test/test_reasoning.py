@@ -119,3 +119,41 @@ def test_base_locations_are_lazy_free_and_face_target(world: World):
         assert abs(math.remainder(facing - pose.yaw, 2 * math.pi)) < 1e-6
     again = list(zip(range(20), base_locations(world.scenario, target, "reach", random.Random(1)), strict=False))
     assert [p for _, p in again] == poses  # reproducible for the same rng
+
+
+def _overlaps(pose: Pose, radius: float, others: list[Pose], other_radius: float) -> bool:
+    return any(math.dist(pose.position[:2], o.position[:2]) < radius + other_radius for o in others)
+
+
+def test_targets_follow_the_belief_and_never_overlap_placed_objects():
+    """The executive's knowledge world shows what it believes: no target lands on a placed object."""
+    from foresight.belief import BeliefState, ObjectBelief
+    from foresight.context import BeliefHolder
+    from foresight_world.knowledge import GeometricKnowledge
+
+    blind_world, world = World("breakfast", objects=False), World("breakfast", objects=False)
+    try:
+        table = world.scenario.locations["table"]
+        z = table.z + world.object_type("bowl").height / 2.0
+        # Bowls placed all over the table band, the cup's own target among them.
+        cup_target = world.scenario.targets["cup-1"].pose
+        placed = [Pose.from_xy_yaw(cup_target.position[0], cup_target.position[1], 0.0, z)]
+        placed += [Pose.from_xy_yaw(x, y, 0.0, z) for x in (0.4, 0.6) for y in (1.15, 1.45, 1.85, 2.05)]
+        belief = BeliefHolder()
+        belief.set(
+            BeliefState(objects={f"bowl-{i}": ObjectBelief(f"bowl-{i}", "bowl", p) for i, p in enumerate(placed)})
+        )
+        following = GeometricKnowledge(world, belief=belief)
+        blind = GeometricKnowledge(blind_world)  # the executive's knowledge before it followed its belief
+        # Bowl radius 0.075 m plus the cup's 0.04 m: closer centres mean the two objects intersect.
+        targets = list(following.target_locations("cup", "table", random.Random(4)))
+        assert targets and not any(_overlaps(t, 0.04, placed, 0.075) for t in targets)
+        assert cup_target not in targets
+        blind_targets = list(blind.target_locations("cup", "table", random.Random(4)))
+        assert any(_overlaps(t, 0.04, placed, 0.075) for t in blind_targets)
+        # A belief that changes is followed: without the bowls the cup's own target is free again.
+        belief.set(BeliefState())
+        assert next(following.target_locations("cup", "table", random.Random(4))) == cup_target
+    finally:
+        world.close()
+        blind_world.close()

@@ -5,6 +5,10 @@ A failure of navigating, looking or placing relocates the base for the same targ
 :data:`TARGET_LOCATION_RETRIES`, relocations counted afresh). When the rules find no base pose
 at all for a target they move on to the next target by themselves; that costs one of
 :data:`OUTER_TARGET_RETRIES`. Then delivering gives up with ``object-undeliverable``.
+
+Soft constraints (``prefer``: the base and target a projection chose) are tried first and
+relaxed in :data:`RELAXATION` order on the same counters, so a projected delivering has exactly
+the attempts of an unprojected one.
 """
 
 from __future__ import annotations
@@ -20,13 +24,15 @@ from ..failures import (
     PlanFailure,
 )
 from ..geometry import Pose
-from ..language import RetryCounter, current_context, current_task, groundings, perform, plan
+from ..language import RetryCounter, current_context, current_task, perform, plan, relaxed_groundings
 
-__all__ = ["OUTER_TARGET_RETRIES", "RELOCATION_RETRIES", "TARGET_LOCATION_RETRIES", "delivering"]
+__all__ = ["OUTER_TARGET_RETRIES", "RELAXATION", "RELOCATION_RETRIES", "TARGET_LOCATION_RETRIES", "delivering"]
 
 OUTER_TARGET_RETRIES = 2
 RELOCATION_RETRIES = 5
 TARGET_LOCATION_RETRIES = 2
+RELAXATION = (("robot-location",), ("target",))
+"""The order in which delivering drops the soft constraints of its ``prefer`` description."""
 
 
 @plan("delivering")
@@ -34,7 +40,7 @@ def delivering(action: Designator) -> Designator:
     """Deliver the held ``object`` to ``target``; returns its description at the target."""
     ctx = current_context()
     obj: Designator = action["object"]
-    solutions = groundings(action)
+    solutions = relaxed_groundings(action, RELAXATION)
     outer = RetryCounter("outer-target-location", OUTER_TARGET_RETRIES)
     relocations = RetryCounter("relocation", RELOCATION_RETRIES)
     targets = RetryCounter("target-location", TARGET_LOCATION_RETRIES)

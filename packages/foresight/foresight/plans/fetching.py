@@ -6,6 +6,10 @@ base location. Every change of base location after a failure is a relocation; af
 :data:`RELOCATION_RETRIES` of them fetching gives up with ``object-unfetchable``. A gripper
 failure (nothing grasped) is retried :data:`REGRASP_RETRIES` time with the same grounding
 after re-perceiving.
+
+Soft constraints (``prefer``: the arm, grasp and base a projection chose) are tried first and
+relaxed in :data:`RELAXATION` order — base location, then arm and grasp — on the same counters:
+a projected fetching has exactly the attempts of an unprojected one.
 """
 
 from __future__ import annotations
@@ -22,12 +26,14 @@ from ..failures import (
     PlanFailure,
 )
 from ..geometry import Pose
-from ..language import RetryCounter, current_context, current_task, groundings, perform, plan
+from ..language import RetryCounter, current_context, current_task, perform, plan, relaxed_groundings
 
-__all__ = ["REGRASP_RETRIES", "RELOCATION_RETRIES", "fetching"]
+__all__ = ["REGRASP_RETRIES", "RELAXATION", "RELOCATION_RETRIES", "fetching"]
 
 RELOCATION_RETRIES = 10
 REGRASP_RETRIES = 1
+RELAXATION = (("robot-location",), ("arm", "grasp"))
+"""The order in which fetching drops the soft constraints of its ``prefer`` description."""
 
 
 @plan("fetching")
@@ -35,7 +41,7 @@ def fetching(action: Designator) -> Designator:
     """Fetch ``object``; returns its description with ``held-by`` and ``grasp``."""
     ctx = current_context()
     obj: Designator = action["object"]
-    solutions = groundings(action)
+    solutions = relaxed_groundings(action, RELAXATION)
     relocations = RetryCounter("relocation-for-ik", RELOCATION_RETRIES)
     regrasps = RetryCounter("regrasp", REGRASP_RETRIES)
     try:

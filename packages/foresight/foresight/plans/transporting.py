@@ -3,9 +3,10 @@
 searching → with_projected_task_tree(fetching, delivering). The real run gets the chosen
 parameters as constraints (``robot-location``, ``arm``, ``grasp`` for fetching;
 ``robot-location``, ``target`` for delivering); trajectories are recomputed after
-re-perceiving. Projection is a suggestion (Section VII): if a constrained fetching or
-delivering fails, the constraints are relaxed one step at a time — first the base location
-(noise can make a projected base pose marginal), then everything.
+re-perceiving. Projection is a suggestion (Section VII): the chosen parameters are soft
+constraints (``prefer``) that fetching and delivering relax one step at a time after a failure —
+first the base location (noise can make a projected base pose marginal), then the rest — with
+the same retry counters as without projection, so both modes have equal budgets.
 The projected body is registered as segment ``fetch-and-deliver`` so that projection
 workers in other processes run the very same plan.
 """
@@ -38,43 +39,36 @@ __all__ = ["FETCH_AND_DELIVER", "TransportResult", "fetch_and_deliver", "transpo
 FETCH_AND_DELIVER = "fetch-and-deliver"
 
 
-def _perform_relaxing(attempts: list[Designator]) -> Designator:
-    """Perform the first description; on a failure the next, less constrained one; the last failure if all fail."""
-    distinct = [a for i, a in enumerate(attempts) if a not in attempts[:i]]
-    for attempt in distinct[:-1]:
-        try:
-            result: Designator = perform(attempt)
-            return result
-        except PlanFailure:
-            continue
-    last: Designator = perform(distinct[-1])
-    return last
-
-
 def _fetch(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> Designator:
-    """Fetch with the projection's arm, grasp and base; then with its arm and grasp only; then unconstrained."""
-    given = {"arm": action.get("arm"), "grasp": action.get("grasp")}
-    chosen = {"arm": bound.get("arm") or given["arm"], "grasp": bound.get("grasp") or given["grasp"]}
-    return _perform_relaxing(
-        [
-            an_action(type="fetching", object=obj, **chosen, robot_location=bound.get("fetch-robot-location")),
-            an_action(type="fetching", object=obj, **chosen),
-            an_action(type="fetching", object=obj, **given),
-        ]
+    """Fetch; the projection's arm, grasp and base (if any) are preferred, not required."""
+    prefer = _preferences(
+        {"arm": bound.get("arm"), "grasp": bound.get("grasp"), "robot-location": bound.get("fetch-robot-location")}
     )
+    fetched: Designator = perform(
+        an_action(type="fetching", object=obj, arm=action.get("arm"), grasp=action.get("grasp"), prefer=prefer)
+    )
+    return fetched
 
 
 def _deliver(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> Designator:
-    """Deliver to the projection's target from its base; then to its target from any base; then unconstrained."""
+    """Deliver to ``target``; the projection's target pose and base (if any) are preferred, not required."""
     target = bound.get("obj-target-location")
-    chosen = a_location(pose=target) if isinstance(target, Pose) else action.get("target")
-    return _perform_relaxing(
-        [
-            an_action(type="delivering", object=obj, target=chosen, robot_location=bound.get("deliver-robot-location")),
-            an_action(type="delivering", object=obj, target=chosen),
-            an_action(type="delivering", object=obj, target=action.get("target")),
-        ]
+    prefer = _preferences(
+        {
+            "target": a_location(pose=target) if isinstance(target, Pose) else None,
+            "robot-location": bound.get("deliver-robot-location"),
+        }
     )
+    delivered: Designator = perform(
+        an_action(type="delivering", object=obj, target=action.get("target"), prefer=prefer)
+    )
+    return delivered
+
+
+def _preferences(values: Mapping[str, Any]) -> Designator | None:
+    """Soft constraints as a ``prefer`` description (None when there are none)."""
+    given = {k: v for k, v in values.items() if v is not None}
+    return an_action(**given) if given else None
 
 
 @register_segment(FETCH_AND_DELIVER)

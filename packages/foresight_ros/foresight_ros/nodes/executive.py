@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from foresight.context import BeliefHolder
+from foresight.rules import CANDIDATE_ORDERS
 from foresight_world.knowledge import GeometricKnowledge
 from foresight_world.world import World
 from rclpy.node import Node
@@ -29,9 +31,18 @@ class ExecutiveNode(Node):
             self, "request_timeout", 10.0, "Seconds a backend may take to answer", float_range=(0.1, 600.0)
         )
         recording = declare(self, "recording", "", "Path of this session's MCAP recording (reported in results)")
+        candidate_order = declare(
+            self,
+            "candidate_order",
+            "sampled",
+            "Order of the rules' arm and grasp candidates: sampled (seeded random, the paper's baseline) or fixed",
+        )
+        if candidate_order not in CANDIDATE_ORDERS:
+            known = ", ".join(CANDIDATE_ORDERS)
+            raise ValueError(f"unknown candidate_order {candidate_order!r}; available: {known}")
         if cost != "pick_best_parameters_by_distance":
             raise ValueError(f"unknown cost_function {cost!r}; available: pick_best_parameters_by_distance")
-        # The executive knows the kitchen's fixed furniture, never the true object poses.
+        # The executive knows the kitchen's semantic map, never the true object or furniture poses.
         self._world = World(scenario, objects=False)
         # SetTable transports the scenario's objects in its order, each to its own target location.
         spec = self._world.scenario
@@ -45,8 +56,14 @@ class ExecutiveNode(Node):
             seed=seed,
             request_timeout=timeout,
             recording=recording,
+            scenario=scenario,
+            candidate_order=candidate_order,
         )
-        self._executive = Executive(self, config, GeometricKnowledge(self._world))
+        # The knowledge world follows the belief (what was perceived and placed) before it
+        # checks a placement, in both modes, as a projection worker's world does.
+        belief = BeliefHolder()
+        knowledge = GeometricKnowledge(self._world, belief=belief)
+        self._executive = Executive(self, config, knowledge, belief)
         self.get_logger().info(
             f"executive ready: scenario {scenario}, {runs} projection runs on workers {', '.join(workers)}"
         )

@@ -18,6 +18,7 @@ import traceback
 from typing import Any
 
 from foresight_interfaces.srv import Project
+from foresight_world.projection import REACH_MARGIN
 from foresight_world.worker import ProjectionWorker
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
@@ -38,14 +39,23 @@ class ProjectionWorldNode(Node):
         super().__init__("projection_world")
         scenario = declare(self, "scenario", "breakfast", "Scenario name or YAML path (its semantic map is used)")
         self.worker = declare(self, "worker", "w0", "Worker name: the service is /projection/<worker>/project")
-        self._worker = ProjectionWorker(scenario)
+        margin = declare(
+            self,
+            "reach_margin",
+            REACH_MARGIN,
+            "Metres the base may be off (away from a waypoint) while projection still counts it reachable; 0 = off",
+            float_range=(0.0, 0.2),
+        )
+        self._worker = ProjectionWorker(scenario, reach_margin=margin)
         self._events = TaskTreePublisher(self, PROJECTION_TASK_TREE_TOPIC)
         self.runs = 0
         # One world, one run at a time.
         self.create_service(
             Project, project_service(self.worker), self._project, callback_group=MutuallyExclusiveCallbackGroup()
         )
-        self.get_logger().info(f"projection world {self.worker} ready: {project_service(self.worker)}")
+        self.get_logger().info(
+            f"projection world {self.worker} ready: {project_service(self.worker)} (reach margin {margin:.3f} m)"
+        )
 
     def _project(self, request: Project.Request, response: Project.Response) -> Any:
         started = time.perf_counter()
