@@ -18,8 +18,9 @@ RUN . /opt/ros/jazzy/setup.sh \
     && rm -rf /var/lib/apt/lists/* \
     && colcon build --metas colcon.meta
 
-# Loopback-only discovery by default; override for multi-host projection workers.
-ENV ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# Loopback-only DDS by default (every socket on 127.0.0.1, see config/fastdds_loopback.xml); for
+# multi-host projection workers: -e FASTRTPS_DEFAULT_PROFILES_FILE= -e ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET.
+ENV FASTRTPS_DEFAULT_PROFILES_FILE=/ws/install/foresight_ros/share/foresight_ros/config/fastdds_loopback.xml
 RUN echo 'source /ws/install/setup.bash' >> /root/.bashrc
 SHELL ["/bin/bash", "-c"]
 ENTRYPOINT ["/bin/bash", "-c", "source /ws/install/setup.bash && exec \"$@\"", "--"]

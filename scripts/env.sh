@@ -1,5 +1,5 @@
 # Source me: `source scripts/env.sh` puts the Foresight pip environment on this shell —
-# the venv with ROS 2 Jazzy, the colcon install, and loopback-only DDS discovery.
+# the venv with ROS 2 Jazzy, the colcon install, and loopback-only DDS.
 # (Run scripts/setup first; scripts/demo and scripts/test do that for you.)
 
 _foresight_root="$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")/.." && pwd)"
@@ -17,8 +17,17 @@ export AMENT_PREFIX_PATH="$_foresight_root/.venv${AMENT_PREFIX_PATH:+:$AMENT_PRE
 source "$_foresight_root/install/local_setup.bash"
 eval "$_foresight_opts"
 unset _foresight_opts
-# DDS discovery stays on this machine; override ROS_DOMAIN_ID per run to isolate runs.
-export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# DDS stays on this machine: every socket bound to loopback by the shipped Fast DDS profile
+# (a discovery range of LOCALHOST alone still binds 0.0.0.0, and the profile needs it unset).
+# FORESIGHT_DDS=network instead: discovery over the subnet, for projection workers on other hosts.
+if [ "${FORESIGHT_DDS:-loopback}" = network ]; then
+    unset FASTRTPS_DEFAULT_PROFILES_FILE
+    export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-SUBNET}"
+else
+    unset ROS_AUTOMATIC_DISCOVERY_RANGE
+    export FASTRTPS_DEFAULT_PROFILES_FILE="$_foresight_root/packages/foresight_ros/config/fastdds_loopback.xml"
+fi
+# Override ROS_DOMAIN_ID per run to isolate runs.
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 export FORESIGHT_ROOT="$_foresight_root"

@@ -10,6 +10,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from foresight_ros.dds import dds_environment
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -20,7 +21,9 @@ def private_ros_domain() -> Iterator[str]:
     # IDs above 101 put DDS ports into the ephemeral port range (random discovery failures).
     domain = os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or str(51 + os.getpid() % 50)
     os.environ["ROS_DOMAIN_ID"] = domain
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    dds = dds_environment(os.environ)
+    os.environ.clear()
+    os.environ.update(dds)
     yield domain
 
 

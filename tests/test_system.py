@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import ipaddress
 import math
+import os
 import threading
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import PoseStamped
@@ -117,3 +120,41 @@ def test_cancel_mid_run(system) -> None:
     assert result_box and result_box[0].failure_type == "canceled"
     # ... and the executive keeps serving.
     assert client.transport(object_type="teapot", target_location="table").failure_type == "invalid-goal"
+
+
+def _socket_addresses(pid: int) -> list[str]:
+    """Local IPv4/IPv6 addresses of every UDP and TCP socket the process holds (from /proc)."""
+    inodes = set()
+    for fd in Path(f"/proc/{pid}/fd").iterdir():
+        try:
+            target = os.readlink(fd)
+        except OSError:
+            continue
+        if target.startswith("socket:["):
+            inodes.add(target[8:-1])
+    addresses = []
+    for table in ("udp", "tcp", "udp6", "tcp6"):
+        for line in Path(f"/proc/{pid}/net/{table}").read_text().splitlines()[1:]:
+            fields = line.split()
+            if fields[9] in inodes:
+                host = fields[1].split(":")[0]
+                raw = bytes.fromhex(host)
+                if len(raw) == 4:
+                    addresses.append(str(ipaddress.IPv4Address(raw[::-1])))
+                else:
+                    words = b"".join(raw[i : i + 4][::-1] for i in range(0, 16, 4))
+                    addresses.append(str(ipaddress.IPv6Address(words)))
+    return addresses
+
+
+def test_every_dds_socket_is_on_loopback(system) -> None:
+    """DESIGN §4: the shipped Fast DDS profile binds every socket to loopback (not only discovery)."""
+    nodes, client, _ = system
+    assert client.transport(object_type="cup", target_location="table", projection_runs=2).success
+    for pid in [n.popen.pid for n in nodes.nodes] + [os.getpid()]:
+        addresses = _socket_addresses(pid)
+        assert addresses, f"process {pid} holds no socket: not the DDS participant"
+        outside = [
+            a for a in addresses if not (ipaddress.ip_address(a).is_loopback or ipaddress.ip_address(a).is_multicast)
+        ]
+        assert outside == [], f"process {pid} binds {outside}"

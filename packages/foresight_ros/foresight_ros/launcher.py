@@ -16,6 +16,8 @@ from pathlib import Path
 
 from ament_index_python.packages import get_package_prefix
 
+from .dds import dds_environment
+
 __all__ = ["NodeProcess", "NodeSet", "executable"]
 
 
@@ -34,8 +36,13 @@ class NodeProcess:
         self.name = name
         self.log_path = log_dir / f"{name}.log"
         with open(self.log_path, "wb") as log:
+            # Loopback-only DDS whatever the caller's shell set up (foresight_ros.dds).
             self.popen = subprocess.Popen(
-                list(args), stdout=log, stderr=subprocess.STDOUT, start_new_session=True, env=env
+                list(args),
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                start_new_session=True,
+                env=dds_environment(os.environ if env is None else env),
             )
 
     @property

@@ -13,6 +13,7 @@ from typing import Any
 
 import pytest
 from foresight_ros.cli.task_tree import main
+from foresight_ros.dds import dds_environment
 from foresight_ros.recording import read_recording
 
 
@@ -102,7 +103,7 @@ def test_play_is_seen_by_watch(recorded: dict[str, Any]) -> None:
     if not BIN.exists():
         pytest.skip(f"{BIN} not built")
     domain = str(1 + (os.getpid() + 7) % 40)  # ≤ 101, see test_recording_node.py
-    env = {**os.environ, "ROS_DOMAIN_ID": domain, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    env = dds_environment({**os.environ, "ROS_DOMAIN_ID": domain})
     watch = subprocess.Popen(
         [str(BIN), "watch", "--duration", "5", "--no-parameters", "--period", "0.1"],
         env=env,

@@ -17,6 +17,7 @@ import rclpy
 from foresight_interfaces.msg import TaskTreeEvent
 from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC, TASK_TREE_TOPIC
 from foresight_ros.conversions import event_to_msg
+from foresight_ros.dds import dds_environment
 from foresight_ros.recording import METADATA_NAME, read_recording
 from foresight_ros.task_tree_publisher import TASK_TREE_QOS
 from rclpy.context import Context
@@ -45,8 +46,7 @@ def env() -> dict[str, str]:
     if not RECORDER.exists():
         pytest.skip(f"{RECORDER} not built (run scripts/setup)")
     os.environ["ROS_DOMAIN_ID"] = DOMAIN
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    return {**os.environ, "ROS_DOMAIN_ID": DOMAIN, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    return dds_environment(os.environ)
 
 
 @pytest.fixture()
