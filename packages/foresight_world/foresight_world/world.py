@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pybullet as p
@@ -178,6 +178,33 @@ class World:
             if b == body:
                 return n
         return None
+
+    # --- furniture ---------------------------------------------------------------------------
+
+    def furniture_pose(self, name: str) -> Pose:
+        """Centre pose of furniture ``name`` in map (where this world has it)."""
+        pos, orn = p.getBasePositionAndOrientation(self.furniture[name], physicsClientId=self.client)
+        return _pose(pos, orn)
+
+    def furniture_poses(self) -> dict[str, Pose]:
+        """Centre poses of every piece of furniture, in scenario order."""
+        return {name: self.furniture_pose(name) for name in self.furniture}
+
+    def set_furniture_pose(self, name: str, pose: Pose) -> None:
+        """Move furniture ``name`` to ``pose`` (its yaw only counts); ``scenario`` follows.
+
+        The navigation checks read the footprints from ``scenario.furniture``, so a world whose
+        furniture is not where the map says (the reality stand-in) must keep both in step.
+        """
+        upright = Pose.from_xy_yaw(pose.position[0], pose.position[1], pose.yaw, pose.position[2])
+        p.resetBasePositionAndOrientation(
+            self.furniture[name], upright.position, upright.orientation, physicsClientId=self.client
+        )
+        moved = tuple(
+            replace(f, position=upright.position, yaw=upright.yaw) if f.name == name else f
+            for f in self.scenario.furniture
+        )
+        self.scenario = replace(self.scenario, furniture=moved)
 
     # --- robot -------------------------------------------------------------------------------
 
