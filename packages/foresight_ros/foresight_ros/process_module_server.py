@@ -1,7 +1,13 @@
-"""Serve any ProcessModules implementation (reality stand-in, projection world) over ROS services."""
+"""Serve any ProcessModules implementation (reality stand-in, projection world) over ROS services.
+
+Every request is checked at the boundary (:mod:`foresight_ros.request_checks`) before the
+backend sees it, and no request can end the node: a defect in a backend becomes a
+``backend-fault`` answer and a log line with its traceback.
+"""
 
 from __future__ import annotations
 
+import traceback
 from collections.abc import Callable
 from typing import Any, Protocol
 
@@ -16,12 +22,25 @@ from rclpy.qos import qos_profile_services_default
 from rclpy.service_introspection import ServiceIntrospectionState
 
 from .channels import Channels
-from .conversions import detection_to_msg, pose_from_stamped, pose_to_stamped, seconds_to_stamp
+from .conversions import detection_to_msg, pose_to_stamped, seconds_to_stamp
 from .process_module_client import BackendUnavailable
+from .request_checks import (
+    InvalidRequest,
+    checked_arm,
+    checked_effort,
+    checked_gripper_command,
+    checked_height,
+    checked_name,
+    checked_opening,
+    checked_point,
+    checked_pose,
+    checked_waypoints,
+)
 
-__all__ = ["INVALID_REQUEST", "Perceiver", "ProcessModuleServer"]
+__all__ = ["BACKEND_FAULT", "INVALID_REQUEST", "Perceiver", "ProcessModuleServer"]
 
 INVALID_REQUEST = "invalid-request"
+BACKEND_FAULT = "backend-fault"
 
 
 class Perceiver(Protocol):
@@ -53,6 +72,7 @@ class ProcessModuleServer:
         after_request: Callable[[str], None] | None = None,
         state_stamp: Callable[[], float] | None = None,
     ) -> None:
+        self._logger = node.get_logger()
         self._motions = motions
         self._perception = perception
         self._clock = clock
@@ -114,6 +134,12 @@ class ProcessModuleServer:
             response.outcome = MotionOutcome(
                 success=False, failure_type=BackendUnavailable.failure_type, message=str(error)
             )
+        except Exception as error:  # last resort: a defect in the backend must not end the node
+            result = None
+            self._logger.error(f"{name} request failed in the backend:\n{traceback.format_exc()}")
+            response.outcome = MotionOutcome(
+                success=False, failure_type=BACKEND_FAULT, message=f"{type(error).__name__}: {error}"[:500]
+            )
         if self._clock:
             response.outcome.duration = self._clock() - start
         if self._after:
@@ -126,31 +152,45 @@ class ProcessModuleServer:
 
     def _navigate(self, request: Navigate.Request, response: Navigate.Response) -> Any:
         return self._run(
-            "navigate", response, lambda: self._robot.navigate(pose_from_stamped(request.goal)), _fill_reached
+            "navigate", response, lambda: self._robot.navigate(checked_pose(request.goal, "goal")), _fill_reached
         )
 
     def _move_torso(self, request: MoveTorso.Request, response: MoveTorso.Response) -> Any:
-        return self._run("move_torso", response, lambda: self._robot.move_torso(request.height))
+        return self._run("move_torso", response, lambda: self._robot.move_torso(checked_height(request.height)))
 
     def _look_at(self, request: LookAt.Request, response: LookAt.Response) -> Any:
-        p = request.target.point
-        return self._run("look_at", response, lambda: self._robot.look_at(Pose((p.x, p.y, p.z))))
+        return self._run("look_at", response, lambda: self._robot.look_at(checked_point(request.target)))
 
     def _move_arm(self, request: MoveArm.Request, response: MoveArm.Response) -> Any:
+        return self._run("move_arm", response, lambda: self._arm_motion(request))
+
+    def _arm_motion(self, request: MoveArm.Request) -> None:
+        arm = checked_arm(request.arm)
         if request.configuration == "park":
-            return self._run("move_arm", response, lambda: self._robot.park_arm(request.arm))
-        if request.configuration:
-            return self._run("move_arm", response, lambda: _invalid(f"unknown configuration {request.configuration!r}"))
-        waypoints = [pose_from_stamped(w) for w in request.waypoints]
-        return self._run("move_arm", response, lambda: self._robot.move_arm(request.arm, waypoints))
+            self._robot.park_arm(arm)
+        elif request.configuration:
+            configuration = checked_name(request.configuration, "configuration")
+            raise InvalidRequest(f"unknown configuration {configuration!r}; known: park")
+        else:
+            self._robot.move_arm(arm, checked_waypoints(request.waypoints))
 
     def _gripper(self, request: Gripper.Request, response: Gripper.Response) -> Any:
-        if request.command == Gripper.Request.GRIP:
-            return self._run("gripper", response, lambda: self._robot.grip(request.arm, request.effort))
-        return self._run("gripper", response, lambda: self._robot.set_gripper(request.arm, request.opening))
+        return self._run("gripper", response, lambda: self._gripper_motion(request))
+
+    def _gripper_motion(self, request: Gripper.Request) -> None:
+        arm = checked_arm(request.arm)
+        if checked_gripper_command(request.command) == Gripper.Request.GRIP:
+            self._robot.grip(arm, checked_effort(request.effort))
+        else:
+            self._robot.set_gripper(arm, checked_opening(request.opening))
 
     def _detect(self, request: Detect.Request, response: Detect.Response) -> Any:
-        return self._run("detect", response, lambda: self._perceiver.detect(request.object_type), _fill_detections)
+        object_type = request.object_type
+
+        def detect() -> list[Detection]:
+            return self._perceiver.detect(checked_name(object_type, "object_type", empty=True))
+
+        return self._run("detect", response, detect, _fill_detections)
 
 
 def _fill_reached(response: Navigate.Response, reached: Pose) -> None:
@@ -159,7 +199,3 @@ def _fill_reached(response: Navigate.Response, reached: Pose) -> None:
 
 def _fill_detections(response: Detect.Response, detections: list[Detection]) -> None:
     response.detections = [detection_to_msg(d) for d in detections]
-
-
-def _invalid(message: str) -> None:
-    raise ValueError(message)

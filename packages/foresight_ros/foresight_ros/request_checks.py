@@ -1,0 +1,146 @@
+"""Checks at the boundary of the motion and perception services: nonsense is refused, never clamped.
+
+Every check raises :class:`InvalidRequest` (a ``ValueError``) with the reason; the process-module
+server answers it as an ``invalid-request`` outcome and keeps serving. Limits are documented
+constants so that clients know what a backend accepts.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from foresight.belief import ARMS
+from foresight.geometry import Pose
+from foresight_interfaces.srv import Gripper
+from foresight_world import pr2
+from geometry_msgs.msg import PointStamped, PoseStamped
+
+from .conversions import pose_from_stamped
+
+__all__ = [
+    "FRAMES",
+    "MAX_COORDINATE",
+    "MAX_EFFORT",
+    "MAX_NAME_LENGTH",
+    "MAX_OPENING",
+    "MAX_WAYPOINTS",
+    "InvalidRequest",
+    "checked_arm",
+    "checked_effort",
+    "checked_gripper_command",
+    "checked_height",
+    "checked_name",
+    "checked_opening",
+    "checked_point",
+    "checked_pose",
+    "checked_waypoints",
+]
+
+FRAMES = ("map", "")
+"""Frames a pose may be given in: ``map`` (an empty frame id means map, as everywhere in Foresight)."""
+MAX_COORDINATE = 1000.0
+"""Metres: no kitchen is larger; a coordinate beyond is a bug or an attack (x = 1e308)."""
+MAX_WAYPOINTS = 64
+MAX_NAME_LENGTH = 64
+"""Characters of an object type or arm name."""
+MAX_OPENING = 0.10
+"""Metres: CRAM's default opening; the PR2's fingers stop at their mechanical 0.09 m."""
+MAX_EFFORT = 200.0
+"""Newtons: twice CRAM's largest grasp effort (100 N)."""
+_QUATERNION_TOLERANCE = 1e-3
+
+
+class InvalidRequest(ValueError):
+    """A request that no backend should execute; the message says why."""
+
+
+def _finite(values: Sequence[float], what: str) -> None:
+    if not all(math.isfinite(v) for v in values):
+        raise InvalidRequest(f"{what} contains NaN or infinite values")
+    if any(abs(v) > MAX_COORDINATE for v in values):
+        raise InvalidRequest(f"{what} is more than {MAX_COORDINATE:.0f} m away")
+
+
+def _frame(frame: str, what: str) -> None:
+    if frame not in FRAMES:
+        raise InvalidRequest(f"{what} must be in frame 'map', not {checked_name(frame, 'frame', empty=True)!r}")
+
+
+def checked_pose(msg: PoseStamped, what: str = "pose") -> Pose:
+    """A finite pose in map with a unit quaternion."""
+    _frame(msg.header.frame_id, what)
+    pose = pose_from_stamped(msg)
+    _finite(pose.position, what)
+    q = pose.orientation
+    if not all(math.isfinite(v) for v in q):
+        raise InvalidRequest(f"{what} orientation contains NaN or infinite values")
+    norm = math.sqrt(sum(v * v for v in q))
+    if abs(norm - 1.0) > _QUATERNION_TOLERANCE:
+        raise InvalidRequest(f"{what} orientation is not a unit quaternion (norm {norm:.3g})")
+    return pose
+
+
+def checked_point(msg: PointStamped, what: str = "target") -> Pose:
+    """A finite point in map, as a pose."""
+    _frame(msg.header.frame_id, what)
+    p = msg.point
+    position = (float(p.x), float(p.y), float(p.z))
+    _finite(position, what)
+    return Pose(position)
+
+
+def checked_name(value: str, what: str, *, empty: bool = False) -> str:
+    """A short printable name (``empty``: "" allowed)."""
+    if not value and not empty:
+        raise InvalidRequest(f"{what} is empty")
+    if len(value) > MAX_NAME_LENGTH:
+        raise InvalidRequest(f"{what} is longer than {MAX_NAME_LENGTH} characters ({value[:32]!r}...)")
+    if not value.isprintable():
+        raise InvalidRequest(f"{what} contains control characters")
+    return value
+
+
+def checked_arm(arm: str) -> str:
+    """``left`` or ``right``."""
+    if arm not in ARMS:
+        raise InvalidRequest(f"unknown arm {checked_name(arm, 'arm', empty=True)!r}; use {' or '.join(ARMS)}")
+    return arm
+
+
+def checked_height(height: float) -> float:
+    """A torso height within the joint's limits (refused outside, not clamped)."""
+    lo, hi = pr2.TORSO_LIMITS
+    if not math.isfinite(height) or not lo <= height <= hi:
+        raise InvalidRequest(f"torso height {height!r} m is outside {lo}..{hi} m")
+    return float(height)
+
+
+def checked_opening(opening: float) -> float:
+    """A gripper opening in 0..:data:`MAX_OPENING` m."""
+    if not math.isfinite(opening) or not 0.0 <= opening <= MAX_OPENING:
+        raise InvalidRequest(f"gripper opening {opening!r} m is outside 0..{MAX_OPENING} m")
+    return float(opening)
+
+
+def checked_effort(effort: float) -> float:
+    """A grip effort in 0..:data:`MAX_EFFORT` N."""
+    if not math.isfinite(effort) or not 0.0 <= effort <= MAX_EFFORT:
+        raise InvalidRequest(f"grip effort {effort!r} N is outside 0..{MAX_EFFORT:.0f} N")
+    return float(effort)
+
+
+def checked_gripper_command(command: int) -> int:
+    """``Gripper.OPEN`` or ``Gripper.GRIP``."""
+    if command not in (Gripper.Request.OPEN, Gripper.Request.GRIP):
+        raise InvalidRequest(f"unknown gripper command {command}; use OPEN (0) or GRIP (1)")
+    return command
+
+
+def checked_waypoints(waypoints: Sequence[PoseStamped]) -> list[Pose]:
+    """1..:data:`MAX_WAYPOINTS` checked poses."""
+    if not waypoints:
+        raise InvalidRequest("move_arm needs a configuration or at least one waypoint")
+    if len(waypoints) > MAX_WAYPOINTS:
+        raise InvalidRequest(f"{len(waypoints)} waypoints; at most {MAX_WAYPOINTS}")
+    return [checked_pose(w, f"waypoint {i}") for i, w in enumerate(waypoints)]
