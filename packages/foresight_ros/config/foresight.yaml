@@ -19,12 +19,15 @@ projection_world:
 pr2_motion:
   ros__parameters:
     scenario: breakfast
-    seed: 0                      # seed of the reality stand-in's noise
+    seed: 0                      # seed of the reality stand-in's noise and map error
+    reality: mismatch            # ideal | noise | mismatch (foresight_world README, "Reality")
+    layout_seed: -1              # -1: the scenario's own layout; else its random layout of this seed
     real_time_factor: 0.0        # 0 = as fast as possible; 1 = the robot's own pace
     use_sim_time: false
 perception_stub:
   ros__parameters:
     scenario: breakfast
     seed: 0                      # seed of the perception noise
+    reality: mismatch            # ideal: no noise; noise: flips redrawn; mismatch: flips persist per viewpoint
     request_timeout: 5.0         # s the stand-in may take for its ground truth
     use_sim_time: false

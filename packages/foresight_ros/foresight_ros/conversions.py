@@ -31,6 +31,8 @@ __all__ = [
     "detection_to_msg",
     "event_from_msg",
     "event_to_msg",
+    "furniture_from_msgs",
+    "furniture_to_msgs",
     "job_from_request",
     "job_to_request",
     "key_values",
@@ -107,6 +109,16 @@ def detection_to_msg(detection: Detection) -> ObjectState:
 def detection_from_msg(msg: ObjectState) -> Detection:
     """foresight_interfaces/ObjectState → detection in map."""
     return Detection(msg.name, msg.type, pose_from_msg(msg.pose))
+
+
+def furniture_to_msgs(poses: Mapping[str, Pose]) -> list[ObjectState]:
+    """Furniture poses (name → pose in map) as ObjectStates of type ``furniture``."""
+    return [ObjectState(name=name, type="furniture", pose=pose_to_msg(pose)) for name, pose in poses.items()]
+
+
+def furniture_from_msgs(msgs: Iterable[ObjectState]) -> dict[str, Pose]:
+    """Inverse of :func:`furniture_to_msgs`."""
+    return {m.name: pose_from_msg(m.pose) for m in msgs}
 
 
 def belief_to_msg(belief: BeliefState, stamp: float = 0.0) -> BeliefStateMsg:

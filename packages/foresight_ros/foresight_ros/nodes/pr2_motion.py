@@ -3,9 +3,13 @@
 Serves /pr2/{navigate,move_torso,look_at,move_arm,gripper} and publishes /pr2/joint_states,
 /pr2/base_pose and /clock (the simulated robot clock). It alone moves the stand-in's ground
 truth, which it shares only with the perception stub: on /reality/get_ground_truth (asked at
-every detection, so perception never sees a stale state) and, for recorders and tests, on
-the latched topic /reality/ground_truth after every motion. Swapping in a
-real PR2 means another node serving the same /pr2 interfaces; the executive does not change.
+every detection, so perception never sees a stale state; with the localization estimate and
+the true furniture poses) and, for recorders and tests, on the latched topic
+/reality/ground_truth after every motion. /pr2/base_pose and Navigate's reached pose are the
+localization estimate, never the truth. /reality/reset starts a new scenario run without a
+restart: the true world of (scenario, layout seed, seed, reality), the clock back to 0.
+Swapping in a real PR2 means another node serving the same /pr2 interfaces; the executive
+does not change.
 """
 
 from __future__ import annotations
@@ -14,9 +18,9 @@ import sys
 import time
 
 from foresight_interfaces.msg import BeliefState as BeliefStateMsg
-from foresight_interfaces.srv import GroundTruth
-from foresight_world.reality import RealityEngine
-from foresight_world.world import World
+from foresight_interfaces.srv import GroundTruth, Reset
+from foresight_world.mismatch import DEFAULT_REALITY, REALITY_MODES
+from foresight_world.reality import RealityEngine, RealityModel, build_world, reality_model
 from geometry_msgs.msg import PoseStamped
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
@@ -26,15 +30,27 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
 from ..channels import REAL
-from ..conversions import belief_to_msg, pose_to_stamped, seconds_to_stamp
+from ..conversions import belief_to_msg, furniture_to_msgs, pose_to_msg, pose_to_stamped, seconds_to_stamp
 from ..parameters import declare
 from ..process_module_server import ProcessModuleServer
 from ..runtime import run_node
 
-__all__ = ["GROUND_TRUTH_SERVICE", "GROUND_TRUTH_TOPIC", "LATCHED", "Pr2MotionNode", "main"]
+__all__ = [
+    "GROUND_TRUTH_SERVICE",
+    "GROUND_TRUTH_TOPIC",
+    "LATCHED",
+    "REALITY_RESET_SERVICE",
+    "SEED_RANGE",
+    "Pr2MotionNode",
+    "check_reset",
+    "main",
+]
 
 GROUND_TRUTH_TOPIC = "/reality/ground_truth"
 GROUND_TRUTH_SERVICE = "/reality/get_ground_truth"
+REALITY_RESET_SERVICE = "/reality/reset"
+SEED_RANGE = (0, 2**31 - 1)
+REALITY_DESCRIPTION = f"How reality differs from the robot's model: {', '.join(REALITY_MODES)}"
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -43,13 +59,25 @@ class Pr2MotionNode(Node):
 
     def __init__(self) -> None:
         super().__init__("pr2_motion")
-        scenario = declare(self, "scenario", "breakfast", "Scenario name or YAML path (the stand-in's ground truth)")
-        seed = declare(self, "seed", 0, "Seed of the stand-in's noise", int_range=(0, 2**31 - 1))
+        self._scenario = declare(
+            self, "scenario", "breakfast", "Scenario name or YAML path (the stand-in's ground truth)"
+        )
+        seed = declare(self, "seed", 0, "Seed of the stand-in's noise and map error", int_range=SEED_RANGE)
+        self._mode = declare(self, "reality", DEFAULT_REALITY, REALITY_DESCRIPTION)
+        layout_seed = declare(
+            self,
+            "layout_seed",
+            -1,
+            "-1: the scenario's own layout, else its random layout of this seed",
+            int_range=(-1, SEED_RANGE[1]),
+        )
         self._rtf = declare(
             self, "real_time_factor", 0.0, "0 = as fast as possible, 1 = the robot's own pace", float_range=(0.0, 100.0)
         )
-        self._world = World(scenario)
-        self._reality = RealityEngine(self._world, rng=seed)
+        model = reality_model(self._mode)
+        self._world = build_world(self._scenario, seed, model, layout_seed)
+        self._reality = RealityEngine(self._world, seed)
+        self._reality.restart(self._world, seed, model)
         self._joints = self.create_publisher(JointState, f"{REAL.motion}/joint_states", 10)
         self._base = self.create_publisher(PoseStamped, f"{REAL.motion}/base_pose", LATCHED)
         self._truth = self.create_publisher(BeliefStateMsg, GROUND_TRUTH_TOPIC, LATCHED)
@@ -64,11 +92,16 @@ class Pr2MotionNode(Node):
             after_request=self._after_motion,
             state_stamp=self._reality.clock.now,
         )
-        # Same group as the motions: the answer is always the state between two motions.
+        # Same group as the motions: the answer is always the state between two motions, and a
+        # reset never lands in the middle of one.
         self.create_service(GroundTruth, GROUND_TRUTH_SERVICE, self._ground_truth, callback_group=group)
+        self.create_service(Reset, REALITY_RESET_SERVICE, self._reset, callback_group=group)
         self._published_at = self._reality.clock.now()
         self._publish_state()
-        self.get_logger().info(f"pr2_motion ready on {REAL.motion}/ (scenario {scenario}, seed {seed})")
+        self.get_logger().info(
+            f"pr2_motion ready on {REAL.motion}/ (scenario {self._scenario}, layout {layout_seed}, seed {seed}, "
+            f"reality {self._mode})"
+        )
 
     def _after_motion(self, _name: str) -> None:
         if self._rtf > 0.0:  # pace the simulated robot like a real one
@@ -78,6 +111,30 @@ class Pr2MotionNode(Node):
 
     def _ground_truth(self, _request: GroundTruth.Request, response: GroundTruth.Response) -> GroundTruth.Response:
         response.truth = belief_to_msg(self._world.ground_truth(), self._reality.clock.now())
+        response.estimated_robot_pose = pose_to_msg(self._reality.estimate)
+        response.furniture = furniture_to_msgs(self._world.furniture_poses())
+        return response
+
+    def _reset(self, request: Reset.Request, response: Reset.Response) -> Reset.Response:
+        """A new run: the true world of the request, the clock at 0, the new state published at once."""
+        try:
+            model = check_reset(request, self._mode)
+            world = build_world(request.scenario or self._scenario, request.seed, model, request.layout_seed)
+        except Exception as error:  # whatever fails (bad request, layout not possible), the old run stays
+            response.success, response.message = False, f"reset refused: {error}"
+            self.get_logger().warning(response.message)
+            return response
+        old, self._world = self._world, world
+        self._reality.restart(world, request.seed, model)
+        old.close()
+        self._published_at = self._reality.clock.now()
+        self._publish_state()
+        response.success = True
+        response.message = (
+            f"reality reset: scenario {request.scenario or self._scenario}, layout {request.layout_seed}, "
+            f"seed {request.seed}, reality {model.name}"
+        )
+        self.get_logger().info(response.message)
         return response
 
     def _publish_state(self) -> None:
@@ -92,7 +149,7 @@ class Pr2MotionNode(Node):
                 header=Header(stamp=stamp, frame_id="map"),
             )
         )
-        base = pose_to_stamped(truth.robot_pose)
+        base = pose_to_stamped(self._reality.estimate)  # what localization says, not the truth
         base.header.stamp = stamp
         self._base.publish(base)
         self._truth.publish(belief_to_msg(truth, now))
@@ -102,6 +159,16 @@ class Pr2MotionNode(Node):
         """Release the world."""
         self._world.close()
         super().destroy_node()
+
+
+def check_reset(request: Reset.Request, default_mode: str) -> RealityModel:
+    """The reality model of a reset request; raises ValueError for a bad seed or reality."""
+    lo, hi = SEED_RANGE
+    if not lo <= request.seed <= hi:
+        raise ValueError(f"seed {request.seed} is outside [{lo}, {hi}]")
+    if not -1 <= request.layout_seed <= hi:
+        raise ValueError(f"layout seed {request.layout_seed} is outside [-1, {hi}]")
+    return reality_model(request.reality or default_mode)
 
 
 def main(args: list[str] | None = None) -> int:
