@@ -1,26 +1,30 @@
-"""The benchmark's pure report logic: figures from hand-made rows, JSON layout, Markdown, plot."""
+"""The benchmark's pure report logic: figures and intervals from hand-made rows, JSON layout, Markdown, plot."""
 
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
-from foresight_ros.benchmark_report import (
+from foresight_ros.benchmark_figures import (
     MODES,
     ObjectRow,
     ScenarioRun,
     aggregate,
     benchmark_document,
-    distribution,
+    compare_modes,
+    layout_table,
     machine_info,
-    markdown_tables,
-    plot_comparison,
     reaggregate,
-    results_markdown,
     runs_from_document,
 )
+from foresight_ros.benchmark_plot import plot_comparison
+from foresight_ros.benchmark_report import ablation_table, protocol_text, results_markdown, targets_table
+from foresight_ros.benchmark_stats import Interval, bootstrap_mean, paired_ratio
+from foresight_ros.benchmark_tables import distribution, markdown_tables
 
 ORDER = ("milk", "cup")
 FIGURES = {"failures_per_run", "success_rate", "runtime_s", "projection_time_s", "inference_time_s"}
@@ -108,8 +112,15 @@ def test_total_figures_average_per_scenario_run_and_per_object_attempt() -> None
     assert (total["projection_successes"], total["projection_runs"]) == (13, 20)
     assert total["arms"] == {"left": 3, "right": 1, "none": 1}
     assert total["failure_types"] == {"a": 3, "b": 8}
-    assert figures["errors"] == [{"run": 3, "seed": 7, "error": "no answer"}]
-    assert figures["repeated"] == [{"run": 3, "seed": 7, "errors": ["lost goal"]}]
+    assert figures["errors"] == [{"run": 3, "seed": 7, "layout_seed": -1, "error": "no answer"}]
+    assert figures["repeated"] == [{"run": 3, "seed": 7, "layout_seed": -1, "errors": ["lost goal"]}]
+    # intervals of the per-run figures: the estimates are the figures, the bounds bracket them
+    intervals = total["intervals"]
+    assert intervals["failures_per_run"]["estimate"] == pytest.approx(11 / 3)
+    assert intervals["success_rate"]["estimate"] == pytest.approx(4 / 6)
+    assert intervals["failures_per_run"]["low"] == pytest.approx(1.0)  # resample of run 2 alone: 1 failure
+    assert intervals["failures_per_run"]["high"] == pytest.approx(8.0)  # run 1 alone: 8 failures
+    assert total["failure_type_intervals"]["b"]["estimate"] == pytest.approx(8 / 3)
     assert figures["wall_time_s"] == pytest.approx(24.0)
 
 
@@ -213,22 +224,38 @@ def test_markdown_has_the_papers_tables_and_rows() -> None:
     # Table IV: the first run without projection
     assert "| Success | yes | yes | 2 of 2 |" in text
     assert "| Num. fail. | 10 | 4 | 14 |" in text
-    # the comparison: 19 vs 3.67 failures per run is 5.2×, short of the 20× target
-    assert "| Failures per run | 19.00 | 3.67 |" in text
-    assert "5.2× | missed |" in text
+    # the comparison with intervals: 19 vs 3.67 failures per run; the paired ratio uses the pairs both
+    # modes ran (seeds 5 and 6: 14 + 24 vs 8 + 1 failures), 4.2×, short of the 10× target
+    assert "| Failures per run | 19.00 [14.00, 24.00] | 3.67 [1.00, 8.00] |" in text
     assert (
-        "Failures per run, without / with projection: 5.2×; manipulation failures only: - (no failures at all)." in text
+        "Failures per run, without / with projection: 4.2× [1.8×, 24.0×]; manipulation failures only: "
+        "- (no failures in either mode) (paired bootstrap over the 2 (layout, seed) pairs both modes ran)." in text
     )
-    assert "| with projection | 3 | 7 | 1 of 2 | 2 | 60.0 | 9.0 | 0.0 | no answer; system error, repeated 1× |" in text
+    assert (
+        "| with projection | 3 | own | 7 | 1 of 2 | 2 | 60.0 | 9.0 | 0.0 | no answer; system error, repeated 1× |"
+        in text
+    )
+    targets = "\n".join(targets_table(doc))
+    assert "| ≥ 10× fewer failures per run with projection | 4.2× [1.8×, 24.0×] | missed |" in targets
 
 
 def test_comparison_without_failures_with_projection() -> None:
-    on = [ScenarioRun("with_projection", 0, 0, (_row("milk", True, 0, 5.0), _row("cup", True, 0, 5.0)))]
+    on = [
+        ScenarioRun("with_projection", i, 5 + i, (_row("milk", True, 0, 5.0), _row("cup", True, 0, 5.0)))
+        for i in range(2)
+    ]
     doc = benchmark_document(_without_projection() + on, ORDER, 1.0)
-    text = markdown_tables(doc)
-    assert "∞ (no failures with projection) | met |" in text
-    assert "| success ≥ 99% with projection | 100% | met |" in text
-    assert "10.0 s vs 120.0 s | met |" in text
+    targets = "\n".join(targets_table(doc))
+    assert "| ≥ 10× fewer failures per run with projection | ∞ [∞, ∞] | met (the whole interval) |" in targets
+    assert "| success ≥ 99% with projection | 100% [100%, 100%] | met (the whole interval) |" in targets
+    assert "10.0 s vs 120.0 s per scenario run | met |" in targets
+    assert "not measured (fewer than 30 runs per mode)" in targets
+    # an interval that straddles the target is said so
+    on[1] = replace(on[1], objects=(_row("milk", True, 3, 5.0), _row("cup", True, 0, 5.0)))
+    doc = benchmark_document(_without_projection() + on, ORDER, 1.0)
+    assert "12.7× [8.0×, ∞] | met by the estimate; the interval reaches below the target |" in "\n".join(
+        targets_table(doc)
+    )
 
 
 def test_results_markdown_names_machine_command_and_plot() -> None:
@@ -250,7 +277,7 @@ def test_results_markdown_names_machine_command_and_plot() -> None:
     assert "61.5 s" in text
     assert "](results.png)" in text
     assert "run 3 (seed 7): no answer" in text
-    assert "repeated on fresh nodes" in text
+    assert "repeated on restarted nodes" in text
     assert "run 3 (seed 7): lost goal" in text
     assert "seeds 5–7" in text
 
@@ -270,3 +297,192 @@ def test_machine_info_reads_the_cpu_model(tmp_path: Path) -> None:
     assert info["python"].startswith("3.")
     assert isinstance(info["cpu_count"], int)
     assert machine_info(tmp_path / "missing")["cpu_model"]
+
+
+# --- intervals -------------------------------------------------------------------------------
+
+
+def test_bootstrap_intervals_cover_the_true_mean_about_95_percent_of_the_time() -> None:
+    """Many synthetic samples of 30 scenario runs (Poisson failures, mean 6): the 95 % interval should
+    contain 6 in roughly 95 % of them — not always (too wide) and not rarely (too narrow)."""
+    data = np.random.default_rng(7)
+    trials = 300
+    covered = 0
+    widths = []
+    for trial in range(trials):
+        sample = data.poisson(6.0, size=30)
+        interval = bootstrap_mean(list(sample), resamples=2000, seed=trial)
+        assert interval.estimate == pytest.approx(sample.mean())
+        assert interval.low <= interval.estimate <= interval.high
+        covered += interval.contains(6.0)
+        widths.append(interval.high - interval.low)
+    assert 0.90 <= covered / trials <= 0.985
+    # the width is about 2 × 1.96 × sqrt(6 / 30) = 1.75
+    assert 1.5 < float(np.mean(widths)) < 2.0
+
+
+def test_bootstrap_is_reproducible_and_degenerate_samples_have_no_width() -> None:
+    assert bootstrap_mean([1, 5, 2, 8]) == bootstrap_mean([1, 5, 2, 8])
+    assert bootstrap_mean([3, 3, 3]) == Interval(3.0, 3.0, 3.0)
+    assert bootstrap_mean([4]) == Interval(4.0, 4.0, 4.0)
+    with pytest.raises(ValueError, match="no values"):
+        bootstrap_mean([])
+
+
+def test_paired_ratio_resamples_pairs_not_modes() -> None:
+    """Hard and easy layouts: with = without / 4 in every pair. Resampling pairs keeps the ratio at
+    exactly 4; breaking the pairing (shuffled partners) would give a wide interval."""
+    without = [40.0, 4.0, 80.0, 12.0, 20.0, 60.0, 8.0, 100.0]
+    with_ = [w / 4 for w in without]
+    assert paired_ratio(without, with_) == Interval(4.0, 4.0, 4.0)
+    shuffled = paired_ratio(without, list(reversed(with_)))
+    assert shuffled.estimate == pytest.approx(4.0)
+    assert shuffled.high - shuffled.low > 2.0
+    # a noisy pairing: the interval contains the estimate and is finite
+    noisy = paired_ratio(without, [w / 4 + (1 if i % 2 else -1) for i, w in enumerate(without)])
+    assert noisy.low < noisy.estimate < noisy.high < 10
+
+
+def test_paired_ratio_over_zero_is_infinite_and_json_has_no_infinity() -> None:
+    ratio = paired_ratio([3, 5, 2], [0, 1, 0])
+    assert ratio.estimate == pytest.approx(10.0)
+    assert ratio.high == float("inf")
+    data = ratio.to_json()
+    assert data["high"] is None
+    assert json.loads(json.dumps(data, allow_nan=False)) == data
+    assert Interval.from_json(data) == ratio
+    with pytest.raises(ValueError, match="unpaired"):
+        paired_ratio([1, 2], [1])
+
+
+def test_compare_modes_pairs_runs_by_layout_and_seed() -> None:
+    def run(mode: str, layout: int, seed: int, failures: int) -> ScenarioRun:
+        return ScenarioRun(mode, 0, seed, (_row("milk", True, failures, 1.0),), layout_seed=layout)
+
+    runs = [
+        run("without_projection", 1000, 1, 10),
+        run("with_projection", 1000, 1, 1),
+        run("without_projection", 1001, 2, 30),
+        run("with_projection", 1001, 2, 3),
+        run("with_projection", 1002, 2, 50),  # another layout: no partner
+    ]
+    comparison = compare_modes(runs)
+    assert (comparison["pairs"], comparison["unpaired_runs"]) == (2, 1)
+    assert comparison["failure_ratio"] == {"estimate": 10.0, "low": 10.0, "high": 10.0}
+    assert comparison["manipulation_failure_ratio"] is None
+    with pytest.raises(ValueError, match="no \\(layout, seed\\) pair"):
+        compare_modes(runs[-1:])
+
+
+def test_per_layout_table_groups_runs_by_layout_seed() -> None:
+    def run(mode: str, index: int, layout: int, failures: int, delivered: bool) -> ScenarioRun:
+        objects = (_row("milk", True, failures, 1.0), _row("cup", delivered, 0, 1.0))
+        return ScenarioRun(mode, index, 100 + index, objects, layout_seed=layout)
+
+    runs = [
+        run("without_projection", 0, 7, 10, True),
+        run("with_projection", 0, 7, 2, True),
+        run("without_projection", 1, 8, 20, False),
+        run("with_projection", 1, 8, 0, True),
+        run("without_projection", 2, 7, 30, False),
+        run("with_projection", 2, 7, 4, True),
+    ]
+    table = layout_table(runs, ORDER)
+    assert [entry["layout_seed"] for entry in table] == [7, 8]
+    assert table[0]["without_projection"] == {"runs": 2, "failures_per_run": 20.0, "success_rate": 0.75}
+    assert table[0]["with_projection"] == {"runs": 2, "failures_per_run": 3.0, "success_rate": 1.0}
+    assert table[1]["without_projection"] == {"runs": 1, "failures_per_run": 20.0, "success_rate": 0.5}
+    text = markdown_tables(benchmark_document(runs, ORDER, 1.0))
+    assert "| 7 | 2 | 20.00 | 75% | 2 | 3.00 | 100% |" in text
+    assert "| 8 | 1 | 20.00 | 50% | 1 | 0.00 | 100% |" in text
+
+
+def test_rendering_from_the_json_file_gives_the_same_page(tmp_path: Path) -> None:
+    """What --from-json does: the stored rows alone render the same document, page and plot."""
+    runs = [replace(r, layout_seed=1000 + r.index) for r in _without_projection() + _with_projection()[:2]]
+    doc = benchmark_document(runs, ORDER, 33.0, command="scripts/benchmark", protocol={"reality": "mismatch"})
+    path = tmp_path / "results.json"
+    path.write_text(json.dumps(doc, allow_nan=False))
+    stored = json.loads(path.read_text())
+    again = reaggregate({k: stored[k] for k in ("raw", "object_order", "wall_time_s", "command", "protocol")})
+    assert json.loads(json.dumps(again)) == stored
+    assert results_markdown(again, "results.png") == results_markdown(doc, "results.png")
+    assert runs_from_document(again) == runs
+    assert plot_comparison(again, tmp_path / "a.png").read_bytes()[:4] == b"\x89PNG"
+
+
+# --- protocol and ablations --------------------------------------------------------------------
+
+TUNING = {"scenario": "breakfast", "layout_seeds": [-1], "seeds": list(range(10)), "what": "the costmap σ"}
+
+
+def _protocol_doc(layout_seed: int, seeds: range, **protocol: Any) -> dict[str, Any]:
+    runs = [
+        ScenarioRun(
+            mode, i, s, (_row("milk", True, 2 if mode == "with_projection" else 9, 1.0),), layout_seed=layout_seed
+        )
+        for i, s in enumerate(seeds)
+        for mode in MODES
+    ]
+    info = {"reality": "mismatch", "candidate_order": "sampled", "tuning": TUNING} | protocol
+    return benchmark_document(runs, ("milk",), 1.0, scenario="breakfast", protocol=info)
+
+
+def test_protocol_names_baseline_reality_margin_tuning_and_restarts() -> None:
+    doc = _protocol_doc(
+        1000,
+        range(1000, 1003),
+        reach_margin_m=0.015,
+        reach_margin_default_m=0.015,
+        reality_parameters={"mismatch.furniture_xy_sigma": 0.015, "mismatch.furniture_yaw_sigma": 0.00872664626},
+        restarts=[{"mode": "with_projection", "run": 2, "layout_seed": 1000, "seed": 1001, "reason": "no answer"}],
+    )
+    text = "\n".join(protocol_text(doc))
+    assert "seeded random order" in text
+    assert "**Reality `mismatch`:**" in text and "mismatch: furniture_xy_sigma 1.5 cm, furniture_yaw_sigma 0.5°" in text
+    assert "Reach margin** of the projection worlds: 1.5 cm" in text
+    assert "used the `breakfast` scenario's own layout with seeds 0–9" in text
+    assert "1 random layouts (layout seeds 1000), seeds 1000–1002" in text
+    assert "No reported (layout, seed) pair was used for tuning." in text
+    assert "Node restarts after a system error:** 1." in text
+    assert "with projection, run 2 (layout 1000, seed 1001): no answer" in text
+    assert "Warning" not in text
+
+
+def test_protocol_warns_when_the_reported_runs_are_the_tuning_runs() -> None:
+    text = "\n".join(protocol_text(_protocol_doc(-1, range(8, 12), candidate_order="fixed", reach_margin_m=0.0)))
+    assert "**Warning:** 2 reported (layout, seed) pair(s) were used for tuning" in text
+    assert "fixed order" in text and "an ablation, not the paper's baseline" in text
+    assert "1.5 cm" not in text and "0.0 cm (off)" in text
+
+
+def test_ablation_table_has_a_row_per_variant_and_checks_the_unaffected_mode() -> None:
+    reference = _protocol_doc(1000, range(1000, 1004))
+    no_margin = _protocol_doc(1000, range(1000, 1004))
+    ablations = {
+        "command": "scripts/benchmark --ablations",
+        "commit": "abc1234",
+        "date": "2026-01-01",
+        "wall_time_s": 12.0,
+        "variants": [
+            {"name": "reference", "title": "reference", "reality": "mismatch", "candidate_order": "sampled",
+             "reach_margin_m": 0.015, "document": reference},
+            {"name": "no-reach-margin", "title": "reach margin off", "reality": "mismatch",
+             "candidate_order": "sampled", "reach_margin_m": 0.0, "document": no_margin},
+            {"name": "reality-ideal", "title": "reality ideal", "reality": "ideal", "candidate_order": "sampled",
+             "reach_margin_m": 0.015, "document": _protocol_doc(1000, range(1000, 1004))},
+        ],
+    }  # fmt: skip
+    text = "\n".join(ablation_table(ablations))
+    row = "| 9.00 [9.00, 9.00] | 2.00 [2.00, 2.00] | 4.5× [4.5×, 4.5×] | 100% [100%, 100%] | 100% [100%, 100%] | 0 |"
+    assert f"| reference | mismatch | 1.5 cm | sampled {row}" in text
+    assert f"| reach margin off | mismatch | 0.0 cm | sampled {row}" in text
+    assert "| reality ideal | ideal |" in text
+    assert "rows of *reach margin off* without projection are identical to those of *reference*" in text
+    assert "the same 4 (layout, seed) pairs" in text
+    changed = [replace(r, objects=(_row("milk", True, 8, 1.0),)) for r in runs_from_document(no_margin)]
+    ablations["variants"][1]["document"] = benchmark_document(changed, ("milk",), 1.0)
+    assert "are NOT identical to" in "\n".join(ablation_table(ablations))
+    page = results_markdown(reference, "results.png", ablations)
+    assert "## Ablations" in page and "`scripts/benchmark --ablations` at abc1234" in page
+    assert "## Ablations" in results_markdown(None, None, ablations)

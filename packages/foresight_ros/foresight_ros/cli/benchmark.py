@@ -1,13 +1,21 @@
 """``benchmark``: the scenario R times without and R times with projection, on the real system.
 
-Each scenario run starts a fresh set of nodes (pr2_motion with its noise as the reality
-stand-in, perception_stub, W projection_world workers, the executive) exactly like ``demo``,
-sets the table and stops the nodes: the reality stand-in has no reset. Run i uses seed S+i in
-both modes. The figures go to a JSON file, the paper's Tables IV–VII and a plot like its Fig. 5
-to ``results.md`` / ``results.png`` (see :mod:`foresight_ros.benchmark_report`).
+One node set (pr2_motion as the reality stand-in, perception_stub, W projection_world workers,
+the executive; started like ``demo``) serves every scenario run. Run i uses layout i mod N
+(a random layout from layout seed L + i mod N, or the scenario's own with ``--layouts 0``) and
+seed S + i; it resets the stand-in (layout, seed, reality mode), the perception stub (seed + 1)
+and the executive (seed), then sends one SetTable goal. Both modes run every (layout, seed)
+pair, interleaved (without, then with). The nodes are restarted only after a system error (a
+node died or did not answer, a lost goal), and every restart is reported.
+
+``--ablations`` runs the same pairs under variants of the protocol (reality ideal / noise /
+mismatch, reach margin off, the other candidate order), each on a fresh node set.
+
+The figures go to a JSON file, the paper's Tables IV–VII, a plot like its Fig. 5 and the
+protocol to ``results.md`` / ``results.png`` (:mod:`foresight_ros.benchmark_report`).
 
 Exit code 0 when every scenario run completed (whatever it delivered), 1 when a run ended with a
-system error (a node died, no answer), 2 on bad input, 130 on Ctrl-C.
+system error even after restarting the nodes, 2 on bad input, 130 on Ctrl-C.
 """
 
 from __future__ import annotations
@@ -19,56 +27,60 @@ import shlex
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, replace
 from datetime import datetime
 from pathlib import Path
 from typing import Any
 
 import yaml
-from foresight_interfaces.action import SetTable
 from foresight_world.scenario import SCENARIO_DIR, ScenarioError, load_scenario, scenario_path
 
-from ..benchmark_report import (
-    MODE_TITLES,
-    MODES,
-    ObjectRow,
-    ScenarioRun,
-    benchmark_document,
-    machine_info,
-    markdown_tables,
-    plot_comparison,
-    reaggregate,
-    results_markdown,
-)
+from ..benchmark_figures import MODE_TITLES, MODES, ScenarioRun, benchmark_document, machine_info, reaggregate
+from ..benchmark_plot import plot_comparison
+from ..benchmark_report import results_markdown
+from ..benchmark_tables import markdown_tables
 from ..goals import MAX_PROJECTION_RUNS
-from ..launcher import NodeSet
-from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
-from .demo import start_system
+from .action_client import spinning_node
+from .benchmark_runs import (
+    NodeSetError,
+    Restart,
+    RunSettings,
+    RunSpec,
+    Say,
+    ScenarioPlan,
+    System,
+    Variant,
+    repeated_run,
+    run_specs,
+)
 
-__all__ = ["ScenarioPlan", "main", "scenario_plan"]
+__all__ = ["ablation_variants", "main", "parse_options", "scenario_plan"]
 
 MAX_SEED = 2**31 - 1
 """The nodes' seed parameters are limited to 0..2^31-1 (perception uses seed + 1)."""
 
 MODE_CHOICES = {"both": MODES, "without": (MODES[0],), "with": (MODES[1],)}
+REALITIES = ("ideal", "noise", "mismatch")
+ORDERS = ("sampled", "fixed")
+MAX_REACH_MARGIN = 0.2
+"""The projection_world's ``reach_margin`` range is 0..0.2 m."""
 
-SYSTEM_FAILURES = ("executive-busy", "backend-unavailable", "canceled")
-"""Object failure types that are faults of the system, not of the robot's plan."""
-
-Say = Callable[[str], None]
-
-
-@dataclass(frozen=True)
-class ScenarioPlan:
-    """What a scenario run does: the objects in order and where each type goes."""
-
-    name: str
-    node_arg: str
-    """The ``scenario`` parameter given to the nodes (a name or an absolute YAML path)."""
-    order: tuple[str, ...]
-    targets: dict[str, str]
-    """Object type → target location."""
+HEADLINE_RUNS = 30
+"""Scenario runs per mode of the headline run (DESIGN §8: at least 30)."""
+ABLATION_RUNS = 20
+"""Scenario runs per mode and variant of ``--ablations`` (five variants × 2 modes × 20 runs)."""
+DEFAULT_SEED = 1000
+DEFAULT_LAYOUT_SEED = 1000
+"""Seeds and layout seeds of the headline run: not the tuning set (TUNING)."""
+TUNING = {
+    "scenario": "breakfast",
+    "layout_seeds": [-1],
+    "seeds": list(range(10)),
+    "what": "the costmap σ, the reach margin, the table band, the spoon's target and the search order",
+}
+"""What the project's tuning used: the breakfast scenario's own layout with seeds 0–9."""
 
 
 def scenario_plan(source: str) -> ScenarioPlan:
@@ -114,11 +126,51 @@ def _only(plan: ScenarioPlan, objects: str) -> ScenarioPlan:
     return replace(plan, order=order, targets={o: plan.targets[o] for o in order})
 
 
+def ablation_variants(reference: Variant, default_margin: float) -> list[Variant]:
+    """The reference and each change of one design choice: the other reality modes, the reach
+    margin off (or on at ``default_margin`` when the reference has it off), the other order."""
+    variants = [reference]
+    for reality in REALITIES:
+        if reality != reference.reality:
+            variants.append(replace(reference, name=f"reality-{reality}", title=f"reality {reality}", reality=reality))
+    margin = default_margin if reference.reach_margin is None else reference.reach_margin
+    if margin > 0:
+        variants.append(replace(reference, name="no-reach-margin", title="reach margin off", reach_margin=0.0))
+    else:
+        variants.append(replace(reference, name="reach-margin", title="reach margin on", reach_margin=default_margin))
+    other = next(o for o in ORDERS if o != reference.candidate_order)
+    variants.append(replace(reference, name=f"order-{other}", title=f"{other} order", candidate_order=other))
+    return variants
+
+
+def _default_margin() -> float:
+    from foresight_world.projection import REACH_MARGIN
+
+    return float(REACH_MARGIN)
+
+
+def _reality_parameters(reality: str) -> dict[str, Any]:
+    """The magnitudes of a reality mode (``foresight_world.reality.reality_model``), flat; {} if unknown."""
+    try:
+        from foresight_world.reality import reality_model  # type: ignore[attr-defined]
+
+        model = asdict(reality_model(reality))
+    except (ImportError, ValueError, TypeError):
+        return {}
+    return {
+        f"{part}.{key}": value
+        for part, values in model.items()
+        if isinstance(values, dict)
+        for key, value in values.items()
+    }
+
+
 def _parser(root: Path) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="benchmark",
-        description="Run a table-setting scenario R times without and R times with projection and report "
-        "the paper's Tables IV-VII and Fig. 5.",
+        description="Run a table-setting scenario R times without and R times with projection over random layouts "
+        "on one node set (reset between runs) and report the paper's Tables IV-VII and Fig. 5 with 95%% bootstrap "
+        "intervals.",
     )
     parser.add_argument("--scenario", default="breakfast", help="scenario name or YAML file (default: breakfast)")
     parser.add_argument(
@@ -127,19 +179,73 @@ def _parser(root: Path) -> argparse.ArgumentParser:
         metavar="TYPE,...",
         help="transport only these object types, in this order (default: all of the scenario's, in its order)",
     )
-    parser.add_argument("--runs", type=int, default=10, help="scenario runs per mode (default: 10)")
+    parser.add_argument(
+        "--runs",
+        type=int,
+        default=None,
+        help=f"scenario runs per mode (default: {HEADLINE_RUNS}; {ABLATION_RUNS} per variant with --ablations)",
+    )
+    parser.add_argument(
+        "--layouts",
+        type=int,
+        default=HEADLINE_RUNS,
+        help=f"random layouts generated from the scenario; run i uses layout i mod N; 0 = the scenario's own "
+        f"fixed layout (default: {HEADLINE_RUNS})",
+    )
+    parser.add_argument(
+        "--layout-seed",
+        type=int,
+        default=DEFAULT_LAYOUT_SEED,
+        help=f"layout i uses layout seed L+i (default: {DEFAULT_LAYOUT_SEED}; tuning used the scenario's own layout)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=DEFAULT_SEED,
+        help=f"seed S; run i uses S+i in both modes (default: {DEFAULT_SEED}; tuning used seeds 0-9)",
+    )
+    parser.add_argument(
+        "--reality",
+        choices=REALITIES,
+        default="mismatch",
+        help="how reality differs from the robot's model (default: mismatch)",
+    )
+    parser.add_argument(
+        "--order",
+        choices=ORDERS,
+        default="sampled",
+        help="order of the rules' arm and grasp candidates (default: sampled, the paper's baseline)",
+    )
+    parser.add_argument(
+        "--reach-margin",
+        type=float,
+        default=None,
+        metavar="M",
+        help="reach margin of the projection worlds in metres, 0 = off (default: the workers' default)",
+    )
+    parser.add_argument(
+        "--ablations",
+        action="store_true",
+        help="run the ablation variants (reality ideal/noise/mismatch, reach margin off, the other order) on the "
+        "same pairs and write --ablations-json and the ablation table in results.md",
+    )
     parser.add_argument(
         "--projection-runs", type=int, default=4, help="projection runs per object with projection (default: 4)"
     )
     parser.add_argument(
         "--workers", type=int, default=os.cpu_count() or 1, help="projection_world workers (default: one per core)"
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed S; run i uses S+i in both modes (default: 0)")
     parser.add_argument(
         "--modes", choices=sorted(MODE_CHOICES), default="both", help="which modes to run (default: both)"
     )
     parser.add_argument(
         "--json", type=Path, default=root / "docs" / "results.json", help="JSON output (default: docs/results.json)"
+    )
+    parser.add_argument(
+        "--ablations-json",
+        type=Path,
+        default=root / "docs" / "ablations.json",
+        help="the ablations' JSON, written by --ablations and read for results.md (default: docs/ablations.json)",
     )
     parser.add_argument(
         "--output-dir",
@@ -156,9 +262,9 @@ def _parser(root: Path) -> argparse.ArgumentParser:
         type=int,
         default=2,
         help="times a scenario run that hit a system error (a node not answering, a lost goal) is repeated on "
-        "fresh nodes with the same seed (default: 2); the errors are reported",
+        "restarted nodes with the same layout and seed (default: 2); the restarts are reported",
     )
-    parser.add_argument("--record", action="store_true", help="record each scenario run's task trees to MCAP")
+    parser.add_argument("--record", action="store_true", help="record the task trees of each node set to MCAP")
     parser.add_argument("--quiet", action="store_true", help="one line per scenario run, no per-object lines")
     parser.add_argument(
         "--from-json",
@@ -182,130 +288,29 @@ def _check(args: argparse.Namespace) -> list[str]:
         problems.append(f"--workers must be at least 1, not {args.workers}")
     if args.seed < 0 or args.seed + max(args.runs, 1) > MAX_SEED:
         problems.append(f"--seed must be 0..{MAX_SEED - max(args.runs, 1)} (seeds S..S+R are used)")
+    if args.layouts < 0:
+        problems.append(f"--layouts must be 0 (the scenario's own layout) or more, not {args.layouts}")
+    if args.layout_seed < 0 or args.layout_seed + max(args.layouts, 1) > MAX_SEED:
+        problems.append(f"--layout-seed must be 0..{MAX_SEED - max(args.layouts, 1)} (layout seeds L..L+N-1 are used)")
+    if args.reach_margin is not None and not 0.0 <= args.reach_margin <= MAX_REACH_MARGIN:
+        problems.append(f"--reach-margin must be 0..{MAX_REACH_MARGIN} m, not {args.reach_margin}")
+    if args.ablations and args.modes != "both":
+        problems.append("--ablations runs both modes; leave out --modes")
     if args.retries < 0:
         problems.append(f"--retries must be 0 or more, not {args.retries}")
     if not args.timeout > 0:
         problems.append(f"--timeout must be positive, not {args.timeout}")
-    for label, path in (("--output-dir", args.output_dir), ("--json", args.json.parent)):
+    for label, path in (
+        ("--output-dir", args.output_dir),
+        ("--json", args.json.parent),
+        ("--ablations-json", args.ablations_json.parent),
+    ):
         if path.exists() and not path.is_dir():
             problems.append(f"{label}: {path} exists and is not a folder")
-    if args.json.is_dir():
-        problems.append(f"--json: {args.json} is a folder; give a file name")
+    for label, path in (("--json", args.json), ("--ablations-json", args.ablations_json)):
+        if path.is_dir():
+            problems.append(f"{label}: {path} is a folder; give a file name")
     return problems
-
-
-def _object_row(result: Any) -> ObjectRow:
-    """A SetTable ``ObjectResult`` as a report row."""
-    return ObjectRow(
-        object_type=result.object_type,
-        success=bool(result.success),
-        failures=int(result.failures),
-        failure_type=result.failure_type,
-        failure_types=tuple(result.failure_types),
-        arm=result.arm,
-        grasp=result.grasp,
-        projection_successes=int(result.projection_successes),
-        projection_runs=int(result.projection_runs),
-        projection_time=float(result.projection_time),
-        inference_time=float(result.inference_time),
-        execution_time=float(result.execution_time),
-    )
-
-
-def _set_table(
-    node: Any, plan: ScenarioPlan, runs: int, timeout: float, *, rows: list[ObjectRow], say: Say | None
-) -> tuple[str, float]:
-    """One SetTable goal; its rows are appended to ``rows``. Returns the message and the executive's wall time."""
-    current = [-1]
-
-    def progress(feedback: SetTable.Feedback) -> None:
-        if say is not None and feedback.index != current[0]:
-            current[0] = feedback.index
-            say(f"    [{feedback.index + 1}/{feedback.total}] {feedback.object_type}")
-
-    result = send_goal(
-        node,
-        SetTable,
-        "/executive/set_table",
-        SetTable.Goal(object_types=list(plan.order), projection_runs=runs),
-        timeout=timeout,
-        server_timeout=60.0,
-        feedback=progress,
-    )
-    rows.extend(_object_row(r) for r in result.objects)
-    return str(result.message), float(result.wall_time)
-
-
-@dataclass(frozen=True)
-class _Settings:
-    plan: ScenarioPlan
-    workers: int
-    projection_runs: int
-    timeout: float
-    record: bool
-
-
-def _system_error(rows: Sequence[ObjectRow], order: Sequence[str], message: str) -> str:
-    """Why a completed goal does not measure the robot ("" when it does)."""
-    for row in rows:
-        if row.failure_type in SYSTEM_FAILURES:
-            return f"{row.object_type}: {row.failure_type}"
-    if len(rows) < len(order):
-        return f"the executive ended after {len(rows)} of {len(order)} objects: {message}"
-    return ""
-
-
-def _run_scenario(
-    mode: str, index: int, seed: int, settings: _Settings, *, log_dir: Path, say: Say | None
-) -> ScenarioRun:
-    """Start a fresh system, set the table once, stop every node."""
-    runs = settings.projection_runs if mode == MODES[1] else 0
-    nodes = NodeSet(log_dir)
-    rows: list[ObjectRow] = []
-    message, plan_wall, error = "", 0.0, ""
-    started = time.monotonic()
-    recording = (log_dir / "task_trees.mcap").resolve() if settings.record else None
-    with nodes.running():
-        start_system(nodes, settings.plan.node_arg, settings.workers, seed, runs, recording=recording)
-        try:
-            with spinning_node("benchmark") as node:
-                message, plan_wall = _set_table(node, settings.plan, runs, settings.timeout, rows=rows, say=say)
-            error = _system_error(rows, settings.plan.order, message)
-        except (GoalRejected, GoalTimeout) as failure:
-            error = str(failure)
-        if error:
-            dead = ", ".join(n.name for n in nodes.dead())
-            error += (f" (nodes that died: {dead})" if dead else "") + f"; logs in {log_dir}"
-    return ScenarioRun(
-        mode=mode,
-        index=index,
-        seed=seed,
-        objects=tuple(rows),
-        wall_time=time.monotonic() - started,
-        message=message,
-        error=error,
-        plan_wall_time=plan_wall,
-    )
-
-
-def _repeated_run(
-    mode: str, index: int, seed: int, settings: _Settings, *, log_dir: Path, retries: int, say: Say | None
-) -> ScenarioRun:
-    """:func:`_run_scenario`, repeated on fresh nodes while it ends in a system error (up to ``retries`` times).
-
-    The errors of discarded attempts stay in ``retried``; the wall time includes them.
-    """
-    errors: list[str] = []
-    spent = 0.0
-    for attempt in range(retries + 1):
-        folder = log_dir if attempt == 0 else log_dir.with_name(f"{log_dir.name}-repeat{attempt}")
-        run = _run_scenario(mode, index, seed, settings, log_dir=folder, say=say)
-        spent += run.wall_time
-        if not run.error or attempt == retries:
-            break
-        errors.append(run.error)
-        print(f"    system error: {run.error}; repeating run {index + 1} on fresh nodes", flush=True)
-    return replace(run, retried=tuple(errors), wall_time=spent)
 
 
 def _clock(seconds: float) -> str:
@@ -336,104 +341,252 @@ def _commits(at_start: str, at_end: str) -> str:
     return f"{at_start} at the start, {at_end} at the end (the repository changed during the benchmark)"
 
 
-def _write_reports(doc: dict[str, Any], json_path: Path | None, output_dir: Path) -> tuple[Path, Path]:
-    """Write the JSON (unless ``json_path`` is None), ``results.png`` and ``results.md``."""
+@dataclass(frozen=True)
+class _Job:
+    """Everything a benchmark of one variant needs besides the variant."""
+
+    settings: RunSettings
+    specs: list[RunSpec]
+    modes: tuple[str, ...]
+    retries: int
+    say: Say | None
+    run_dir: Path
+
+
+@contextmanager
+def _client_node() -> Iterator[Any]:
+    with spinning_node("benchmark") as node:
+        yield node
+
+
+def _run_variant(job: _Job, node: Any, started: float) -> tuple[list[ScenarioRun], System]:
+    """Every (layout, seed) pair of ``job`` in each mode, interleaved, on one node set."""
+    system = System(job.settings, node, job.run_dir)
+    results: list[ScenarioRun] = []
+    n = len(job.specs)
+    try:
+        try:
+            system.start()
+        except NodeSetError as failure:
+            system.restarts.append(Restart("", 0, -1, -1, f"first start: {failure}"))
+            system.stop()
+            system.start()
+        for spec in job.specs:
+            for mode in job.modes:
+                run = repeated_run(system, mode, spec, retries=job.retries, say=job.say)
+                results.append(run)
+                status = f"ERROR: {run.error}" if run.error else run.message
+                layout = "own layout" if spec.layout_seed < 0 else f"layout {spec.layout_seed}"
+                print(
+                    f"[{MODE_TITLES[mode]}] run {spec.index + 1}/{n} {layout} seed {spec.seed}: "
+                    f"{run.delivered} of {len(job.settings.plan.order)} delivered, {run.failures} failures, "
+                    f"robot {run.runtime:.1f} s, wall {run.wall_time:.1f} s, "
+                    f"elapsed {_clock(time.monotonic() - started)} — {status}",
+                    flush=True,
+                )
+    finally:
+        system.stop()
+    return results, system
+
+
+def _protocol(job: _Job, system: System, args: argparse.Namespace) -> dict[str, Any]:
+    variant = job.settings.variant
+    default = _default_margin()
+    return {
+        "reality": variant.reality,
+        "reality_parameters": _reality_parameters(variant.reality),
+        "candidate_order": variant.candidate_order,
+        "reach_margin_m": default if variant.reach_margin is None else variant.reach_margin,
+        "reach_margin_default_m": default,
+        "layouts": args.layouts,
+        "layout_seed": args.layout_seed if args.layouts else -1,
+        "seed": args.seed,
+        "runs": args.runs,
+        "interleaved": True,
+        "tuning": TUNING,
+        "restarts": [asdict(r) for r in system.restarts],
+        "startup_wall_s": system.startup_wall,
+    }
+
+
+def _document(
+    results: list[ScenarioRun], job: _Job, system: System, args: argparse.Namespace, wall: float, **info: Any
+) -> dict[str, Any]:
+    return benchmark_document(
+        results,
+        job.settings.plan.order,
+        wall,
+        scenario=job.settings.plan.name,
+        scenario_source=job.settings.plan.node_arg,
+        projection_runs=args.projection_runs,
+        workers=args.workers,
+        seed=args.seed,
+        ros_domain_id=os.environ.get("ROS_DOMAIN_ID", ""),
+        log_dir=str(job.run_dir),
+        machine=machine_info(),
+        protocol=_protocol(job, system, args),
+        **info,
+    )
+
+
+def _read_json(path: Path) -> dict[str, Any] | None:
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def _reaggregate_ablations(ablations: dict[str, Any]) -> dict[str, Any]:
+    return {**ablations, "variants": [{**v, "document": reaggregate(v["document"])} for v in ablations["variants"]]}
+
+
+def _write_reports(
+    doc: dict[str, Any] | None, json_path: Path | None, output_dir: Path, ablations: dict[str, Any] | None
+) -> tuple[Path, Path | None]:
+    """Write the JSON (unless ``json_path`` is None), ``results.png`` (with a document) and ``results.md``."""
     output_dir.mkdir(parents=True, exist_ok=True)
-    if json_path is not None:
-        json_path.parent.mkdir(parents=True, exist_ok=True)
-        json_path.write_text(json.dumps(doc, indent=2) + "\n")
-    png = plot_comparison(doc, output_dir / "results.png")
+    png = None
+    if doc is not None:
+        if json_path is not None:
+            json_path.parent.mkdir(parents=True, exist_ok=True)
+            json_path.write_text(json.dumps(doc, indent=2) + "\n")
+        png = plot_comparison(doc, output_dir / "results.png")
     md = output_dir / "results.md"
-    md.write_text(results_markdown(doc, png.name))
+    md.write_text(results_markdown(doc, png.name if png else None, ablations))
     return md, png
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point."""
-    arguments = list(argv) if argv is not None else sys.argv[1:]
-    root = Path(os.environ.get("FORESIGHT_ROOT", "."))
+def _from_json(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    try:
+        doc = json.loads(args.from_json.read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        parser.error(f"--from-json: cannot read {args.from_json}: {error}")
+    try:
+        doc = reaggregate(doc)
+    except (KeyError, TypeError, ValueError) as error:
+        parser.error(f"--from-json: {args.from_json} is not a benchmark result: {error!r}")
+    ablations = _read_json(args.ablations_json)
+    try:
+        ablations = _reaggregate_ablations(ablations) if ablations else None
+    except (KeyError, TypeError, ValueError) as error:
+        parser.error(f"--ablations-json: {args.ablations_json} is not an ablation result: {error!r}")
+    md, png = _write_reports(doc, args.json, args.output_dir, ablations)
+    print(f"benchmark: wrote {args.json}, {md} and {png} from the rows in {args.from_json}")
+    return 0
+
+
+def parse_options(arguments: Sequence[str], root: Path) -> argparse.Namespace:
+    """The options with their defaults applied and, unless ``--from-json``, checked, with the
+    scenario's plan in ``plan``; bad input exits with code 2 and the reasons."""
     parser = _parser(root)
-    args = parser.parse_args(arguments)
+    args = parser.parse_args(list(arguments))
+    args.parser = parser
+    if args.runs is None:
+        args.runs = ABLATION_RUNS if args.ablations else HEADLINE_RUNS
     if args.from_json is not None:
-        try:
-            doc = json.loads(args.from_json.read_text())
-        except (OSError, json.JSONDecodeError) as error:
-            parser.error(f"--from-json: cannot read {args.from_json}: {error}")
-        try:
-            doc = reaggregate(doc)
-        except (KeyError, TypeError, ValueError) as error:
-            parser.error(f"--from-json: {args.from_json} is not a benchmark result: {error!r}")
-        md, png = _write_reports(doc, args.json, args.output_dir)
-        print(f"benchmark: wrote {args.json}, {md} and {png} from the rows in {args.from_json}")
-        return 0
+        return args
     problems = _check(args)
     try:
-        plan = scenario_plan(args.scenario)
+        args.plan = scenario_plan(args.scenario)
         if args.objects is not None:
-            plan = _only(plan, args.objects)
+            args.plan = _only(args.plan, args.objects)
     except ScenarioError as error:
         problems.append(f"--scenario: {error}")
     except ValueError as error:
         problems.append(f"--objects: {error}")
     if problems:
         parser.error("; ".join(problems))
+    return args
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point."""
+    arguments = list(argv) if argv is not None else sys.argv[1:]
+    root = Path(os.environ.get("FORESIGHT_ROOT", "."))
+    args = parse_options(arguments, root)
+    if args.from_json is not None:
+        return _from_json(args, args.parser)
+    plan: ScenarioPlan = args.plan
     modes = MODE_CHOICES[args.modes]
     run_dir = args.run_dir or root / "runs" / datetime.now().strftime("benchmark-%Y%m%d-%H%M%S")
-    settings = _Settings(plan, args.workers, args.projection_runs, args.timeout, args.record)
+    reference = Variant("reference", "reference", args.reality, args.order, args.reach_margin)
+    variants = ablation_variants(reference, _default_margin()) if args.ablations else [reference]
+    specs = run_specs(args.runs, args.layouts, args.layout_seed, args.seed)
     command = os.environ.get("FORESIGHT_BENCHMARK_COMMAND") or shlex.join(["benchmark", *arguments])
     say: Say | None = None if args.quiet else (lambda line: print(line, flush=True))
-    targets = ", ".join(sorted(set(plan.targets.values())))
+    layouts = (
+        f"{args.layouts} random layout(s) from layout seed {args.layout_seed}" if args.layouts else "its own layout"
+    )
     print(
-        f"benchmark: scenario {plan.name} ({', '.join(plan.order)} → {targets}); {args.runs} run(s) × "
-        f"{' and '.join(MODE_TITLES[m] for m in modes)}; seeds {args.seed}..{args.seed + args.runs - 1}; "
+        f"benchmark: scenario {plan.name} ({', '.join(plan.order)}) on {layouts}; {args.runs} run(s) × "
+        f"{' and '.join(MODE_TITLES[m] for m in modes)} per variant ({', '.join(v.title for v in variants)}); "
+        f"seeds {args.seed}..{args.seed + args.runs - 1}; reality {args.reality}, {args.order} order; "
         f"{args.projection_runs} projection runs on {args.workers} worker(s); logs in {run_dir}",
         flush=True,
     )
     started = time.monotonic()
     date = datetime.now().astimezone().isoformat(timespec="seconds")
     commit = _git_commit(root)  # the nodes run the working tree as it is when each starts
-    results: list[ScenarioRun] = []
+    documents: list[tuple[Variant, dict[str, Any]]] = []
+    any_error = False
     try:
-        for mode in modes:
-            for i in range(args.runs):
-                seed = args.seed + i
-                run = _repeated_run(
-                    mode, i, seed, settings, log_dir=run_dir / f"{mode}-{i + 1:02d}", retries=args.retries, say=say
+        with _client_node() as node:
+            for variant in variants:
+                settings = RunSettings(plan, args.workers, args.projection_runs, args.timeout, args.record, variant)
+                job = _Job(settings, specs, modes, args.retries, say, run_dir / variant.name)
+                if args.ablations:
+                    print(f"benchmark: variant {variant.title}", flush=True)
+                variant_started = time.monotonic()
+                results, system = _run_variant(job, node, started)
+                any_error |= any(r.error for r in results)
+                doc = _document(
+                    results,
+                    job,
+                    system,
+                    args,
+                    time.monotonic() - variant_started,
+                    command=command,
+                    date=date,
+                    commit=commit,
                 )
-                results.append(run)
-                status = f"ERROR: {run.error}" if run.error else run.message
-                print(
-                    f"[{MODE_TITLES[mode]}] run {i + 1}/{args.runs} seed {seed}: "
-                    f"{run.delivered} of {len(plan.order)} delivered, {run.failures} failures, "
-                    f"robot {run.runtime:.1f} s, wall {run.wall_time:.1f} s, "
-                    f"elapsed {_clock(time.monotonic() - started)} — {status}",
-                    flush=True,
-                )
+                documents.append((variant, doc))
     except KeyboardInterrupt:
-        print(f"\nbenchmark: interrupted after {len(results)} scenario run(s); nodes stopped, nothing written")
+        print(f"\nbenchmark: interrupted after {time.monotonic() - started:.0f} s; nodes stopped, nothing written")
         return 130
     wall = time.monotonic() - started
-    doc = benchmark_document(
-        results,
-        plan.order,
-        wall,
-        command=command,
-        date=date,
-        commit=_commits(commit, _git_commit(root)),
-        machine=machine_info(),
-        scenario=plan.name,
-        scenario_source=plan.node_arg,
-        projection_runs=args.projection_runs,
-        workers=args.workers,
-        seed=args.seed,
-        ros_domain_id=os.environ.get("ROS_DOMAIN_ID", ""),
-        log_dir=str(run_dir),
-    )
-    md, png = _write_reports(doc, args.json, args.output_dir)
+    commit = _commits(commit, _git_commit(root))
+    if args.ablations:
+        ablations = {
+            "command": command,
+            "date": date,
+            "commit": commit,
+            "wall_time_s": wall,
+            "machine": machine_info(),
+            "variants": [
+                {
+                    "name": v.name,
+                    "title": v.title,
+                    "reality": v.reality,
+                    "candidate_order": v.candidate_order,
+                    "reach_margin_m": d["protocol"]["reach_margin_m"],
+                    "document": d,
+                }
+                for v, d in documents
+            ],
+        }
+        args.ablations_json.parent.mkdir(parents=True, exist_ok=True)
+        args.ablations_json.write_text(json.dumps(ablations, indent=2) + "\n")
+        headline = _read_json(args.json)
+        md, _ = _write_reports(reaggregate(headline) if headline else None, None, args.output_dir, ablations)
+        print(f"benchmark: ablations wall time {wall:.1f} s; wrote {args.ablations_json} and {md}; logs in {run_dir}")
+        return 1 if any_error else 0
+    doc = {**documents[0][1], "wall_time_s": wall, "commit": commit}
+    md, png = _write_reports(doc, args.json, args.output_dir, _read_json(args.ablations_json))
     print()
     print(markdown_tables(doc))
     print(f"benchmark: wall time {wall:.1f} s; wrote {args.json}, {md}, {png}; logs in {run_dir}")
-    return 1 if any(r.error for r in results) else 0
+    return 1 if any_error else 0
 
 
 if __name__ == "__main__":

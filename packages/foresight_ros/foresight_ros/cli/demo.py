@@ -35,7 +35,39 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--seed", type=int, default=0, help="seed of the reality noise and the reasoning")
     parser.add_argument("--run-dir", type=Path, default=None, help="folder for logs (default runs/<time>)")
     parser.add_argument("--timeout", type=float, default=900.0, help="seconds to wait for the table to be set")
+    parser.add_argument(
+        "--reality",
+        choices=("ideal", "noise", "mismatch"),
+        default=None,
+        help="how reality differs from the robot's model (default: the node's, mismatch)",
+    )
+    parser.add_argument(
+        "--layout-seed",
+        type=int,
+        default=None,
+        help="a random layout of the scenario's objects from this seed (default: the scenario's own layout)",
+    )
+    parser.add_argument(
+        "--order",
+        choices=("sampled", "fixed"),
+        default=None,
+        help="order of the rules' arm and grasp candidates (default: the executive's, sampled)",
+    )
+    parser.add_argument(
+        "--reach-margin",
+        type=float,
+        default=None,
+        help="reach margin of the projection worlds in metres, 0 = off (default: the workers')",
+    )
     return parser
+
+
+def _param(name: str, value: object) -> list[str]:
+    """``-p name:=value`` as ros-args, or nothing for None (the node's default)."""
+    if value is None:
+        return []
+    text = repr(float(value)) if isinstance(value, float) else str(value)
+    return ["-p", f"{name}:={text}"]
 
 
 def start_system(
@@ -47,15 +79,24 @@ def start_system(
     *,
     recording: Path | None = None,
     worker_scenario: str | None = None,
+    reality: str | None = None,
+    layout_seed: int | None = None,
+    candidate_order: str | None = None,
+    reach_margin: float | None = None,
 ) -> None:
     """Start the reality stand-in, perception, ``workers`` projection worlds, the executive and,
     with ``recording``, the task-tree recorder writing that MCAP file. ``worker_scenario`` gives
-    the projection worlds another semantic map than the rest (e.g. one that is out of date)."""
+    the projection worlds another semantic map than the rest (e.g. one that is out of date).
+
+    ``reality`` (pr2_motion and perception_stub), ``layout_seed`` (pr2_motion), ``candidate_order``
+    (executive) and ``reach_margin`` (projection_world) set those node parameters; None keeps the
+    node's default."""
     common = ["-p", f"scenario:={scenario}"]
+    real = _param("reality", reality)
     if recording is not None:
         nodes.start("task_tree_recorder", ros_args=[*common, "-p", f"seed:={seed}", "-p", f"output:={recording}"])
-    nodes.start("pr2_motion", ros_args=[*common, "-p", f"seed:={seed}"])
-    nodes.start("perception_stub", ros_args=[*common, "-p", f"seed:={seed + 1}"])
+    nodes.start("pr2_motion", ros_args=[*common, "-p", f"seed:={seed}", *real, *_param("layout_seed", layout_seed)])
+    nodes.start("perception_stub", ros_args=[*common, "-p", f"seed:={seed + 1}", *real])
     names = [f"w{i}" for i in range(workers)]
     for name in names:
         nodes.start(
@@ -68,6 +109,7 @@ def start_system(
                 f"__node:=projection_world_{name}",
                 "-p",
                 f"worker:={name}",
+                *_param("reach_margin", reach_margin),
             ],
         )
     nodes.start(
@@ -80,6 +122,7 @@ def start_system(
             f"projection_runs:={projection_runs}",
             "-p",
             f"projection_workers:=[{','.join(names)}]",
+            *_param("candidate_order", candidate_order),
             *(["-p", f"recording:={recording}"] if recording is not None else []),
         ],
     )
@@ -118,7 +161,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"demo: run folder {run_dir}", flush=True)
     with nodes.running():
         recording = (run_dir / "task_trees.mcap").resolve()
-        start_system(nodes, args.scenario, args.workers, args.seed, args.projection_runs, recording=recording)
+        start_system(
+            nodes,
+            args.scenario,
+            args.workers,
+            args.seed,
+            args.projection_runs,
+            recording=recording,
+            reality=args.reality,
+            layout_seed=args.layout_seed,
+            candidate_order=args.order,
+            reach_margin=args.reach_margin,
+        )
         current = [""]
 
         def progress(feedback: SetTable.Feedback) -> None:
