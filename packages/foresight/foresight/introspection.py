@@ -18,6 +18,7 @@ from .task_tree import TaskNode, TaskStatus, TaskTree
 
 __all__ = [
     "FETCH_AND_DELIVER_PARAMETERS",
+    "PUTTING_BACK",
     "FetchAndDeliverParams",
     "action_subtask",
     "action_task_next_sibling",
@@ -155,6 +156,10 @@ class FetchAndDeliverParams(NamedTuple):
     place_action: Designator
 
 
+PUTTING_BACK = "putting-back"
+"""The task under which transporting sets an object down after a delivery failed for good."""
+
+
 def successful_fetch_and_deliver_params(tree: TaskTree, parent_path: str | None) -> Iterator[FetchAndDeliverParams]:
     """The paper's query: navigating/picking-up and navigating/placing of a successful fetch and deliver."""
     for fetch_task, _ in action_subtask(tree, parent_path, "fetching"):
@@ -173,7 +178,7 @@ def _deliver_params(
     tree: TaskTree, parent_path: str | None, pick_nav_action: Designator, pick_action: Designator
 ) -> Iterator[FetchAndDeliverParams]:
     for deliver_task, _ in action_subtask(tree, parent_path, "delivering"):
-        if "succeeded" not in task_outcome(deliver_task):
+        if "succeeded" not in task_outcome(deliver_task) or _putting_back(deliver_task):
             continue
         for deliver_path in task_path(deliver_task):
             for place_task, place_action in action_subtask(tree, deliver_path, "placing"):
@@ -183,6 +188,16 @@ def _deliver_params(
                     for nav_task, place_nav_action in action_subtask(tree, deliver_path, "navigating"):
                         if nav_task is place_nav_task:
                             yield FetchAndDeliverParams(pick_nav_action, pick_action, place_nav_action, place_action)
+
+
+def _putting_back(t: TaskNode) -> bool:
+    """Whether ``t`` sets an undeliverable object down again (under a ``putting-back`` task): not a delivery."""
+    node: TaskNode | None = t.parent
+    while node is not None:
+        if node.name == PUTTING_BACK:
+            return True
+        node = node.parent
+    return False
 
 
 def fetch_and_deliver_parameters(tree: TaskTree, parent_path: str | None) -> dict[str, Any] | None:

@@ -1,11 +1,12 @@
+import math
 from collections.abc import Iterator
 
 import pytest
-from foresight.designators import an_action
+from foresight.designators import an_action, an_object
 from foresight.failures import ObjectNowhereToBeFound, ObjectUnfetchable
 from foresight.geometry import Pose
 from foresight.introspection import action_subtask, action_task_previous_sibling
-from foresight.language import TaskCanceled, perform
+from foresight.language import TaskCanceled, perform, use_context
 from foresight.plans.transporting import transport
 from foresight.task_tree import TaskStatus
 from foresight.testing import FakeKnowledge, make_fake_context
@@ -123,3 +124,31 @@ def test_retract_failure_after_release_does_not_fail_placing() -> None:
     retract = ctx.tree.get("transporting/delivering/placing/retracting")
     assert retract.failure_type == "manipulation-pose-unreachable"
     assert ctx.tree.get("transporting/delivering/placing").status == "succeeded"
+
+
+def test_a_delivery_that_fails_for_good_puts_the_object_back_and_the_next_goal_delivers_it() -> None:
+    """Nothing lost (issue 16): an unreachable target leaves the cup where it was, not in the hand."""
+    ctx, pm = make_fake_context(seed=4)
+    start = pm.world.objects["cup-1"][1]
+    failed = transport(ctx, "cup", search_location="counter", target_pose=Pose.from_xy_yaw(0.0, 0.0, 0.0, z=5.0))
+    assert not failed.success and failed.failure is not None and failed.failure.name == "object-undeliverable"
+    assert ctx.tree.get(f"{failed.task_path}/putting-back").status == "succeeded"
+    assert ctx.belief.state.held == {} and pm.world.held == {}
+    assert math.dist(pm.world.objects["cup-1"][1].position[:2], start.position[:2]) < 0.05
+    believed = ctx.belief.state.objects["cup-1"].pose
+    assert math.dist(believed.position[:2], start.position[:2]) < 0.05
+    again = transport(ctx, "cup", search_location="counter", target_location="table")
+    assert again.success
+
+
+def test_an_object_already_in_the_hand_is_delivered_without_searching() -> None:
+    ctx, pm = make_fake_context(seed=4)
+    with use_context(ctx):
+        found = perform(an_action(type="searching", object=an_object(type="cup"), location="counter"))
+        perform(an_action(type="fetching", object=found))
+    assert set(ctx.belief.state.held.values()) == {"cup-1"}
+    result = transport(ctx, "cup", target_location="table")
+    assert result.success, result.failure
+    node = ctx.tree.get(result.task_path)
+    assert [c.name for c in node.children] == ["delivering"]
+    assert ctx.belief.state.held == {} and "cup-1" not in {n for n, _ in pm.world.held.values()}

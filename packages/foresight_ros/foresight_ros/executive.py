@@ -26,6 +26,7 @@ from foresight.task_tree import TaskTree, leaf_failures
 from foresight_interfaces.action import SetTable, Transport
 from foresight_interfaces.msg import ObjectResult, ProjectionRun
 from foresight_interfaces.srv import Reset
+from foresight_world.scenario import Location
 from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
@@ -42,6 +43,8 @@ from .task_tree_publisher import TaskTreePublisher
 __all__ = ["MAX_SEED", "RESET_SERVICE", "Executive", "ExecutiveConfig"]
 
 RESET_SERVICE = "/executive/reset"
+RESULT_RETENTION = 60
+"""Seconds a finished goal's request and result are kept for late clients (rclpy's default: 900)."""
 MAX_SEED = 2**31 - 1
 
 _STATE_WAIT = 2.0
@@ -66,6 +69,8 @@ class ExecutiveConfig:
     targets: Mapping[str, str] = field(default_factory=dict)
     """Object type → SetTable's target location (from the scenario's targets)."""
     recording: str = ""
+    surfaces: Mapping[str, Location] | None = None
+    """The semantic map's locations: a goal's ``target_pose`` must lie on one."""
     scenario: str = ""
     """The ``scenario`` parameter the semantic map came from (a reset for another one is refused)."""
     candidate_order: str = "sampled"
@@ -111,6 +116,7 @@ class Executive:
                 goal_callback=lambda _: GoalResponse.ACCEPT,
                 cancel_callback=lambda _: CancelResponse.ACCEPT,
                 callback_group=action_group,
+                result_timeout=RESULT_RETENTION,
             ),
             ActionServer(
                 node,
@@ -120,6 +126,7 @@ class Executive:
                 goal_callback=lambda _: GoalResponse.ACCEPT,
                 cancel_callback=lambda _: CancelResponse.ACCEPT,
                 callback_group=action_group,
+                result_timeout=RESULT_RETENTION,
             ),
         ]
 
@@ -257,7 +264,11 @@ class Executive:
 
     def _validate(self, goal: Any) -> TransportRequest:
         return validate_transport(
-            goal, self._knowledge.object_types(), self._knowledge.location_names(), self._knowledge.grasps
+            goal,
+            self._knowledge.object_types(),
+            self._knowledge.location_names(),
+            self._knowledge.grasps,
+            self._config.surfaces,
         )
 
     def _new_tree(self) -> TaskTree:

@@ -3,17 +3,29 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from foresight.belief import ARMS
 from foresight.geometry import Pose
+from foresight_world.scenario import Location
 
 from .conversions import pose_from_stamped
 
-__all__ = ["MAX_PROJECTION_RUNS", "InvalidGoal", "TransportRequest", "validate_transport"]
+__all__ = [
+    "MAX_FIELD_LENGTH",
+    "MAX_PROJECTION_RUNS",
+    "TARGET_HEIGHT_RANGE",
+    "InvalidGoal",
+    "TransportRequest",
+    "validate_transport",
+]
 
 MAX_PROJECTION_RUNS = 64
+MAX_FIELD_LENGTH = 64
+"""Characters of a goal's names (object type, locations, arm, grasp); longer ones are refused."""
+TARGET_HEIGHT_RANGE = (0.0, 0.4)
+"""Metres above a surface where a ``target_pose`` (the object's centre) may be."""
 
 
 class InvalidGoal(ValueError):
@@ -38,8 +50,18 @@ def validate_transport(
     object_types: Sequence[str],
     location_names: Sequence[str],
     grasps: Callable[[str], Sequence[str]],
+    surfaces: Mapping[str, Location] | None = None,
 ) -> TransportRequest:
-    """Check a ``Transport.Goal``; raises :class:`InvalidGoal` with the reason."""
+    """Check a ``Transport.Goal``; raises :class:`InvalidGoal` with the reason.
+
+    With ``surfaces`` (the semantic map's locations) a ``target_pose`` must lie on one of them.
+    """
+    for name in ("object_type", "search_location", "target_location", "arm", "grasp"):
+        value = str(getattr(goal, name, ""))
+        if len(value) > MAX_FIELD_LENGTH:
+            raise InvalidGoal(f"{name} is longer than {MAX_FIELD_LENGTH} characters ({value[:32]!r}...)")
+        if not value.isprintable():
+            raise InvalidGoal(f"{name} contains control characters")
     object_type = str(getattr(goal, "object_type", "")).strip()
     if not object_type:
         raise InvalidGoal("object_type is empty")
@@ -50,6 +72,8 @@ def validate_transport(
         raise InvalidGoal(f"unknown search location {search!r}; known: {', '.join(location_names)}")
     target = str(getattr(goal, "target_location", "")).strip() or None
     target_pose = _target_pose(goal)
+    if target_pose is not None and surfaces is not None:
+        _on_a_surface(target_pose, surfaces)
     if target is None and target_pose is None:
         raise InvalidGoal("no target: give target_location (e.g. 'table') or target_pose")
     if target is not None and target not in location_names:
@@ -80,3 +104,15 @@ def _target_pose(goal: object) -> Pose | None:
     if abs(norm - 1.0) > 1e-3:
         raise InvalidGoal(f"target_pose orientation is not a unit quaternion (norm {norm:.3f})")
     return pose
+
+
+def _on_a_surface(pose: Pose, surfaces: Mapping[str, Location]) -> None:
+    x, y, z = pose.position
+    lo, hi = TARGET_HEIGHT_RANGE
+    for location in surfaces.values():
+        if location.contains(x, y) and lo <= z - location.z <= hi:
+            return
+    raise InvalidGoal(
+        f"target_pose ({x:.2f}, {y:.2f}, {z:.2f}) is not on a known surface "
+        f"({', '.join(surfaces)}; up to {hi} m above it)"
+    )

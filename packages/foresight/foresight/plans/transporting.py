@@ -19,10 +19,15 @@ from typing import Any
 
 from ..context import PlanContext
 from ..designators import Designator, a_location, an_action, an_object
-from ..failures import PlanFailure
+from ..failures import ObjectUndeliverable, PlanFailure
 from ..geometry import Pose
-from ..introspection import FETCH_AND_DELIVER_PARAMETERS, fetch_and_deliver_parameters, pick_best_parameters_by_distance
-from ..language import current_context, perform, plan, use_context
+from ..introspection import (
+    FETCH_AND_DELIVER_PARAMETERS,
+    PUTTING_BACK,
+    fetch_and_deliver_parameters,
+    pick_best_parameters_by_distance,
+)
+from ..language import current_context, perform, plan, task, use_context
 from ..plain import PlainData, to_plain
 from ..projection import (
     ProjectionContext,
@@ -31,6 +36,7 @@ from ..projection import (
     RemoteProjectionContext,
     with_projected_task_tree,
 )
+from ..rule_library import location_pose
 from ..segments import Segment, SegmentBody, register_segment
 from ..task_tree import TaskTree
 
@@ -84,15 +90,57 @@ def fetch_and_deliver(arguments: Mapping[str, PlainData]) -> SegmentBody:
 
 def _fetch_and_deliver_body(found: Designator, action: Designator) -> Callable[[Mapping[str, Any]], Designator]:
     def body(bound: Mapping[str, Any]) -> Designator:
-        return _deliver(_fetch(found, action, bound), action, bound)
+        fetched = _fetch(found, action, bound)
+        try:
+            return _deliver(fetched, action, bound)
+        except ObjectUndeliverable:
+            if not current_context().is_projection:  # a projected run just fails; the robot must not lose the object
+                _put_back(fetched, found)
+            raise
 
     return body
 
 
+def _put_back(held: Designator, found: Designator) -> None:
+    """After a delivery failed for good: set the object down where it was fetched (a task ``putting-back``).
+
+    If that fails too, the object stays in the hand and the belief says so; the next transport
+    of its type delivers it from there.
+    """
+    where = location_pose(found.get("location"))
+    if where is None:
+        return
+    try:
+        with task(PUTTING_BACK):
+            perform(an_action(type="delivering", object=held, target=a_location(pose=where)))
+    except PlanFailure:
+        pass
+
+
+def _held_object(action: Designator) -> Designator | None:
+    """The description of an object of the action's type that an arm already holds, if any."""
+    ctx = current_context()
+    obj = action["object"]
+    for arm, name in ctx.belief.state.held.items():
+        belief = ctx.belief.state.objects.get(name)
+        otype = belief.type if belief is not None else name.rsplit("-", 1)[0]
+        if otype == obj.type and (obj.get("name") is None or obj.get("name") == name):
+            return an_object(type=otype, name=name, held_by=arm, grasp=ctx.belief.grasp_of(arm))
+    return None
+
+
 @plan("transporting")
 def transporting(action: Designator) -> Designator:
-    """Search ``object`` at ``location``, then fetch and deliver it to ``target`` with projection."""
+    """Search ``object`` at ``location``, then fetch and deliver it to ``target`` with projection.
+
+    An object of the type already in the hand (a delivery that failed for good and could not put
+    it back) is delivered without searching or fetching, and without projection.
+    """
     ctx = current_context()
+    held = _held_object(action)
+    if held is not None:
+        delivered: Designator = perform(an_action(type="delivering", object=held, target=action.get("target")))
+        return delivered
     found: Designator = perform(an_action(type="searching", object=action["object"], location=action.get("location")))
     segment = Segment(FETCH_AND_DELIVER, {"object": found.to_data(), "action": action.to_data()})
     return with_projected_task_tree(

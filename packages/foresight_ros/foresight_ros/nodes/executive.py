@@ -58,6 +58,7 @@ class ExecutiveNode(Node):
             recording=recording,
             scenario=scenario,
             candidate_order=candidate_order,
+            surfaces=spec.locations,
         )
         # The knowledge world follows the belief (what was perceived and placed) before it
         # checks a placement, in both modes, as a projection worker's world does.
