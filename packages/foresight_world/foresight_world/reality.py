@@ -148,10 +148,15 @@ def build_reality(
 ) -> RealityEngine:
     """A reality engine over the true world of (``scenario``, ``layout_seed``, ``seed``, ``mode``)."""
     model = reality_model(mode)
-    world = build_world(scenario, seed, model, layout_seed)
-    engine = RealityEngine(world, seed, clock=clock, kinematics=kinematics)
-    engine.restart(world, seed, model)
-    return engine
+    return RealityEngine(
+        build_world(scenario, seed, model, layout_seed),
+        seed,
+        clock=clock,
+        perception_noise=model.perception,
+        motion_noise=model.motion,
+        kinematics=kinematics,
+        mismatch=model.mismatch,
+    )
 
 
 class RealityEngine:

@@ -20,7 +20,7 @@ import time
 from foresight_interfaces.msg import BeliefState as BeliefStateMsg
 from foresight_interfaces.srv import GroundTruth, Reset
 from foresight_world.mismatch import DEFAULT_REALITY, REALITY_MODES
-from foresight_world.reality import RealityEngine, RealityModel, build_world, reality_model
+from foresight_world.reality import RealityModel, build_reality, build_world, reality_model
 from geometry_msgs.msg import PoseStamped
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
@@ -74,10 +74,7 @@ class Pr2MotionNode(Node):
         self._rtf = declare(
             self, "real_time_factor", 0.0, "0 = as fast as possible, 1 = the robot's own pace", float_range=(0.0, 100.0)
         )
-        model = reality_model(self._mode)
-        self._world = build_world(self._scenario, seed, model, layout_seed)
-        self._reality = RealityEngine(self._world, seed)
-        self._reality.restart(self._world, seed, model)
+        self._reality = build_reality(self._scenario, seed, self._mode, layout_seed=layout_seed)
         self._joints = self.create_publisher(JointState, f"{REAL.motion}/joint_states", 10)
         self._base = self.create_publisher(PoseStamped, f"{REAL.motion}/base_pose", LATCHED)
         self._truth = self.create_publisher(BeliefStateMsg, GROUND_TRUTH_TOPIC, LATCHED)
@@ -110,9 +107,9 @@ class Pr2MotionNode(Node):
         self._publish_state()
 
     def _ground_truth(self, _request: GroundTruth.Request, response: GroundTruth.Response) -> GroundTruth.Response:
-        response.truth = belief_to_msg(self._world.ground_truth(), self._reality.clock.now())
+        response.truth = belief_to_msg(self._reality.world.ground_truth(), self._reality.clock.now())
         response.estimated_robot_pose = pose_to_msg(self._reality.estimate)
-        response.furniture = furniture_to_msgs(self._world.furniture_poses())
+        response.furniture = furniture_to_msgs(self._reality.world.furniture_poses())
         return response
 
     def _reset(self, request: Reset.Request, response: Reset.Response) -> Reset.Response:
@@ -124,7 +121,7 @@ class Pr2MotionNode(Node):
             response.success, response.message = False, f"reset refused: {error}"
             self.get_logger().warning(response.message)
             return response
-        old, self._world = self._world, world
+        old = self._reality.world
         self._reality.restart(world, request.seed, model)
         old.close()
         self._published_at = self._reality.clock.now()
@@ -139,7 +136,7 @@ class Pr2MotionNode(Node):
 
     def _publish_state(self) -> None:
         now = self._reality.clock.now()
-        truth = self._world.ground_truth()
+        truth = self._reality.world.ground_truth()
         stamp = seconds_to_stamp(now)
         joints = sorted(truth.joint_positions.items())
         self._joints.publish(
@@ -157,7 +154,7 @@ class Pr2MotionNode(Node):
 
     def destroy_node(self) -> None:
         """Release the world."""
-        self._world.close()
+        self._reality.world.close()
         super().destroy_node()
 
 
