@@ -1,4 +1,10 @@
-"""Running a node process: init, multi-threaded spin, and a clean stop on SIGINT/SIGTERM."""
+"""Running a node process: init, multi-threaded spin, and a clean stop on SIGINT/SIGTERM.
+
+A node that cannot start (a bad scenario file, a parameter of the wrong type or out of its
+range, malformed ``--ros-args``, an output file it cannot create) prints one line
+``<node>: <reason>`` to stderr and its process exits with :data:`STARTUP_ERROR_EXIT` instead of
+a traceback.
+"""
 
 from __future__ import annotations
 
@@ -9,16 +15,31 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import rclpy
+from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
-__all__ = ["SHUTDOWN_GRACE", "YieldingExecutor", "run_node"]
+__all__ = ["SHUTDOWN_GRACE", "STARTUP_ERRORS", "STARTUP_ERROR_EXIT", "YieldingExecutor", "run_node", "startup_message"]
 
 SHUTDOWN_GRACE = 3.0
 """Seconds the teardown may take after the spin ended (the system tests allow 5 s in all)."""
+
+STARTUP_ERROR_EXIT = 2
+"""Exit code of a node that cannot start."""
+
+STARTUP_ERRORS: tuple[type[BaseException], ...] = (
+    ValueError,  # ScenarioError, a constructor's own checks of its parameters
+    OSError,  # a file the node needs cannot be read or created
+    ParameterException,  # rclpy: a parameter of the wrong type, out of range, not set
+    NameValidationException,  # rclpy: an invalid node name, namespace or topic
+    _rclpy.RCLError,  # rcl: malformed --ros-args
+)
+"""What a node may raise while it starts that is the user's input, not a bug (those keep their traceback)."""
 
 
 class YieldingExecutor(MultiThreadedExecutor):
@@ -42,13 +63,27 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None, thr
     the node is then destroyed (its ``destroy_node`` releases worlds, files, threads). Once the
     spin has ended the process is out within :data:`SHUTDOWN_GRACE` seconds: a watchdog ends it
     if the teardown (DDS, threads still in a callback) hangs. SIGUSR1 prints every thread's stack.
+
+    If init or ``factory`` raise one of :data:`STARTUP_ERRORS`, one line ``<node>: <reason>``
+    goes to stderr (``<node>`` is the executable's name) and the result is
+    :data:`STARTUP_ERROR_EXIT`.
     """
-    rclpy.init(args=list(args) if args is not None else sys.argv)
+    argv = list(args) if args is not None else sys.argv
+    name = Path(argv[0]).name if argv and not argv[0].startswith("-") else "node"
+    try:
+        rclpy.init(args=argv)
+    except STARTUP_ERRORS as e:
+        print(startup_message(name, e), file=sys.stderr)
+        return STARTUP_ERROR_EXIT
     faulthandler.register(signal.SIGUSR1, all_threads=True)  # `kill -USR1 <pid>`: where is every thread?
     _exit_after_shutdown(SHUTDOWN_GRACE)
     node: Node | None = None
     try:
-        node = factory()
+        try:
+            node = factory()
+        except STARTUP_ERRORS as e:
+            print(startup_message(name, e), file=sys.stderr)
+            return STARTUP_ERROR_EXIT
         executor = YieldingExecutor(num_threads=threads)
         executor.add_node(node)
         try:
@@ -63,6 +98,17 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None, thr
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def startup_message(name: str, error: BaseException) -> str:
+    """``<name>: <reason>`` on one line, control characters escaped, at most 500 characters."""
+    reason = " ".join(str(error).split()) or type(error).__name__
+    if isinstance(error, OSError) and error.strerror:
+        reason = f"{error.strerror}: {error.filename}" if error.filename else error.strerror
+    reason = "".join(c if c.isprintable() else f"\\x{ord(c):02x}" for c in reason)
+    if len(reason) > 500:
+        reason = reason[:499] + "…"
+    return f"{name}: {reason}"
 
 
 def _exit_after_shutdown(seconds: float) -> None:
