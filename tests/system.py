@@ -140,11 +140,15 @@ def running_system(
     seed: int = 0,
     scenario: str = "breakfast",
     worker_scenario: str | None = None,
+    **options: Any,
 ) -> Iterator[tuple[NodeSet, Client]]:
-    """Start every node and a client; the executive's action server is up when this yields."""
+    """Start every node and a client; the executive's action server is up when this yields.
+
+    ``options`` go to :func:`start_system` (``reality``, ``candidate_order``, ``reach_margin``, ...).
+    """
     nodes = NodeSet(log_dir)
     with nodes.running():
-        start_system(nodes, scenario, workers, seed, projection_runs, worker_scenario=worker_scenario)
+        start_system(nodes, scenario, workers, seed, projection_runs, worker_scenario=worker_scenario, **options)
         client = Client()
         try:
             from rclpy.action import ActionClient

@@ -1,7 +1,10 @@
 """Online projection over parallel projection_world workers (issue 6), with the real nodes.
 
 The breakfast cup can only be picked and placed with its ``right-side`` grasp (see
-packages/foresight_world/README.md): the plan's first default groundings fail on it.
+packages/foresight_world/README.md): the plan's first groundings in knowledge order
+(``candidate_order`` fixed) fail on it. These tests show the mechanism, so reality is ``ideal``
+(no noise, no mismatch): what projection predicts then happens. How much projection helps
+when reality differs from the model is the benchmark's question (docs/results.md).
 """
 
 from __future__ import annotations
@@ -23,6 +26,9 @@ pytestmark = pytest.mark.system
 CUP_GRASPS = ("back", "front", "left-side", "right-side")
 """The cup's grasps in CRAM's order: the default grounding tries ``back`` first."""
 
+MECHANISM = {"reality": "ideal", "candidate_order": "fixed"}
+"""A reality equal to the model and knowledge-order candidates: each outcome is determined."""
+
 
 def _values(pairs: Any) -> dict[str, Any]:
     return {kv.key: json.loads(kv.value) for kv in pairs}
@@ -39,7 +45,9 @@ def projected_cup(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Tr
 
     The system is stopped before the tests look at it, so they may start systems of their own.
     """
-    with running_system(tmp_path_factory.mktemp("projected"), workers=2, projection_runs=4, seed=0) as (_, client):
+    with running_system(
+        tmp_path_factory.mktemp("projected"), workers=2, projection_runs=4, seed=0, **MECHANISM
+    ) as (_, client):
         monitor = RealChannelMonitor(client)
         monitor.wait_for_publishers(projection_publishers=2)
         result = client.transport(object_type="cup", target_location="table")
@@ -49,7 +57,7 @@ def projected_cup(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Tr
 
 
 def _transport_cup(log_dir: Path, **system: Any) -> Transport.Result:
-    with running_system(log_dir, seed=0, **system) as (_, client):
+    with running_system(log_dir, seed=0, **MECHANISM, **system) as (_, client):
         return client.transport(object_type="cup", target_location="table")
 
 

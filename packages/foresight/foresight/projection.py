@@ -43,12 +43,14 @@ from .task_tree import TaskTree, leaf_failures
 
 __all__ = [
     "FETCH_AND_DELIVER_PARAMETERS",
+    "UNAVAILABLE",
     "CostFunction",
     "ParameterExtractor",
     "ProjectionContext",
     "ProjectionJob",
     "ProjectionOutcome",
     "ProjectionRecord",
+    "ProjectionUnavailable",
     "ProjectionWorld",
     "RemoteProjectionContext",
     "fetch_and_deliver_parameters",
@@ -103,6 +105,18 @@ class ProjectionJob:
     root_description: Designator | None = None
     candidate_order: str = "sampled"
     """How the run's rules order arms and grasps (:data:`foresight.rules.CANDIDATE_ORDERS`): the real run's."""
+
+
+UNAVAILABLE = "unavailable"
+"""Outcome of a projection run that no worker could make."""
+
+
+class ProjectionUnavailable(RuntimeError):
+    """Raised by a projection context that cannot make a run (no healthy worker).
+
+    Not a plan failure and not fatal: the run is recorded as :data:`UNAVAILABLE`, and when no run
+    could be made the real run proceeds without projection (online reasoning).
+    """
 
 
 @runtime_checkable
@@ -176,6 +190,8 @@ class ProjectionRecord:
     parameters: dict[str, Any]
     tree: TaskTree
     duration: float
+    note: str = ""
+    """Why the run could not be made (outcome :data:`UNAVAILABLE`), else ""."""
 
     def to_data(self) -> dict[str, PlainData]:
         """Plain data (the tree by its id)."""
@@ -188,6 +204,7 @@ class ProjectionRecord:
             "parameters": to_plain(self.parameters),
             "tree_id": self.tree.tree_id,
             "duration": self.duration,
+            **({"note": self.note} if self.note else {}),
         }
 
 
@@ -202,6 +219,8 @@ class ProjectionOutcome:
     projection_time: float = 0.0
     inference_time: float = 0.0
     cost_function: str = ""
+    unavailable: str = ""
+    """Why no run could be made (no projection worker answered): the real run went without projection."""
 
     def to_data(self) -> dict[str, PlainData]:
         """Plain data (as recorded on the ``projecting`` task)."""
@@ -213,6 +232,7 @@ class ProjectionOutcome:
             "projection-time": self.projection_time,
             "inference-time": self.inference_time,
             "cost-function": self.cost_function,
+            **({"unavailable": self.unavailable} if self.unavailable else {}),
         }
 
 
@@ -227,7 +247,8 @@ def _project_once(
     segment: Segment | None,
     root_name: str,
     root_description: Designator | None,
-) -> tuple[TaskTree, str, PlanFailure | None, float]:
+) -> tuple[TaskTree, str, PlanFailure | None, float, str]:
+    """One run: its tree, root path, failure, wall time, and why it could not be made ("" if it was)."""
     started = time.perf_counter()
     tree_id = f"{ctx.projection_tree_prefix}/{run_index}"
     failure: PlanFailure | None = None
@@ -252,12 +273,14 @@ def _project_once(
                 failure = _run_root(run_ctx, run_index, root_name, root_description, body)
     except PlanFailure as f:  # e.g. the world could not be reset: a failed run, not a fault
         failure = f
+    except ProjectionUnavailable as e:  # no worker could make the run: it is missing, not failed
+        return TaskTree(tree_id, ctx.clock), "", None, time.perf_counter() - started, str(e)
     if tree is None:
-        return TaskTree(tree_id, ctx.clock), "", failure, 0.0
+        return TaskTree(tree_id, ctx.clock), "", failure, 0.0, ""
     if ctx.on_projection_done is not None:
         ctx.on_projection_done(tree)
     root_path = tree.roots[0].path if tree.roots else ""
-    return tree, root_path, failure, time.perf_counter() - started
+    return tree, root_path, failure, time.perf_counter() - started, ""
 
 
 def with_projected_task_tree(
@@ -291,7 +314,7 @@ def with_projected_task_tree(
     with task("projecting", {"parameters": list(parameters), "runs": runs}) as node:
         t0 = time.perf_counter()
 
-        def run(i: int) -> tuple[TaskTree, str, PlanFailure | None, float]:
+        def run(i: int) -> tuple[TaskTree, str, PlanFailure | None, float, str]:
             # A fresh contextvars.Context per run: runs never see each other's task or context.
             return contextvars.Context().run(
                 _project_once,
@@ -314,7 +337,12 @@ def with_projected_task_tree(
                 results = list(pool.map(run, range(runs)))
         t1 = time.perf_counter()
         best: float | None = None
-        for i, (tree, root_path, failure, duration) in enumerate(results):
+        for i, (tree, root_path, failure, duration, unavailable) in enumerate(results):
+            if unavailable:
+                outcome.records.append(
+                    ProjectionRecord(i, UNAVAILABLE, UNAVAILABLE, [], None, {}, tree, duration, unavailable)
+                )
+                continue
             params = extract(tree, root_path) if failure is None else None
             run_cost = cost(tree, root_path, start) if params is not None else None
             outcome.records.append(
@@ -331,6 +359,8 @@ def with_projected_task_tree(
             )
             if run_cost is not None and (best is None or run_cost < best):
                 best, outcome.chosen_run = run_cost, i
+        if all(r.outcome == UNAVAILABLE for r in outcome.records):
+            outcome.unavailable = outcome.records[0].note if outcome.records else ""
         if outcome.chosen_run is not None:
             chosen = outcome.records[outcome.chosen_run].parameters
             outcome.chosen_parameters = {k: chosen[k] for k in parameters if k in chosen}

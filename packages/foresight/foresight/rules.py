@@ -252,15 +252,17 @@ class RelaxingGroundings:
 def relaxation_levels(action: Designator, relaxation: Sequence[Sequence[str]]) -> list[Designator]:
     """The descriptions :class:`RelaxingGroundings` walks through, most constrained first.
 
-    ``action``'s ``prefer`` property (an action description) holds soft constraints; the first
-    level adds them all, each later level drops the next group of ``relaxation``, the last is
-    ``action`` without preferences. Equal neighbours are merged; without ``prefer``: ``[action]``.
+    ``action``'s ``prefer`` property (an action description) holds soft constraints, e.g. the
+    target pose a projection chose on the ``table`` the action asks for: the first level
+    replaces the action's properties by all of them, each later level drops the next group of
+    ``relaxation`` (back to the action's own value, or to none), the last is ``action`` without
+    preferences. Equal neighbours are merged; without ``prefer``: ``[action]``.
     """
     prefer = action.get("prefer")
     base = action.without("prefer")
     if not isinstance(prefer, Designator):
         return [base]
-    soft = {k: v for k, v in prefer.properties.items() if k not in base}
+    soft = prefer.properties
     levels = [base.augmented(soft) if soft else base]
     for group in relaxation:
         keys = {normalize_key(k) for k in group}

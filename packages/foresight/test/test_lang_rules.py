@@ -118,3 +118,18 @@ def test_relaxing_groundings_drop_soft_constraints_in_order(fake, cup) -> None:
     assert relaxation_levels(an_action(type="fetching", object=cup(pm)), ()) == [
         an_action(type="fetching", object=cup(pm))
     ]
+
+
+def test_a_preferred_value_refines_the_hard_one_until_relaxed(fake, cup) -> None:
+    """A projection's target pose on the table replaces ``on table`` until the target is relaxed."""
+    from foresight.designators import a_location
+    from foresight.plans.delivering import RELAXATION
+
+    ctx, pm = fake
+    pose = Pose.from_xy_yaw(-1.2, 0.1, 0.0, z=0.8)
+    base = Pose.from_xy_yaw(-0.6, 0.1, 3.14)
+    prefer = an_action(target=a_location(pose=pose), robot_location=base)
+    action = an_action(type="delivering", object=cup(pm), target=a_location(on="table"), prefer=prefer)
+    levels = relaxation_levels(action, RELAXATION)
+    assert [d["target"] for d in levels] == [a_location(pose=pose), a_location(pose=pose), a_location(on="table")]
+    assert [d.get("robot-location") for d in levels] == [base, None, None]

@@ -307,6 +307,8 @@ class Executive:
             on_projection_done=progress.on_projection_done,
             candidate_order=self._config.candidate_order,
         )
+        # A call waiting for a hung backend or worker ends within CANCEL_POLL of a cancel.
+        self._real.cancel = self._projection.cancel = ctx.canceled
         try:
             result = transport(
                 ctx,
@@ -327,6 +329,7 @@ class Executive:
             )
         finally:
             remove()
+            self._real.cancel = self._projection.cancel = None
         return self._result(result, tree, self._real.robot_time - robot_time)
 
     def _result(self, result: TransportResult, tree: TaskTree, robot_time: float) -> Transport.Result:
@@ -335,7 +338,7 @@ class Executive:
         return Transport.Result(
             success=result.success,
             failure_type="" if failure is None else failure.name,
-            message="delivered" if failure is None else failure.message,
+            message=("delivered" if failure is None else failure.message) + _projection_note(result),
             parameters=key_values(result.parameters or result.chosen_parameters),
             projection=_projection_runs(result, self._projection.assignments, self._projection.worker_times),
             projection_time=result.projection_time,
@@ -397,6 +400,12 @@ def _projection_runs(
         )
         for record in result.runs
     ]
+
+
+def _projection_note(result: TransportResult) -> str:
+    """What the result says when the projection could not be made (no healthy worker)."""
+    unavailable = "" if result.projection is None else result.projection.unavailable
+    return f" (without projection: {unavailable})" if unavailable else ""
 
 
 def _object_row(object_type: str, result: Transport.Result) -> ObjectResult:

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from foresight.failures import failure_from_name
 from foresight.geometry import Pose
+from foresight.language import TaskCanceled
 from foresight.process_modules import Detection
 from foresight_interfaces.msg import MotionOutcome
 from foresight_interfaces.srv import Detect, Gripper, LookAt, MoveArm, MoveTorso, Navigate
@@ -18,7 +19,10 @@ from rclpy.node import Node
 from .channels import Channels
 from .conversions import detection_from_msg, pose_from_stamped, pose_to_point_stamped, pose_to_stamped, stamp_to_seconds
 
-__all__ = ["BackendUnavailable", "RosProcessModules", "call_service"]
+__all__ = ["CANCEL_POLL", "BackendUnavailable", "RosProcessModules", "call_service"]
+
+CANCEL_POLL = 0.1
+"""Seconds between checks of the cancellation while a call waits for its answer."""
 
 
 class BackendUnavailable(RuntimeError):
@@ -55,6 +59,8 @@ class RosProcessModules:
         """Sum of the motion durations the backend reported, seconds of robot time."""
         self.state_stamp = 0.0
         """Newest robot-state stamp the backend reported after a motion (0: none); see MotionOutcome."""
+        self.cancel: Callable[[], bool] | None = None
+        """The running goal's cancellation check: a waiting call ends with TaskCanceled when it says stop."""
 
     def destroy(self) -> None:
         """Destroy the service clients."""
@@ -64,7 +70,7 @@ class RosProcessModules:
 
     def _call(self, key: str, request: Any) -> Any:
         self.requests += 1
-        response = call_service(self._clients[key], request, self._timeout)
+        response = call_service(self._clients[key], request, self._timeout, cancel=self.cancel)
         self.robot_time += response.outcome.duration
         self.state_stamp = max(self.state_stamp, stamp_to_seconds(response.outcome.state_stamp))
         _raise_on_failure(response.outcome)
@@ -105,19 +111,27 @@ class RosProcessModules:
         self._call("gripper", Gripper.Request(arm=arm, command=Gripper.Request.GRIP, effort=float(effort)))
 
 
-def call_service(client: Client, request: Any, timeout: float) -> Any:
+def call_service(client: Client, request: Any, timeout: float, cancel: Callable[[], bool] | None = None) -> Any:
     """Call a service from a thread other than the executor's; every wait is bounded by ``timeout``.
 
-    Raises :class:`BackendUnavailable` when the service is not there, does not answer, or fails.
+    Raises :class:`BackendUnavailable` when the service is not there, does not answer, or fails,
+    and :class:`~foresight.language.TaskCanceled` within :data:`CANCEL_POLL` s of ``cancel``
+    saying stop (the answer, if it comes, is dropped).
     """
     if not client.service_is_ready() and not client.wait_for_service(timeout_sec=timeout):
         raise BackendUnavailable(f"{client.srv_name} is not available (waited {timeout:.1f} s)")
     done = threading.Event()
     future = client.call_async(request)
     future.add_done_callback(lambda _: done.set())
-    if not done.wait(timeout):
-        client.remove_pending_request(future)
-        raise BackendUnavailable(f"{client.srv_name} did not answer within {timeout:.1f} s")
+    waited = 0.0
+    while not done.wait(CANCEL_POLL if cancel is not None else timeout):
+        waited += CANCEL_POLL if cancel is not None else timeout
+        if cancel is not None and cancel():
+            client.remove_pending_request(future)
+            raise TaskCanceled(f"canceled while waiting for {client.srv_name}")
+        if waited >= timeout:
+            client.remove_pending_request(future)
+            raise BackendUnavailable(f"{client.srv_name} did not answer within {timeout:.1f} s")
     response = future.result()
     if response is None:
         raise BackendUnavailable(f"{client.srv_name} call failed: {future.exception()}")

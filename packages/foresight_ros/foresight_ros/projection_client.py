@@ -9,14 +9,15 @@ processes. Workers are ordinary nodes on the same ROS domain: they may run on ot
 
 from __future__ import annotations
 
-import queue
 import threading
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 from foresight.belief import BeliefState
 from foresight.failures import PlanFailure, failure_from_name
-from foresight.projection import ProjectionJob
+from foresight.language import TaskCanceled
+from foresight.projection import ProjectionJob, ProjectionUnavailable
 from foresight.task_tree import TaskTree
 from foresight_interfaces.srv import Project
 from rclpy.callback_groups import CallbackGroup
@@ -24,13 +25,23 @@ from rclpy.node import Node
 
 from .channels import project_service
 from .conversions import job_to_request, tree_from_snapshot
-from .process_module_client import BackendUnavailable, call_service
+from .process_module_client import CANCEL_POLL, BackendUnavailable, call_service
 
-__all__ = ["RosProjection"]
+__all__ = ["SUSPENSION", "RosProjection"]
+
+
+SUSPENSION = 30.0
+"""Seconds a worker that missed its deadline stays out of the pool before it is tried again."""
 
 
 class RosProjection:
-    """A pool of projection workers; at most one run per worker at a time."""
+    """A pool of projection workers; at most one run per worker at a time.
+
+    A worker that does not answer within ``timeout`` (dead, hung, or gone from the network) is
+    taken out of the pool for :data:`SUSPENSION` seconds and its run goes to another worker; with
+    no healthy worker left a run raises :class:`~foresight.projection.ProjectionUnavailable`, and
+    the real run proceeds without projection.
+    """
 
     def __init__(
         self,
@@ -39,46 +50,103 @@ class RosProjection:
         timeout: float,
         callback_group: CallbackGroup,
         refresh: Callable[[BeliefState], BeliefState] | None = None,
+        *,
+        suspension: float = SUSPENSION,
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
         if not workers:
             raise ValueError("at least one projection worker is needed")
         self._timeout = timeout
         self._refresh = refresh
-        self._free: queue.Queue[str] = queue.Queue()
-        self._clients = {}
-        for worker in workers:
-            self._free.put(worker)
-            self._clients[worker] = node.create_client(Project, project_service(worker), callback_group=callback_group)
-        self._names = list(workers)
-        self._lock = threading.Lock()
+        self._suspension = suspension
+        self._clock = clock
+        self._names = list(dict.fromkeys(workers))
+        self._clients = {
+            w: node.create_client(Project, project_service(w), callback_group=callback_group) for w in self._names
+        }
+        self._free = set(self._names)
+        self._suspended: dict[str, tuple[float, str]] = {}
+        """Worker → (time it may be tried again, why it was taken out)."""
+        self._changed = threading.Condition()
+        self.cancel: Callable[[], bool] | None = None
+        """The running goal's cancellation check (a waiting run ends with TaskCanceled)."""
         self.assignments: dict[int, str] = {}
         """Run index → worker of the latest projection."""
         self.worker_times: dict[int, float] = {}
         """Run index → seconds the worker spent on the latest projection's run."""
+        self._logger = node.get_logger()
 
     @property
     def workers(self) -> int:
         """How many runs may execute at once."""
         return len(self._names)
 
+    def healthy(self) -> list[str]:
+        """Workers in the pool now (not suspended)."""
+        with self._changed:
+            return [w for w in self._names if not self._is_suspended(w)]
+
+    def _is_suspended(self, worker: str) -> bool:
+        until = self._suspended.get(worker)
+        return until is not None and self._clock() < until[0]
+
+    def _take(self, tried: set[str]) -> str | None:
+        """A free healthy worker not in ``tried``; None when none is left.
+
+        Waits while candidates are busy: each busy worker is released within its call's
+        ``timeout`` (answered, or taken out of the pool), so the wait is bounded.
+        """
+        with self._changed:
+            while True:
+                candidates = [w for w in self._names if w not in tried and not self._is_suspended(w)]
+                if not candidates:
+                    return None
+                free = [w for w in candidates if w in self._free]
+                if free:
+                    self._free.discard(free[0])
+                    return free[0]
+                if self.cancel is not None and self.cancel():
+                    raise TaskCanceled("canceled while waiting for a projection worker")
+                self._changed.wait(CANCEL_POLL)
+
+    def _release(self, worker: str, failed: str = "") -> None:
+        with self._changed:
+            self._free.add(worker)
+            if failed:
+                self._suspended[worker] = (self._clock() + self._suspension, failed)
+            else:
+                self._suspended.pop(worker, None)
+            self._changed.notify_all()
+
     def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
-        """Run ``job`` on the next free worker; its tree and failure. Faults raise BackendUnavailable."""
-        try:
-            worker = self._free.get(timeout=self._timeout)
-        except queue.Empty as e:
-            raise BackendUnavailable(f"no projection worker became free within {self._timeout:.1f} s") from e
-        try:
-            belief = self._refresh(job.belief) if self._refresh else job.belief
-            request = job_to_request(replace(job, belief=belief))
+        """Run ``job`` on a free healthy worker, on another one if it misses its deadline; its tree and failure.
+
+        Raises ProjectionUnavailable when no healthy worker is left, TaskCanceled on cancellation.
+        """
+        tried: set[str] = set()
+        reasons: list[str] = []
+        while True:
+            worker = self._take(tried)
+            if worker is None:
+                gone = "; ".join(reasons) or ", ".join(f"{w}: {self._suspended[w][1]}" for w in self._suspended)
+                raise ProjectionUnavailable(f"no healthy projection worker ({gone})")
+            tried.add(worker)
+            failed = ""
             try:
-                response = call_service(self._clients[worker], request, self._timeout)
+                belief = self._refresh(job.belief) if self._refresh else job.belief
+                request = job_to_request(replace(job, belief=belief))
+                response = call_service(self._clients[worker], request, self._timeout, cancel=self.cancel)
             except BackendUnavailable as e:
-                raise BackendUnavailable(f"projection worker {worker}: {e}") from e
-        finally:
-            self._free.put(worker)
+                failed = f"{worker}: {e}"
+                reasons.append(failed)
+                self._logger.warn(f"projection worker {worker} taken out for {self._suspension:.0f} s: {e}")
+                continue
+            finally:
+                self._release(worker, failed)
+            break
         if response.error:
             raise BackendUnavailable(f"projection worker {worker} could not project {job.tree_id}: {response.error}")
-        with self._lock:
+        with self._changed:
             self.assignments[job.run_index] = worker
             self.worker_times[job.run_index] = float(response.wall_time)
         failure = None if response.success else failure_from_name(response.failure_type, response.failure_message)
