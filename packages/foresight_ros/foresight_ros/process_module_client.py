@@ -58,7 +58,7 @@ class RosProcessModules:
         self.robot_time = 0.0
         """Sum of the motion durations the backend reported, seconds of robot time."""
         self.state_stamp = 0.0
-        """Newest robot-state stamp the backend reported after a motion (0: none); see MotionOutcome."""
+        """Robot-state stamp the backend reported after the last motion (0: none); see MotionOutcome."""
         self.cancel: Callable[[], bool] | None = None
         """The running goal's cancellation check: a waiting call ends with TaskCanceled when it says stop."""
 
@@ -72,7 +72,11 @@ class RosProcessModules:
         self.requests += 1
         response = call_service(self._clients[key], request, self._timeout, cancel=self.cancel)
         self.robot_time += response.outcome.duration
-        self.state_stamp = max(self.state_stamp, stamp_to_seconds(response.outcome.state_stamp))
+        # The latest, not the largest: a backend that restarted (or was reset) starts its clock at 0
+        # again. Perception publishes no robot state: its answers carry no stamp and change nothing.
+        stamp = stamp_to_seconds(response.outcome.state_stamp)
+        if stamp > 0.0:
+            self.state_stamp = stamp
         _raise_on_failure(response.outcome)
         return response
 
