@@ -129,6 +129,8 @@ def test_system_errors_are_told_apart_from_plan_failures() -> None:
     assert system_error([], order, "executive-busy: another goal is running").startswith("the executive ended after 0")
     busy = ObjectRow("cup", False, 0, failure_type="backend-unavailable")
     assert system_error([delivered, busy], order, "") == "cup: backend-unavailable"
+    unprojected = ObjectRow("cup", True, 0, message="delivered (without projection: no healthy worker)")
+    assert system_error([delivered, unprojected], order, "") == "cup: projection unavailable: no healthy worker"
 
 
 @pytest.mark.system

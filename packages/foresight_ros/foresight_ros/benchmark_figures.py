@@ -63,6 +63,8 @@ class ObjectRow:
     inference_time: float = 0.0
     execution_time: float = 0.0
     """Simulated robot time spent on this object."""
+    message: str = ""
+    """The executive's message for this object (e.g. why it was not delivered)."""
 
 
 @dataclass(frozen=True)

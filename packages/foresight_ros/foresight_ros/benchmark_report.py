@@ -283,7 +283,8 @@ def ablation_table(ablations: Mapping[str, Any]) -> list[str]:
         f"the same {runs.get(WITHOUT, '?')} (layout, seed) pairs in both modes "
         f"({_layouts(first.get(WITHOUT, {}).get('layout_seeds', []))}, seeds "
         f"{_seed_range(first.get(WITHOUT, {}).get('seeds', []))}) on a fresh node set; everything not named in "
-        "the row is as in the first row. 95 % bootstrap intervals.",
+        "the row is as in the first row. 95 % bootstrap intervals."
+        + (f" {note}" if (note := ablations.get("note")) else ""),
         "",
         *table(header, rows),
         "",

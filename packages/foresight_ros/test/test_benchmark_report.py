@@ -464,6 +464,7 @@ def test_ablation_table_has_a_row_per_variant_and_checks_the_unaffected_mode() -
         "commit": "abc1234",
         "date": "2026-01-01",
         "wall_time_s": 12.0,
+        "note": "Fewer pairs than the headline's.",
         "variants": [
             {"name": "reference", "title": "reference", "reality": "mismatch", "candidate_order": "sampled",
              "reach_margin_m": 0.015, "document": reference},
@@ -480,6 +481,7 @@ def test_ablation_table_has_a_row_per_variant_and_checks_the_unaffected_mode() -
     assert "| reality ideal | ideal |" in text
     assert "rows of *reach margin off* without projection are identical to those of *reference*" in text
     assert "the same 4 (layout, seed) pairs" in text
+    assert "95 % bootstrap intervals. Fewer pairs than the headline's." in text
     changed = [replace(r, objects=(_row("milk", True, 8, 1.0),)) for r in runs_from_document(no_margin)]
     ablations["variants"][1]["document"] = benchmark_document(changed, ("milk",), 1.0)
     assert "are NOT identical to" in "\n".join(ablation_table(ablations))

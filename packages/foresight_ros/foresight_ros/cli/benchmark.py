@@ -69,8 +69,13 @@ MAX_REACH_MARGIN = 0.2
 
 HEADLINE_RUNS = 30
 """Scenario runs per mode of the headline run (DESIGN §8: at least 30)."""
-ABLATION_RUNS = 20
-"""Scenario runs per mode and variant of ``--ablations`` (five variants × 2 modes × 20 runs)."""
+ABLATION_RUNS = 15
+"""Scenario runs per mode and variant of ``--ablations``: 30 + 30 runs took 526 s here, so five
+variants × 2 modes × 30 runs would take about 44 min; 15 pairs keep them near 22 min."""
+ABLATION_NOTE = (
+    "Fewer pairs than the headline's 30 so that the ablations take about 20 min on this machine (30 + 30 runs took "
+    "526 s, so 5 variants × 2 modes × 30 runs would take about 44 min); their intervals are wider accordingly."
+)
 DEFAULT_SEED = 1000
 DEFAULT_LAYOUT_SEED = 1000
 """Seeds and layout seeds of the headline run: not the tuning set (TUNING)."""
@@ -563,6 +568,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "commit": commit,
             "wall_time_s": wall,
             "machine": machine_info(),
+            "note": ABLATION_NOTE if args.runs < HEADLINE_RUNS else "",
             "variants": [
                 {
                     "name": v.name,

@@ -39,6 +39,9 @@ __all__ = [
 SYSTEM_FAILURES = ("executive-busy", "backend-unavailable", "canceled")
 """Object failure types that are faults of the system, not of the robot's plan."""
 
+PROJECTION_UNAVAILABLE = "(without projection:"
+"""How the executive marks an object it transported without projection because no worker was healthy."""
+
 RESET_SERVICES = ("/reality/reset", "/perception/reset", "/executive/reset")
 READY_TIMEOUT = 90.0
 """Seconds a new node set may take until the action server and every reset service are seen."""
@@ -104,6 +107,7 @@ def object_row(result: Any) -> ObjectRow:
         projection_time=float(result.projection_time),
         inference_time=float(result.inference_time),
         execution_time=float(result.execution_time),
+        message=str(result.message),
     )
 
 
@@ -112,6 +116,9 @@ def system_error(rows: Sequence[ObjectRow], order: Sequence[str], message: str) 
     for row in rows:
         if row.failure_type in SYSTEM_FAILURES:
             return f"{row.object_type}: {row.failure_type}"
+        if PROJECTION_UNAVAILABLE in row.message:
+            why = row.message.split(PROJECTION_UNAVAILABLE, 1)[1].rstrip(")")
+            return f"{row.object_type}: projection unavailable:{why}"
     if len(rows) < len(order):
         return f"the executive ended after {len(rows)} of {len(order)} objects: {message}"
     return ""
