@@ -72,6 +72,7 @@ def real_side(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[NodeSe
     with nodes.running():
         nodes.start("pr2_motion", ros_args=["-p", "scenario:=breakfast"])
         nodes.start("perception_stub", ros_args=["-p", "scenario:=breakfast"])
+        nodes.start("projection_world", ros_args=["-p", "scenario:=breakfast", "-p", "worker:=w0"])
         client = Client("boundary_client")
         try:
             yield nodes, client
@@ -106,4 +107,29 @@ def test_normal_requests_after_all_malformed_ones(real_side) -> None:
     for service, srv, request in NORMAL:
         outcome = _call(client, service, srv, request).outcome
         assert outcome.success, f"{service}: {outcome.failure_type} {outcome.message}"
+    assert not nodes.dead()
+
+
+def test_a_projection_worker_refuses_a_nonsense_belief_and_serves_on(real_side) -> None:
+    from foresight.belief import BeliefState, ObjectBelief
+    from foresight.designators import a_location, an_action, an_object
+    from foresight.geometry import Pose as DomainPose
+    from foresight.projection import ProjectionJob
+    from foresight.segments import Segment
+    from foresight_interfaces.srv import Project
+    from foresight_ros.conversions import job_to_request
+
+    nodes, client = real_side
+    cup = DomainPose.from_xy_yaw(0.72, 3.52, 0.0, z=0.95)
+    found = an_object(type="cup", name="cup-1", location=cup)
+    action = an_action(type="transporting", object=an_object(type="cup"), target=a_location(on="table"))
+    segment = Segment("fetch-and-deliver", {"object": found.to_data(), "action": action.to_data()})
+    good = BeliefState(
+        robot_pose=DomainPose.from_xy_yaw(2.2, 1.6, 1.57), objects={"cup-1": ObjectBelief("cup-1", "cup", cup)}
+    )
+    bad = BeliefState(robot_pose=DomainPose((math.nan, 1.6, 0.0)), joint_positions={"torso_lift_joint": 1e9})
+    for belief, refused in ((bad, True), (good, False)):
+        job = ProjectionJob(0, "projection/t/0", 7, belief, segment, "transporting", action)
+        answer = _call(client, "/projection/w0/project", Project, job_to_request(job))
+        assert bool(answer.error) == refused, answer.error
     assert not nodes.dead()

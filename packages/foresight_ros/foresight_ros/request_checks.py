@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from foresight.belief import ARMS
+from foresight.belief import ARMS, BeliefState
 from foresight.geometry import Pose
 from foresight_interfaces.srv import Gripper
 from foresight_world import pr2
@@ -20,6 +20,7 @@ from .conversions import pose_from_stamped
 
 __all__ = [
     "FRAMES",
+    "MAX_BELIEF_OBJECTS",
     "MAX_COORDINATE",
     "MAX_EFFORT",
     "MAX_NAME_LENGTH",
@@ -27,6 +28,7 @@ __all__ = [
     "MAX_WAYPOINTS",
     "InvalidRequest",
     "checked_arm",
+    "checked_belief",
     "checked_effort",
     "checked_gripper_command",
     "checked_height",
@@ -48,7 +50,12 @@ MAX_OPENING = 0.10
 """Metres: CRAM's default opening; the PR2's fingers stop at their mechanical 0.09 m."""
 MAX_EFFORT = 200.0
 """Newtons: twice CRAM's largest grasp effort (100 N)."""
+MAX_BELIEF_OBJECTS = 200
+"""Objects a belief sent to a projection worker may hold (a kitchen table has a few dozen)."""
 _QUATERNION_TOLERANCE = 1e-3
+_JOINT_TOLERANCE = 0.01
+_CONTINUOUS_RANGE = 100.0
+"""Radians a continuous joint may have turned (it wraps; 1e9 is nonsense, not a pose)."""
 
 
 class InvalidRequest(ValueError):
@@ -144,3 +151,34 @@ def checked_waypoints(waypoints: Sequence[PoseStamped]) -> list[Pose]:
     if len(waypoints) > MAX_WAYPOINTS:
         raise InvalidRequest(f"{len(waypoints)} waypoints; at most {MAX_WAYPOINTS}")
     return [checked_pose(w, f"waypoint {i}") for i, w in enumerate(waypoints)]
+
+
+def _checked_domain_pose(pose: Pose, what: str) -> None:
+    _finite(pose.position, what)
+    q = pose.orientation
+    if not all(math.isfinite(v) for v in q) or abs(math.sqrt(sum(v * v for v in q)) - 1.0) > _QUATERNION_TOLERANCE:
+        raise InvalidRequest(f"{what} orientation is not a finite unit quaternion")
+
+
+def checked_belief(belief: BeliefState) -> BeliefState:
+    """A belief a projection world can show: finite poses, joints within their limits, bounded size."""
+    _checked_domain_pose(belief.robot_pose, "robot_pose")
+    if len(belief.objects) > MAX_BELIEF_OBJECTS:
+        raise InvalidRequest(f"{len(belief.objects)} objects in the belief; at most {MAX_BELIEF_OBJECTS}")
+    for name, obj in belief.objects.items():
+        checked_name(name, "object name")
+        checked_name(obj.type, f"type of {name}")
+        _checked_domain_pose(obj.pose, f"pose of {name}")
+    for joint, value in belief.joint_positions.items():
+        limit = pr2.JOINT_LIMITS.get(joint)
+        if not math.isfinite(value):
+            raise InvalidRequest(f"joint {checked_name(joint, 'joint name')} is {value}")
+        if limit is None:
+            continue
+        lo, hi = (-_CONTINUOUS_RANGE, _CONTINUOUS_RANGE) if limit.continuous else (limit.lower, limit.upper)
+        if not lo - _JOINT_TOLERANCE <= value <= hi + _JOINT_TOLERANCE:
+            raise InvalidRequest(f"joint {joint} at {value:.3g} is outside its limits {lo:.3g}..{hi:.3g}")
+    for arm, name in belief.held.items():
+        checked_arm(arm)
+        checked_name(name, f"object held by {arm}")
+    return belief

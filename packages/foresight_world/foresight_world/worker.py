@@ -22,17 +22,32 @@ from .projection import REACH_MARGIN, ProjectionEngine
 from .scenario import Scenario
 from .world import World
 
-__all__ = ["ProjectionWorker"]
+__all__ = ["MAX_BODIES", "ProjectionWorker"]
+
+MAX_BODIES = 64
+"""Object bodies (shown or hidden) a worker's world keeps before it is built anew."""
 
 
 class ProjectionWorker:
     """A projection world for one run at a time."""
 
     def __init__(self, scenario: Scenario | str | Path, reach_margin: float = REACH_MARGIN) -> None:
-        self.world = World(scenario, objects=False)
-        self.engine = ProjectionEngine(self.world, reach_margin=reach_margin)
+        self._scenario = scenario
+        self._reach_margin = reach_margin
+        self.rebuilds = 0
+        """How often the world was built anew (see :meth:`reset`)."""
+        self._build()
+
+    def _build(self) -> None:
+        self.world = World(self._scenario, objects=False)
+        self.engine = ProjectionEngine(self.world, reach_margin=self._reach_margin)
         self.knowledge = GeometricKnowledge(self.world)
         self._initial_joints = self.world.joint_positions()
+
+    def _rebuild(self) -> None:
+        self.world.close()
+        self._build()
+        self.rebuilds += 1
 
     @property
     def workers(self) -> int:
@@ -40,7 +55,14 @@ class ProjectionWorker:
         return 1
 
     def reset(self, belief: BeliefState) -> None:
-        """Make the world show ``belief``; joints it does not name go back to their start positions."""
+        """Make the world show ``belief``; joints it does not name go back to their start positions.
+
+        Objects of earlier beliefs stay in the world as hidden bodies (cheap to show again); once
+        there are more than :data:`MAX_BODIES` the world is built anew, so no request's leftovers
+        slow the next ones down.
+        """
+        if len(self.world.bodies) > MAX_BODIES:
+            self._rebuild()
         joints = {**self._initial_joints, **belief.joint_positions}
         self.world.apply_belief(replace(belief, joint_positions=joints))
 

@@ -57,3 +57,25 @@ def test_reset_puts_joints_the_belief_leaves_out_back_to_their_start() -> None:
         assert now["head_tilt_joint"] == pytest.approx(0.2)
     finally:
         worker.close()
+
+
+def test_leftovers_of_many_beliefs_do_not_pile_up_and_the_next_job_is_unchanged() -> None:
+    """5 000 objects sent over 50 requests leave at most MAX_BODIES bodies; the cereal projects the same."""
+    from foresight.geometry import Pose
+    from foresight_world.worker import MAX_BODIES
+
+    worker = ProjectionWorker("breakfast")
+    try:
+        job = _cereal_job(seed=3)
+        before = _outcome(worker, job)
+        for batch in range(50):
+            objects = {
+                f"junk-{batch}-{i}": ObjectBelief(f"junk-{batch}-{i}", "cup", Pose.from_xy_yaw(2.0, 0.5, 0.0, z=0.05))
+                for i in range(100)
+            }
+            worker.reset(BeliefState(robot_pose=worker.world.base_pose(), objects=objects))
+            assert len(worker.world.bodies) <= MAX_BODIES + 100
+        assert worker.rebuilds >= 40
+        assert _outcome(worker, job) == before
+    finally:
+        worker.close()

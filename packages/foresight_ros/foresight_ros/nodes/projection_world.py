@@ -26,6 +26,7 @@ from rclpy.node import Node
 from ..channels import PROJECTION_TASK_TREE_TOPIC, project_service
 from ..conversions import job_from_request, tree_to_snapshot
 from ..parameters import declare
+from ..request_checks import checked_belief
 from ..runtime import run_node
 from ..task_tree_publisher import TaskTreePublisher
 
@@ -60,7 +61,9 @@ class ProjectionWorldNode(Node):
     def _project(self, request: Project.Request, response: Project.Response) -> Any:
         started = time.perf_counter()
         try:
-            tree, failure = self._worker.project(job_from_request(request))
+            job = job_from_request(request)
+            checked_belief(job.belief)
+            tree, failure = self._worker.project(job)
         except (KeyError, ValueError) as error:  # unknown segment, bad arguments, a belief we cannot apply
             response.error = f"{type(error).__name__}: {error}"
             self.get_logger().warn(f"projection request {request.tree_id!r} refused: {response.error}")
