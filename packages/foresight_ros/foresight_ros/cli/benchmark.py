@@ -174,7 +174,7 @@ def _parser(root: Path) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="benchmark",
         description="Run a table-setting scenario R times without and R times with projection over random layouts "
-        "on one node set (reset between runs) and report the paper's Tables IV-VII and Fig. 5 with 95%% bootstrap "
+        "on one node set (reset between runs) and report the paper's Tables IV-VII and Fig. 5 with 95 % bootstrap "
         "intervals.",
     )
     parser.add_argument("--scenario", default="breakfast", help="scenario name or YAML file (default: breakfast)")
