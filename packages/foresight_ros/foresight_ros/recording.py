@@ -6,9 +6,13 @@ definition text, and per channel ``offered_qos_profiles`` (and ``topic_type_hash
 Chunks are ZSTD-compressed and small, and :meth:`McapRecorder.flush` ends the chunk in
 progress, so a recorder killed with ``kill -9`` leaves every flushed message readable.
 
-Reading (:func:`read_recording`) streams the records front to back, so a file without
-summary or footer (a killed recorder's) still yields every complete chunk; ``complete`` tells
-whether the file was finished. Trees are rebuilt with :meth:`TaskTree.from_events`.
+Reading (:func:`read_recording`) streams the records front to back within the limits of
+:mod:`foresight_ros.mcap_records`, so a file without summary or footer (a killed recorder's)
+still yields every complete chunk; ``complete`` tells whether the file was finished, and
+:func:`repair_recording` rewrites such a file complete. Every event and tree is checked (CDR,
+JSON depth, parents before children, no cycles or orphans, depth): a malformed or hostile file
+is one :class:`RecordingError`. Trees are rebuilt with :meth:`TaskTree.from_events`; walks over
+them are iterative. Text for a terminal goes through :func:`printable`.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ from __future__ import annotations
 import importlib
 import json
 import os
-import struct
+import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,32 +31,40 @@ from foresight.introspection import fetch_and_deliver_parameters
 from foresight.render import format_value
 from foresight.task_tree import TaskNode, TaskStatus, TaskTree
 from foresight_interfaces.msg import TaskTreeEvent
-from mcap.exceptions import McapError
 from mcap.records import Channel, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
 from .conversions import event_from_msg
+from .mcap_records import ReadStatus, RecordingError, RepairResult, iter_records, repair_recording
 
 __all__ = [
+    "EVENT_BYTES",
     "EVENT_TYPE",
+    "MAX_EVENTS_BASE",
+    "MAX_JSON_DEPTH",
+    "MAX_TREE_DEPTH",
     "METADATA_NAME",
     "McapRecorder",
     "ProjectionRow",
     "Recording",
     "RecordingError",
+    "RepairResult",
     "TopicInfo",
+    "build_tree",
     "failures_under",
     "message_class",
     "message_definition",
     "playback_schedule",
+    "printable",
     "projection_rows",
     "qos_from_yaml",
     "qos_profiles_yaml",
     "read_recording",
     "render_task_tree",
+    "repair_recording",
     "tree_to_dot",
     "type_hash",
     "type_name_of",
@@ -64,8 +76,15 @@ METADATA_NAME = "foresight"
 _SEPARATOR = "=" * 80
 
 
-class RecordingError(Exception):
-    """A recording cannot be read (missing, not MCAP, no task-tree events where needed)."""
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u061c\u200b-\u200f\u2028-\u202e\u2060-\u2069\ufeff]")
+"""Characters a terminal acts on or that reorder text (escapes, bidi overrides, zero widths)."""
+
+
+def printable(text: str, limit: int | None = None) -> str:
+    """``text`` safe for a terminal: control and bidi characters as ``\\xNN``/``\\uNNNN``, cut at ``limit``."""
+    if limit is not None and len(text) > limit:
+        text = text[: limit - 1] + "…"
+    return _CONTROL.sub(lambda m: f"\\x{ord(m[0]):02x}" if ord(m[0]) < 0x100 else f"\\u{ord(m[0]):04x}", text)
 
 
 # --- message types -----------------------------------------------------------------------
@@ -75,9 +94,15 @@ def type_name_of(msg_type: type) -> str:
     return f"{package}/msg/{msg_type.__name__}"
 
 
+_TYPE_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*/msg/[A-Za-z][A-Za-z0-9_]*")
+
+
 def message_class(type_name: str) -> type:
-    """The generated class of ``pkg/msg/Type``."""
+    """The generated class of ``pkg/msg/Type`` (only of a package in the ament index)."""
+    if not _TYPE_NAME.fullmatch(type_name):
+        raise RecordingError(f"{printable(type_name, 80)!r} is not a message type name (pkg/msg/Type)")
     package, _, name = type_name.split("/")
+    _share(package)  # never import a module of that name that is not a ROS package
     try:
         return getattr(importlib.import_module(f"{package}.msg"), name)  # type: ignore[no-any-return]
     except (ImportError, AttributeError) as e:
@@ -183,15 +208,21 @@ def qos_profiles_yaml(qos: QoSProfile) -> str:
 
 
 def qos_from_yaml(text: str, default_depth: int = 10) -> QoSProfile:
-    """The first profile of an ``offered_qos_profiles`` string (history, depth, reliability, durability)."""
+    """The first profile of an ``offered_qos_profiles`` string (history, depth, reliability, durability).
+
+    Raises RecordingError for a depth that is not an integer in 0..100000.
+    """
     values: dict[str, str] = {}
     for line in text.splitlines():
         key, _, value = line.strip().lstrip("- ").partition(":")
         if value.strip() and key in ("history", "depth", "reliability", "durability") and key not in values:
             values[key] = value.strip()
+    raw_depth = values.get("depth", str(default_depth))
+    if not raw_depth.isdigit() or int(raw_depth) > 100_000:
+        raise RecordingError(f"offered_qos_profiles: bad depth {printable(raw_depth, 40)!r}")
     return QoSProfile(
         history=HistoryPolicy.KEEP_ALL if values.get("history") in ("keep_all", "2") else HistoryPolicy.KEEP_LAST,
-        depth=int(values.get("depth", default_depth)) or default_depth,
+        depth=int(raw_depth) or default_depth,
         reliability=(
             ReliabilityPolicy.BEST_EFFORT
             if values.get("reliability") in ("best_effort", "2")
@@ -274,6 +305,17 @@ class McapRecorder:
 
 
 # --- reading -----------------------------------------------------------------------------
+MAX_TREE_DEPTH = 1000
+"""Deepest task tree read (real ones are about 10 levels deep)."""
+MAX_JSON_DEPTH = 64
+"""Deepest nesting of a designator or parameter JSON value."""
+MAX_EVENTS_BASE = 2000
+"""A file may hold this many task-tree events, plus one per :data:`EVENT_BYTES` bytes of its size."""
+EVENT_BYTES = 32
+"""A recorded event takes about 100 bytes of file (ZSTD); fewer than 32 is a decompression bomb (an event
+costs 50-170 µs to check, so this bounds the reading time by the file's size)."""
+
+
 @dataclass(frozen=True)
 class TopicInfo:
     """One recorded topic."""
@@ -288,7 +330,10 @@ class TopicInfo:
 
 @dataclass
 class Recording:
-    """What a file holds: metadata, topics, raw messages, and the task-tree events per tree."""
+    """What a file holds: metadata, topics, raw messages, and the task-tree events per tree.
+
+    :func:`read_recording` has checked every tree: :meth:`tree` rebuilds it without errors.
+    """
 
     path: Path
     complete: bool
@@ -301,65 +346,192 @@ class Recording:
     event_topics: dict[str, str] = field(default_factory=dict)
     """The topic each tree's events came on."""
     error: str = ""
+    """Why the file is unfinished ("" when complete)."""
+    tail_bytes: int = 0
+    """Bytes of an incomplete last record that were not read."""
+    _trees: dict[str, TaskTree] = field(default_factory=dict, repr=False, compare=False)
 
     def tree_ids(self) -> list[str]:
         """Real trees first, then projections, each in recorded order."""
         ids = list(self.events)
-        return sorted(ids, key=lambda t: (not t.startswith("real"), ids.index(t)))
+        order = {tree_id: i for i, tree_id in enumerate(ids)}
+        return sorted(ids, key=lambda t: (not t.startswith("real"), order[t]))
 
     def tree(self, tree_id: str) -> TaskTree:
         """The tree ``tree_id`` rebuilt from its events (RecordingError if unknown)."""
         if tree_id not in self.events:
-            known = ", ".join(self.tree_ids()) or "none"
-            raise RecordingError(f"no tree {tree_id!r} in {self.path} (trees: {known})")
-        return TaskTree.from_events(self.events[tree_id], tree_id=tree_id)
+            known = ", ".join(self.tree_ids()[:20]) or "none"
+            raise RecordingError(f"{self.path}: no tree {printable(tree_id, 80)!r} (trees: {printable(known, 400)})")
+        if tree_id not in self._trees:
+            try:
+                self._trees[tree_id] = build_tree(tree_id, self.events[tree_id])
+            except RecordingError as e:
+                raise RecordingError(f"{self.path}: {e}") from None
+        return self._trees[tree_id]
 
     def trees(self) -> dict[str, TaskTree]:
         """All trees rebuilt, by id."""
         return {tree_id: self.tree(tree_id) for tree_id in self.tree_ids()}
 
-    def gaps(self, tree_id: str) -> list[int]:
-        """Sequence numbers missing in ``tree_id`` (lost events; empty when none)."""
-        seqs = [int(e["sequence"]) for e in self.events.get(tree_id, [])]
-        if not seqs:
-            return []
-        present = set(seqs)
-        return [s for s in range(max(seqs) + 1) if s not in present]
+    def missing_events(self, tree_id: str) -> int:
+        """How many sequence numbers below the highest one of ``tree_id`` have no event (lost events)."""
+        seqs = {int(e["sequence"]) for e in self.events.get(tree_id, [])}
+        return max(seqs) + 1 - len(seqs) if seqs else 0
+
+    def gaps(self, tree_id: str, limit: int = 1000) -> list[int]:
+        """The first ``limit`` sequence numbers missing in ``tree_id`` (empty when none)."""
+        out: list[int] = []
+        expected = 0
+        for seq in sorted({int(e["sequence"]) for e in self.events.get(tree_id, [])}):
+            while expected < seq and len(out) < limit:
+                out.append(expected)
+                expected += 1
+            if len(out) >= limit:
+                break
+            expected = seq + 1
+        return out
+
+
+def _json_depth(value: Any) -> int:
+    """Nesting depth of plain JSON data, without recursion."""
+    deepest = 0
+    stack: list[tuple[Any, int]] = [(value, 1)]
+    while stack:
+        item, depth = stack.pop()
+        deepest = max(deepest, depth)
+        if deepest > MAX_JSON_DEPTH:
+            break
+        if isinstance(item, dict):
+            stack.extend((v, depth + 1) for v in item.values())
+        elif isinstance(item, list):
+            stack.extend((v, depth + 1) for v in item)
+    return deepest
+
+
+def _event(data: bytes, where: str) -> dict[str, Any]:
+    """One TaskTreeEvent's CDR bytes as a checked plain-data event."""
+    try:
+        event = event_from_msg(deserialize_message(data, TaskTreeEvent))
+    except _rclpy.RMWError:
+        raise RecordingError(f"{where}: not a TaskTreeEvent (CDR does not deserialize)") from None
+    except KeyError as e:
+        raise RecordingError(f"{where}: unknown task status {e}") from None
+    except RecursionError:
+        raise RecordingError(f"{where}: JSON nested deeper than {MAX_JSON_DEPTH} levels") from None
+    except (ValueError, UnicodeDecodeError) as e:
+        raise RecordingError(f"{where}: bad JSON in the event ({e})") from None
+    for key in ("description", "grounded_description", "parameters"):
+        value = event[key]
+        if _json_depth(value) > MAX_JSON_DEPTH:
+            raise RecordingError(f"{where}: {key} nested deeper than {MAX_JSON_DEPTH} levels")
+        if key == "parameters" and not isinstance(value, dict):
+            raise RecordingError(f"{where}: parameters are not a JSON object")
+        if key != "parameters" and value is not None and not isinstance(value, dict):
+            raise RecordingError(f"{where}: {key} is not a JSON object")
+    return event
+
+
+def _cycle(path: str, parents: Mapping[str, str]) -> bool:
+    """Whether following the parents of ``path`` comes back to a task already passed."""
+    seen = set()
+    while path and path not in seen:
+        seen.add(path)
+        path = parents.get(path, "")
+    return bool(path)
+
+
+def build_tree(tree_id: str, events: Sequence[Mapping[str, Any]]) -> TaskTree:
+    """The tree of ``events`` (by sequence), checked: RecordingError for a broken structure.
+
+    Every task's parent must come before it; a task that is its own parent, a parent cycle, an
+    orphan, a task that changes its parent or a tree deeper than :data:`MAX_TREE_DEPTH` is refused.
+    """
+    where = f"tree {printable(tree_id)!r}"
+    parents: dict[str, str] = {}
+    for event in events:
+        parents.setdefault(str(event["path"]), str(event["parent_path"]))
+    depth: dict[str, int] = {}
+    for event in events:
+        path, parent = str(event["path"]), str(event["parent_path"])
+        task = f"{where}: task {printable(path, 80)!r}"
+        if not path:
+            raise RecordingError(f"{where}: a task with an empty path")
+        if path == parent:
+            raise RecordingError(f"{task} is its own parent")
+        if path in depth:
+            if parents[path] != parent:
+                raise RecordingError(f"{task} changes its parent")
+            continue
+        if not parent:
+            depth[path] = 1
+        elif parent in depth:
+            depth[path] = depth[parent] + 1
+            if depth[path] > MAX_TREE_DEPTH:
+                raise RecordingError(f"{where}: deeper than {MAX_TREE_DEPTH} levels")
+        elif _cycle(path, parents):
+            raise RecordingError(f"{task} is in a cycle of parents")
+        elif parent in parents:
+            raise RecordingError(f"{task} comes before its parent {printable(parent, 80)!r}")
+        else:
+            raise RecordingError(f"{task} is an orphan: its parent {printable(parent, 80)!r} is not in the tree")
+    try:
+        return TaskTree.from_events(events, tree_id=tree_id)
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError, OverflowError) as e:
+        raise RecordingError(f"{where}: an event does not rebuild a task ({type(e).__name__}: {e})") from None
+    except RecursionError:
+        raise RecordingError(f"{where}: a value is nested too deeply") from None
 
 
 def read_recording(path: str | os.PathLike[str], *, keep_messages: bool = False) -> Recording:
-    """Read a recording front to back; a truncated file gives what its complete chunks hold."""
+    """Read a recording front to back and check it; an unfinished file gives what its complete records hold.
+
+    Raises :class:`RecordingError` (message ``<path>: <reason>``) for a missing, malformed or
+    hostile file (see :mod:`foresight_ros.mcap_records` for the limits), bad task-tree events
+    or a broken tree.
+    """
     path = Path(path)
     if not path.is_file():
         raise RecordingError(f"{path}: no such file")
     rec = Recording(path=path, complete=False)
+    status = ReadStatus()
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}
     counts: dict[int, int] = {}
-    with open(path, "rb") as f:
-        try:
-            for record in StreamReader(f, skip_magic=False).records:
-                if isinstance(record, Schema):
-                    schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    channels[record.id] = record
-                elif isinstance(record, Metadata):
-                    rec.metadata[record.name] = dict(record.metadata)
-                elif isinstance(record, Message):
-                    counts[record.channel_id] = counts.get(record.channel_id, 0) + 1
-                    channel = channels[record.channel_id]
-                    schema = schemas.get(channel.schema_id)
-                    if keep_messages:
-                        rec.messages.append((channel.topic, record.log_time, record.data))
-                    if schema is not None and schema.name == EVENT_TYPE:
-                        event = event_from_msg(deserialize_message(record.data, TaskTreeEvent))
-                        rec.events.setdefault(event["tree_id"], []).append(event)
-                        rec.event_topics.setdefault(event["tree_id"], channel.topic)
-            rec.complete = True
-        except (McapError, EOFError, ValueError, KeyError, OSError, struct.error) as e:
-            if not schemas and not channels and not rec.metadata:
-                raise RecordingError(f"{path}: not a readable MCAP file ({e})") from e
-            rec.error = f"{type(e).__name__}: {e}" if str(e) else type(e).__name__
+    events = 0
+    try:
+        for record in iter_records(path, status):
+            if isinstance(record, Schema):
+                schemas[record.id] = record
+            elif isinstance(record, Channel):
+                channels[record.id] = record
+            elif isinstance(record, Metadata):
+                rec.metadata[record.name] = dict(record.metadata)
+            elif isinstance(record, Message):
+                counts[record.channel_id] = counts.get(record.channel_id, 0) + 1
+                channel = channels[record.channel_id]
+                schema = schemas.get(channel.schema_id)
+                if keep_messages:
+                    rec.messages.append((channel.topic, record.log_time, record.data))
+                if schema is not None and schema.name == EVENT_TYPE:
+                    events += 1
+                    if events > MAX_EVENTS_BASE + status.size // EVENT_BYTES:
+                        raise RecordingError(
+                            f"more than {MAX_EVENTS_BASE} + 1 per {EVENT_BYTES} bytes task-tree events "
+                            "(a decompression bomb?)"
+                        )
+                    where = f"message {counts[record.channel_id] - 1} on {printable(channel.topic, 80)}"
+                    event = _event(record.data, where)
+                    rec.events.setdefault(event["tree_id"], []).append(event)
+                    rec.event_topics.setdefault(event["tree_id"], channel.topic)
+        for events_of_tree in rec.events.values():
+            events_of_tree.sort(key=lambda e: int(e["sequence"]))
+    except RecordingError as e:
+        raise RecordingError(f"{path}: {e}") from None
+    for tree_id in rec.events:
+        rec.tree(tree_id)  # every tree checked now: later commands cannot fail on one
+    rec.complete = status.complete
+    rec.error = status.error
+    rec.tail_bytes = status.tail_bytes
     for channel in channels.values():
         schema = schemas.get(channel.schema_id)
         rec.topics[channel.topic] = TopicInfo(
@@ -370,8 +542,6 @@ def read_recording(path: str | os.PathLike[str], *, keep_messages: bool = False)
             metadata=dict(channel.metadata),
             messages=counts.get(channel.id, 0),
         )
-    for events in rec.events.values():
-        events.sort(key=lambda e: int(e["sequence"]))
     return rec
 
 
@@ -424,11 +594,57 @@ class ProjectionRow:
         }
 
 
+def _run_int(value: Any, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not abs(value) <= 2**53:
+        raise RecordingError(f"{where}: expected an integer, got {printable(_short(value), 60)}")
+    return int(value)
+
+
+def _run_row(real_id: str, node: TaskNode, r: Any, trees: Mapping[str, TaskTree]) -> ProjectionRow:
+    """One entry of a ``projecting`` task's ``runs`` parameter as a row (RecordingError if malformed)."""
+    task = f"tree {printable(real_id)!r}: task {printable(node.path, 80)!r}"
+    where = f"{task}: runs"
+    chosen = node.parameters.get("chosen-run")
+    if not isinstance(r, dict):
+        raise RecordingError(f"{where}: an entry is not an object")
+    run = _run_int(r.get("run", 0), f"{where}.run")
+    run_tree = trees.get(str(r.get("tree_id", "")))
+    params: dict[str, Any] = {}
+    if run_tree is not None and run_tree.roots:
+        try:
+            params = fetch_and_deliver_parameters(run_tree, run_tree.roots[0].path) or {}
+        except (KeyError, TypeError, ValueError, AttributeError) as e:
+            raise RecordingError(f"{where}: run {run}: its tree does not answer the query ({e})") from None
+    elif isinstance(r.get("parameters"), dict):
+        params = dict(r["parameters"])
+    cost = r.get("cost")
+    if cost is not None and (isinstance(cost, bool) or not isinstance(cost, int | float)):
+        raise RecordingError(f"{where}: run {run}: cost is not a number")
+    failures = r.get("failures", [])
+    if not isinstance(failures, list):
+        raise RecordingError(f"{where}: run {run}: failures is not a list")
+    return ProjectionRow(
+        real_tree=real_id,
+        projecting_path=node.path,
+        object_type=_object_type(node),
+        run=run,
+        tree_id=str(r.get("tree_id", "")),
+        outcome=str(r.get("outcome", "")),
+        failure=str(r.get("failure", "")),
+        failures=[str(x) for x in failures],
+        cost=None if cost is None else float(cost),
+        chosen=chosen is not None and run == _run_int(chosen, f"{task}: chosen-run"),
+        parameters=params,
+        recorded=run_tree is not None,
+    )
+
+
 def projection_rows(rec: Recording, object_type: str | None = None) -> list[ProjectionRow]:
     """Every projection run of every ``projecting`` task in the real trees (optionally of one object).
 
     Outcome, cost and the chosen run come from the ``projecting`` task; the parameters are
     recomputed with :func:`fetch_and_deliver_parameters` on the run's own recorded tree.
+    RecordingError for a ``runs`` parameter that is not what the executive writes.
     """
     trees = rec.trees()
     rows: list[ProjectionRow] = []
@@ -444,31 +660,7 @@ def projection_rows(rec: Recording, object_type: str | None = None) -> list[Proj
             runs = node.parameters.get("runs") or []
             if not isinstance(runs, list):
                 continue
-            chosen = node.parameters.get("chosen-run")
-            for r in runs:
-                run_tree = trees.get(str(r.get("tree_id", "")))
-                params: dict[str, Any] = {}
-                if run_tree is not None and run_tree.roots:
-                    params = fetch_and_deliver_parameters(run_tree, run_tree.roots[0].path) or {}
-                elif isinstance(r.get("parameters"), dict):
-                    params = dict(r["parameters"])
-                cost = r.get("cost")
-                rows.append(
-                    ProjectionRow(
-                        real_tree=real_id,
-                        projecting_path=node.path,
-                        object_type=obj,
-                        run=int(r.get("run", 0)),
-                        tree_id=str(r.get("tree_id", "")),
-                        outcome=str(r.get("outcome", "")),
-                        failure=str(r.get("failure", "")),
-                        failures=[str(x) for x in r.get("failures", [])],
-                        cost=None if cost is None else float(cost),
-                        chosen=chosen is not None and int(r.get("run", -1)) == int(chosen),
-                        parameters=params,
-                        recorded=run_tree is not None,
-                    )
-                )
+            rows.extend(_run_row(real_id, node, r, trees) for r in runs)
     return rows
 
 
@@ -476,7 +668,7 @@ def _subtree(tree: TaskTree, path: str | None) -> list[TaskNode]:
     if not path:
         return list(tree)
     if path not in tree:
-        raise RecordingError(f"no task {path!r} in tree {tree.tree_id!r}")
+        raise RecordingError(f"no task {printable(path, 80)!r} in tree {printable(tree.tree_id)!r}")
     return list(tree.walk(tree.get(path)))
 
 
@@ -492,37 +684,40 @@ def _short(value: Any, width: int = 100) -> str:
     text = format_value(value)
     if isinstance(value, list | dict):
         text = json.dumps(value, default=format_value)
-    return text if len(text) <= width else text[: width - 1] + "…"
+    return printable(text, width)
 
 
 def render_task_tree(
     tree: TaskTree, path: str | None = None, *, depth: int | None = None, parameters: bool = True
 ) -> str:
-    """Unicode tree: mark, name, status, duration, failure, and parameter lines (optional)."""
+    """Unicode tree: mark, name, status, duration, failure, and parameter lines (optional).
+
+    Iterative (a tree may be :data:`MAX_TREE_DEPTH` deep); every recorded text is :func:`printable`.
+    """
     if path and path not in tree:
-        raise RecordingError(f"no task {path!r} in tree {tree.tree_id!r}")
+        raise RecordingError(f"no task {printable(path, 80)!r} in tree {printable(tree.tree_id)!r}")
     roots = [tree.get(path)] if path else list(tree.roots)
     lines: list[str] = []
-
-    def visit(node: TaskNode, prefix: str, connector: str, child_prefix: str, level: int) -> None:
-        text = f"{_MARKS[str(node.status)]} {node.path.rsplit('/', 1)[-1]} [{node.status}]"
+    # (node, prefix, connector, child prefix, level), last pushed first out: children reversed.
+    stack: list[tuple[TaskNode, str, str, str, int]] = [(root, "", "", "", 0) for root in reversed(roots)]
+    while stack:
+        node, prefix, connector, child_prefix, level = stack.pop()
+        text = f"{_MARKS.get(str(node.status), '?')} {printable(node.path.rsplit('/', 1)[-1], 200)} [{node.status}]"
         if node.duration is not None:
             text += f" {node.duration:.2f}s"
         if node.failure_type:
-            text += f" — {node.failure_type}" + (f": {node.failure_message}" if node.failure_message else "")
+            failure = printable(node.failure_type, 100)
+            text += f" — {failure}" + (f": {printable(node.failure_message, 500)}" if node.failure_message else "")
         lines.append(prefix + connector + text)
         inner = prefix + child_prefix
         if parameters:
             for key, value in node.parameters.items():
-                lines.append(f"{inner}{'│ ' if node.children else '  '} {key}: {_short(value)}")
+                lines.append(f"{inner}{'│ ' if node.children else '  '} {printable(str(key), 100)}: {_short(value)}")
         if depth is not None and level >= depth:
-            return
-        for i, child in enumerate(node.children):
-            last = i == len(node.children) - 1
-            visit(child, inner, "└─ " if last else "├─ ", "   " if last else "│  ", level + 1)
-
-    for root in roots:
-        visit(root, "", "", "", 0)
+            continue
+        last = len(node.children) - 1
+        for i, child in reversed(list(enumerate(node.children))):
+            stack.append((child, inner, "└─ " if i == last else "├─ ", "   " if i == last else "│  ", level + 1))
     return "\n".join(lines)
 
 
@@ -530,7 +725,8 @@ _COLORS = {"succeeded": "palegreen", "failed": "salmon", "running": "lightblue",
 
 
 def _dot_quote(text: str) -> str:
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    escaped = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+    return '"' + printable(escaped) + '"'
 
 
 def tree_to_dot(trees: Iterable[TaskTree]) -> str:

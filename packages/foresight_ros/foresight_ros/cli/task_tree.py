@@ -7,9 +7,12 @@
     task_tree export FILE --format json|dot|svg -o OUT [--tree ID]
     task_tree play FILE [--rate R] [--topics T ...]
     task_tree watch [--topic /executive/task_tree] [--duration S]
+    task_tree repair FILE [-o OUT]
 
 Exit code 0 on success, 1 when the file, a tree or a task cannot be found or read (or
-Graphviz is missing), 2 on usage errors.
+Graphviz is missing), 2 on usage errors. Every error is one line on stderr,
+``task_tree: <file>: <reason>``; recorded text (names, failure messages, metadata) reaches the
+terminal with its control characters escaped.
 """
 
 from __future__ import annotations
@@ -33,13 +36,16 @@ from ..channels import TASK_TREE_TOPIC
 from ..recording import (
     Recording,
     RecordingError,
+    build_tree,
     failures_under,
     message_class,
     playback_schedule,
+    printable,
     projection_rows,
     qos_from_yaml,
     read_recording,
     render_task_tree,
+    repair_recording,
     tree_to_dot,
 )
 
@@ -87,6 +93,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--topics", nargs="+", help="only these topics")
     p.add_argument("--wait", type=float, default=2.0, help="seconds to wait for subscribers first")
 
+    p = sub.add_parser("repair", help="rewrite an unfinished recording into a complete MCAP (reindex)")
+    p.add_argument("file", type=Path)
+    p.add_argument("-o", "--output", type=Path, help="the complete file (default: FILE with .repaired.mcap)")
+
     p = sub.add_parser("watch", help="print the live tree whenever it changes")
     p.add_argument("--topic", default=TASK_TREE_TOPIC)
     p.add_argument("--period", type=float, default=0.25, help="at most one redraw per period, seconds")
@@ -105,28 +115,37 @@ def _selected(rec: Recording, tree_ids: Sequence[str] | None, every: bool = True
 
 def _warn_incomplete(rec: Recording) -> None:
     if not rec.complete:
-        print(f"note: {rec.path} is not finished ({rec.error}); showing its complete chunks", file=sys.stderr)
+        print(
+            f"note: {printable(str(rec.path))} is not finished ({rec.error}); showing its complete records "
+            "(`task_tree repair` makes it a complete MCAP file)",
+            file=sys.stderr,
+        )
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
     rec = read_recording(args.file)
     _warn_incomplete(rec)
-    print(f"{rec.path}  ({'complete' if rec.complete else 'unfinished'}, {rec.path.stat().st_size} bytes)")
+    state = "complete" if rec.complete else "unfinished"
+    print(f"{printable(str(rec.path))}  ({state}, {rec.path.stat().st_size} bytes)")
     for name, values in rec.metadata.items():
-        print(f"metadata {name}: " + ", ".join(f"{k}={v}" for k, v in values.items()))
+        text = ", ".join(f"{k}={v}" for k, v in values.items())
+        print(f"metadata {printable(name, 80)}: {printable(text, 2000)}")
     print("topics:")
     for info in rec.topics.values():
-        print(f"  {info.topic:28s} {info.type_name:40s} {info.messages:6d} msgs")
+        print(f"  {printable(info.topic, 80):28s} {printable(info.type_name, 80):40s} {info.messages:6d} msgs")
     print("trees:")
     for tree_id in rec.tree_ids():
         tree = rec.tree(tree_id)
         root = tree.roots[0] if tree.roots else None
         status = f"{root.status}" if root else "-"
         duration = f"{root.duration:.2f}s" if root and root.duration is not None else "-"
-        gaps = rec.gaps(tree_id)
-        lost = f"  MISSING {len(gaps)} events" if gaps else ""
+        missing = rec.missing_events(tree_id)
+        lost = f"  MISSING {missing} events" if missing else ""
         events = len(rec.events[tree_id])
-        print(f"  {tree_id:28s} {len(tree):4d} tasks {events:5d} events  {status:10s} {duration:>8s}{lost}")
+        line = (
+            f"{printable(tree_id, 80):28s} {len(tree):4d} tasks {events:5d} events  {status:10s} {duration:>8s}{lost}"
+        )
+        print("  " + line)
     return 0
 
 
@@ -140,7 +159,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
     for i, tree in enumerate(trees):
         if i:
             print()
-        print(f"── {tree.tree_id} ──")
+        print(f"── {printable(tree.tree_id, 80)} ──")
         print(render_task_tree(tree, args.path, depth=args.depth, parameters=not args.no_parameters))
     return 0
 
@@ -153,23 +172,25 @@ def _cmd_projections(args: argparse.Namespace) -> int:
         print(json.dumps([r.to_data() for r in rows], indent=2))
         return 0
     if not rows:
-        what = f" of {args.object}" if args.object else ""
+        what = f" of {printable(args.object, 80)}" if args.object else ""
         print(f"no projection runs{what} in {args.file}")
         return 0
     current = None
     for row in rows:
         if (row.real_tree, row.projecting_path) != current:
             current = (row.real_tree, row.projecting_path)
-            print(f"{row.real_tree} {row.projecting_path} (transporting {row.object_type or '?'})")
+            where = f"{printable(row.real_tree, 80)} {printable(row.projecting_path, 200)}"
+            print(f"{where} (transporting {printable(row.object_type, 80) or '?'})")
             print(f"  {'run':>3s}  {'tree':24s} {'outcome':22s} {'cost':>7s}  {'':6s}  failures")
         cost = "—" if row.cost is None else f"{row.cost:.3f}"
-        outcome = row.outcome + (f" ({row.failure})" if row.failure else "")
-        failures = ", ".join(f"{n}× {name}" for name, n in Counter(row.failures).items()) or "none"
+        outcome = printable(row.outcome, 40) + (f" ({printable(row.failure, 60)})" if row.failure else "")
+        failures = ", ".join(f"{n}× {printable(name, 60)}" for name, n in Counter(row.failures).items()) or "none"
         mark = "chosen" if row.chosen else ""
         missing = "" if row.recorded else "  (tree not recorded)"
-        print(f"  {row.run:3d}  {row.tree_id:24s} {outcome:22s} {cost:>7s}  {mark:6s}  {failures}{missing}")
+        tree_id = printable(row.tree_id, 80)
+        print(f"  {row.run:3d}  {tree_id:24s} {outcome:22s} {cost:>7s}  {mark:6s}  {failures}{missing}")
         for key, value in row.parameters.items():
-            print(f"         {key:24s} {format_value(value)}")
+            print(f"         {printable(str(key), 60):24s} {printable(format_value(value), 200)}")
     return 0
 
 
@@ -182,9 +203,10 @@ def _cmd_failures(args: argparse.Namespace) -> int:
             continue  # searching every tree: those without the path have nothing under it
         for node in failures_under(tree, args.path):
             leaf = not any(c.status == "failed" for c in node.children)
-            print(f"{tree.tree_id:24s} {node.path:56s} {node.failure_type}{' (leaf)' if leaf else ''}")
+            where = f"{printable(tree.tree_id, 80):24s} {printable(node.path, 200):56s}"
+            print(f"{where} {printable(node.failure_type, 100)}{' (leaf)' if leaf else ''}")
             if node.failure_message:
-                print(f"{'':24s}   {node.failure_message}")
+                print(f"{'':24s}   {printable(node.failure_message, 2000)}")
             found += 1
     if not found:
         print("no failures")
@@ -231,18 +253,18 @@ def _cmd_play(args: argparse.Namespace) -> int:
     topics = [t for t in rec.topics if args.topics is None or t in args.topics]
     unknown = sorted(set(args.topics or []) - set(rec.topics))
     if unknown:
-        raise RecordingError(f"topics not in {args.file}: {', '.join(unknown)}")
+        raise RecordingError(f"{args.file}: topics not in the file: {', '.join(unknown)}")
     rclpy.init()
     try:
         node = rclpy.create_node("task_tree_play")
-        publishers = {
-            t: node.create_publisher(
-                message_class(rec.topics[t].type_name),
-                t,
-                qos_from_yaml(rec.topics[t].metadata.get("offered_qos_profiles", "")),
-            )
-            for t in topics
-        }
+        publishers = {}
+        for t in topics:
+            try:
+                msg_type = message_class(rec.topics[t].type_name)
+                qos = qos_from_yaml(rec.topics[t].metadata.get("offered_qos_profiles", ""))
+            except RecordingError as e:
+                raise RecordingError(f"{args.file}: topic {printable(t, 80)}: {e}") from None
+            publishers[t] = node.create_publisher(msg_type, t, qos)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         deadline = time.monotonic() + args.wait
@@ -303,10 +325,14 @@ def _cmd_watch(args: argparse.Namespace) -> int:
                 changed.clear()
                 snapshot = {t: sorted(events[t], key=lambda e: int(e["sequence"])) for t in dirty}
             for tree_id, tree_events in snapshot.items():
-                tree = TaskTree.from_events(tree_events, tree_id=tree_id)
+                try:
+                    tree = build_tree(tree_id, tree_events)
+                except RecordingError as e:
+                    print(f"task_tree: {args.topic}: {e}", file=sys.stderr)
+                    continue
                 if clear:
                     print("\033[2J\033[H", end="")
-                print(f"── {tree_id} ({len(tree_events)} events) ──")
+                print(f"── {printable(tree_id, 80)} ({len(tree_events)} events) ──")
                 print(render_task_tree(tree, parameters=not args.no_parameters), flush=True)
             next_draw = time.monotonic() + args.period
         node.destroy_node()
@@ -314,6 +340,30 @@ def _cmd_watch(args: argparse.Namespace) -> int:
         pass
     finally:
         rclpy.try_shutdown()
+    return 0
+
+
+def _cmd_repair(args: argparse.Namespace) -> int:
+    output = args.output if args.output is not None else args.file.with_suffix(".repaired.mcap")
+    if not args.file.is_file():
+        raise RecordingError(f"{args.file}: no such file")
+    try:
+        result = repair_recording(args.file, output)
+    except RecordingError as e:
+        raise RecordingError(f"{args.file}: {e}") from None
+    except OSError as e:
+        raise RecordingError(f"{output}: cannot write: {e.strerror or e}") from None
+    if result.was_complete:
+        state = "was already complete; rewritten"
+    elif result.tail_offset is not None:
+        state = f"dropped a truncated tail of {result.tail_bytes} bytes at offset {result.tail_offset}"
+    else:
+        state = "no truncated tail (the file stopped between records)"
+    print(
+        f"{printable(str(args.file))} -> {printable(str(output))}: recovered {result.messages} messages on "
+        f"{result.channels} channels ({result.schemas} schemas, {result.metadata} metadata, "
+        f"{result.attachments} attachments); {state}"
+    )
     return 0
 
 
@@ -325,6 +375,7 @@ _COMMANDS = {
     "export": _cmd_export,
     "play": _cmd_play,
     "watch": _cmd_watch,
+    "repair": _cmd_repair,
 }
 
 
@@ -344,10 +395,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return _COMMANDS[args.command](args)
     except _Usage as e:
-        print(f"task_tree: {e}", file=sys.stderr)
+        print(f"task_tree: {printable(str(e), 2000)}", file=sys.stderr)
         return 2
     except RecordingError as e:
-        print(f"task_tree: {e}", file=sys.stderr)
+        print(f"task_tree: {printable(str(e), 2000)}", file=sys.stderr)
         return 1
     except BrokenPipeError:  # e.g. piped into head
         return 0
