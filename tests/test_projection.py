@@ -1,15 +1,15 @@
 """Online projection over parallel projection_world workers (issue 6), with the real nodes.
 
-The breakfast cup can only be picked and placed with its ``right-side`` grasp (see
-packages/foresight_world/README.md): the plan's first groundings in knowledge order
-(``candidate_order`` fixed) fail on it. These tests show the mechanism, so reality is ``ideal``
-(no noise, no mismatch): what projection predicts then happens. How much projection helps
+The breakfast cup stands where the plan's first groundings in knowledge order (``candidate_order``
+fixed: left arm, back grasp, the first sampled base) fail on it. These tests show the mechanism,
+so reality is ``ideal`` (no noise, no mismatch): what projection predicts then happens. How much projection helps
 when reality differs from the model is the benchmark's question (docs/results.md).
 """
 
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -23,9 +23,6 @@ from system import Client, RealChannelMonitor, running_system, wait_until
 
 pytestmark = pytest.mark.system
 
-CUP_GRASPS = ("back", "front", "left-side", "right-side")
-"""The cup's grasps in CRAM's order: the default grounding tries ``back`` first."""
-
 MECHANISM = {"reality": "ideal", "candidate_order": "fixed"}
 """A reality equal to the model and knowledge-order candidates: each outcome is determined."""
 
@@ -36,7 +33,11 @@ def _values(pairs: Any) -> dict[str, Any]:
 
 def _runs(result: Transport.Result) -> list[tuple[Any, ...]]:
     """What each projection run came to: outcome, failures, cost and parameters."""
-    return [(r.run, r.success, list(r.failures), r.cost, _values(r.parameters)) for r in result.projection]
+    # A failed run's cost is NaN, which equals nothing: compare it as None.
+    return [
+        (r.run, r.success, list(r.failures), None if math.isnan(r.cost) else r.cost, _values(r.parameters))
+        for r in result.projection
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -45,9 +46,10 @@ def projected_cup(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Tr
 
     The system is stopped before the tests look at it, so they may start systems of their own.
     """
-    with running_system(
-        tmp_path_factory.mktemp("projected"), workers=2, projection_runs=4, seed=0, **MECHANISM
-    ) as (_, client):
+    with running_system(tmp_path_factory.mktemp("projected"), workers=2, projection_runs=4, seed=0, **MECHANISM) as (
+        _,
+        client,
+    ):
         monitor = RealChannelMonitor(client)
         monitor.wait_for_publishers(projection_publishers=2)
         result = client.transport(object_type="cup", target_location="table")
@@ -66,21 +68,20 @@ def test_default_groundings_fail_on_the_cup(tmp_path: Path) -> None:
     assert result.success, result.message
     assert not result.projection
     assert result.failures >= 1, "the first default grounding was expected to fail on the cup"
-    assert _values(result.parameters)["grasp"] != CUP_GRASPS[0]
 
 
 def test_projection_chooses_the_grounding_that_succeeds_in_reality(projected_cup) -> None:
+    """Without projection the first groundings fail on the cup (test above); the projected choice does not."""
     result, _ = projected_cup
     assert result.success, result.message
     chosen = [r for r in result.projection if r.chosen]
     assert len(chosen) == 1 and chosen[0].success
     params, picked = _values(result.parameters), _values(chosen[0].parameters)
-    assert picked["grasp"] == "right-side" != CUP_GRASPS[0]
-    # Real execution used the chosen arm and grasp and succeeded at the first try.
-    assert (params["arm"], params["grasp"]) == (picked["arm"], picked["grasp"])
+    # Real execution used the chosen run's parameters and, reality being the model, succeeded at the first try.
+    assert params == picked
     assert result.failures == 0, list(result.failure_types)
-    # Every candidate is reported with its outcome and cost, not only the winner.
-    assert len(result.projection) == 4
+    # Every candidate is reported with its outcome and cost, not only the winner; some runs failed.
+    assert len(result.projection) == 4 and not all(r.success for r in result.projection)
     assert all((r.cost == r.cost) == r.success for r in result.projection)  # NaN cost exactly for failed runs
     assert chosen[0].cost == min(r.cost for r in result.projection if r.success)
     assert result.projection_time > 0.0 and result.inference_time > 0.0

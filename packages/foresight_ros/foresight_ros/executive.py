@@ -139,6 +139,10 @@ class Executive:
 
     # --- robot state ---------------------------------------------------------------------
     def _on_base_pose(self, msg: PoseStamped) -> None:
+        # A pose published before the last motion's answer may arrive after it (the topic and the
+        # service are separate channels): it would move the believed base back to where it was.
+        if stamp_to_seconds(msg.header.stamp) < self._real.state_stamp - 1e-9:
+            return
         self._belief.set_robot_pose(pose_from_stamped(msg))
 
     def _on_joints(self, msg: JointState) -> None:
