@@ -109,6 +109,12 @@ class PlanContext:
     """Action type → plan; None means :func:`foresight.plans.default_plans`."""
     projection: ProjectionContext | RemoteProjectionContext | None = None
     projection_runs: int = 3
+    projection_rule: str = "best-run"
+    """How a projection chooses: ``best-run`` (the paper) or ``robust`` (see :mod:`foresight.candidates`)."""
+    belief_samples: int = 1
+    """Belief samples per candidate (M, the nominal belief included); 1 = the paper's projection."""
+    reprojections: int = 0
+    """Re-projections per projected segment after a chosen parameterization failed in reality."""
     projection_tree_prefix: str = "projection"
     """Projection run trees get ``tree_id`` ``<prefix>/<run index>``."""
     on_projection_tree: Callable[[TaskTree], None] | None = None

@@ -25,6 +25,7 @@ __all__ = [
     "RetryCounter",
     "TaskCanceled",
     "UnknownActionType",
+    "can_replan",
     "current_context",
     "current_task",
     "groundings",
@@ -32,6 +33,8 @@ __all__ = [
     "perform",
     "plan",
     "relaxed_groundings",
+    "replan",
+    "replanning",
     "run_task",
     "task",
     "use_context",
@@ -43,6 +46,9 @@ PlanFunction = Callable[[Designator], Any]
 
 _CONTEXT: ContextVar[PlanContext | None] = ContextVar("foresight_plan_context", default=None)
 _TASK: ContextVar[TaskNode | None] = ContextVar("foresight_current_task", default=None)
+_REPLAN: ContextVar[tuple[Callable[[], Designator | None], Callable[[], bool]] | None] = ContextVar(
+    "foresight_replan", default=None
+)
 
 
 class TaskCanceled(Exception):
@@ -64,6 +70,32 @@ def current_context() -> PlanContext:
 def current_task() -> TaskNode | None:
     """The task whose body is running in this thread (None at top level)."""
     return _TASK.get()
+
+
+@contextmanager
+def replanning(replan_fn: Callable[[], Designator | None], available: Callable[[], bool]) -> Iterator[None]:
+    """Within this block, :func:`replan` asks ``replan_fn`` for new soft constraints.
+
+    Set by a plan that can think again (transporting around fetching: a re-projection after a
+    failed projected prediction) while ``available()`` says it may; only the real run sets it.
+    """
+    token = _REPLAN.set((replan_fn, available))
+    try:
+        yield
+    finally:
+        _REPLAN.reset(token)
+
+
+def replan() -> Designator | None:
+    """New soft constraints (a ``prefer`` description) from the enclosing :func:`replanning`, or None."""
+    hook = _REPLAN.get()
+    return None if hook is None or not hook[1]() else hook[0]()
+
+
+def can_replan() -> bool:
+    """True inside a :func:`replanning` block whose budget is not used up."""
+    hook = _REPLAN.get()
+    return hook is not None and hook[1]()
 
 
 @contextmanager

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
+from .belief import NO_COVARIANCE, Covariance, FlipHypotheses
 from .geometry import Pose
 
 __all__ = ["Detection", "ProcessModules"]
@@ -19,11 +20,17 @@ __all__ = ["Detection", "ProcessModules"]
 
 @dataclass(frozen=True)
 class Detection:
-    """One perceived object: unique name, type and (noisy) pose in ``map``."""
+    """One perceived object: unique name, type and (noisy) pose in ``map``, with its uncertainty.
+
+    ``covariance``: the pose's 6×6 covariance as the perception model has it at that distance;
+    ``flips``: for a box, the other axis hypotheses with their probabilities (empty: none given).
+    """
 
     name: str
     type: str
     pose: Pose
+    covariance: Covariance = NO_COVARIANCE
+    flips: FlipHypotheses = ()
 
 
 @runtime_checkable

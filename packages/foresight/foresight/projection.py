@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol, TypeVar, runtime_checkable
 
 from .belief import BeliefState
+from .belief_sampling import sample_belief
+from .candidates import BEST_RUN, PROJECTION_RULES, Candidate, SampleResult, choose_candidate
 from .context import BeliefHolder, PlanContext
 from .designators import Designator
 from .failures import PlanFailure
@@ -43,9 +45,12 @@ from .task_tree import TaskTree, leaf_failures
 
 __all__ = [
     "FETCH_AND_DELIVER_PARAMETERS",
+    "PROJECTION_RULES",
     "UNAVAILABLE",
     "CostFunction",
+    "HardBindings",
     "ParameterExtractor",
+    "ProjectedBindings",
     "ProjectionContext",
     "ProjectionJob",
     "ProjectionOutcome",
@@ -105,6 +110,45 @@ class ProjectionJob:
     root_description: Designator | None = None
     candidate_order: str = "sampled"
     """How the run's rules order arms and grasps (:data:`foresight.rules.CANDIDATE_ORDERS`): the real run's."""
+    sample_seed: int | None = None
+    """Draw the run's world from ``belief``'s uncertainty with this seed (None: the nominal belief)."""
+    bindings: dict[str, Any] | None = None
+    """Parameters the run must use (hard bindings of a candidate), None: the run chooses its own."""
+
+    def run_belief(self) -> BeliefState:
+        """The belief the run's world shows: ``belief``, or a sample of it when ``sample_seed`` is set."""
+        return self.belief if self.sample_seed is None else sample_belief(self.belief, self.sample_seed)
+
+
+class HardBindings(dict[str, Any]):
+    """Bindings a body must use as they are (a candidate projected on a belief sample), not prefer."""
+
+
+class ProjectedBindings(dict[str, Any]):
+    """The chosen parameters the real body gets; a re-projection replaces them in place.
+
+    ``reproject()`` (see :func:`with_projected_task_tree`) projects the segment again from the
+    belief of that moment, at most ``remaining`` times; it returns True when a new choice was made.
+    """
+
+    def __init__(self, chosen: Mapping[str, Any], projector: _Projector | None, budget: int) -> None:
+        super().__init__(chosen)
+        self._projector = projector
+        self.remaining = budget if projector is not None else 0
+        self.reprojections = 0
+
+    def reproject(self) -> bool:
+        """Project again from the current belief; True (and these bindings replaced) when a run succeeded."""
+        if self._projector is None or self.remaining <= 0:
+            return False
+        self.remaining -= 1
+        self.reprojections += 1
+        outcome = self._projector.project(self.reprojections)
+        if not outcome.chosen_parameters:
+            return False
+        self.clear()
+        self.update(outcome.chosen_parameters)
+        return True
 
 
 UNAVAILABLE = "unavailable"
@@ -139,19 +183,20 @@ def run_projection_job(
     knowledge: WorldKnowledge,
     *,
     clock: Callable[[], float] = time.time,
+    belief: BeliefState | None = None,
 ) -> tuple[TaskTree, PlanFailure | None]:
     """The worker's side of a remote run: ``job``'s segment against these process modules.
 
-    The world behind ``process_modules`` must already be reset to ``job.belief``. The tree keeps
-    no event log (its nodes hold the final states). Raises ``KeyError``/``ValueError`` for an
-    unknown segment or bad arguments.
+    The world behind ``process_modules`` must already be reset to ``job.run_belief()`` (pass it
+    as ``belief`` to spare drawing it again). The tree keeps no event log (its nodes hold the
+    final states). Raises ``KeyError``/``ValueError`` for an unknown segment or bad arguments.
     """
     body = segment_body(job.segment)
     tree = TaskTree(job.tree_id, clock, record_events=False)
     run_ctx = PlanContext(
         process_modules=process_modules,
         knowledge=knowledge,
-        belief=BeliefHolder(job.belief),
+        belief=BeliefHolder(belief if belief is not None else job.run_belief()),
         tree=tree,
         seed=job.seed,
         clock=clock,
@@ -159,7 +204,8 @@ def run_projection_job(
         is_projection=True,
         candidate_order=job.candidate_order,
     )
-    return tree, _run_root(run_ctx, job.run_index, job.root_name, job.root_description, body)
+    bound = None if job.bindings is None else HardBindings(job.bindings)
+    return tree, _run_root(run_ctx, job.run_index, job.root_name, job.root_description, body, bound=bound)
 
 
 def _run_root(
@@ -168,11 +214,15 @@ def _run_root(
     root_name: str,
     root_description: Designator | None,
     body: Callable[[Mapping[str, Any]], Any],
+    *,
+    bound: HardBindings | None = None,
 ) -> PlanFailure | None:
-    """Run ``body({})`` as the root task of ``run_ctx.tree``; the PlanFailure it ended with, if any."""
+    """Run ``body({})`` (or ``body(bound)``) as the root task of ``run_ctx.tree``; its PlanFailure, if any."""
     with use_context(run_ctx):
         try:
-            run_task(root_name, lambda: body({}), root_description, {"projection-run": run_index})
+            run_task(
+                root_name, lambda: body({} if bound is None else bound), root_description, {"projection-run": run_index}
+            )
         except PlanFailure as f:
             return f
     return None
@@ -192,9 +242,20 @@ class ProjectionRecord:
     duration: float
     note: str = ""
     """Why the run could not be made (outcome :data:`UNAVAILABLE`), else ""."""
+    projection: int = 0
+    """Which projection of the segment made the run: 0 the first, 1.. re-projections."""
+    candidate: int = -1
+    """The candidate the run projected on a belief sample; -1 for a nominal run (it proposes one)."""
+    sample: int = -1
+    """The belief sample (≥ 1, drawn) the run projected its candidate on; -1 for a nominal run."""
 
     def to_data(self) -> dict[str, PlainData]:
-        """Plain data (the tree by its id)."""
+        """Plain data (the tree by its id); the robust-projection fields only when they are set."""
+        extra: dict[str, PlainData] = {}
+        if self.projection:
+            extra["projection"] = self.projection
+        if self.candidate >= 0:
+            extra.update({"candidate": self.candidate, "sample": self.sample})
         return {
             "run": self.run_index,
             "outcome": self.outcome,
@@ -205,6 +266,7 @@ class ProjectionRecord:
             "tree_id": self.tree.tree_id,
             "duration": self.duration,
             **({"note": self.note} if self.note else {}),
+            **extra,
         }
 
 
@@ -221,9 +283,27 @@ class ProjectionOutcome:
     cost_function: str = ""
     unavailable: str = ""
     """Why no run could be made (no projection worker answered): the real run went without projection."""
+    rule: str = BEST_RUN
+    samples: int = 1
+    """Belief samples per candidate (M; sample 0 is the nominal belief)."""
+    number: int = 0
+    """0 for the first projection of the segment, n for its n-th re-projection."""
+    candidates: list[Candidate] = field(default_factory=list)
+    """The candidates with their per-sample outcomes (empty when ``samples`` is 1)."""
 
     def to_data(self) -> dict[str, PlainData]:
-        """Plain data (as recorded on the ``projecting`` task)."""
+        """Plain data (as recorded on the ``projecting`` task); robust fields only when used."""
+        extra: dict[str, PlainData] = {}
+        if self.samples > 1 or self.rule != BEST_RUN:
+            extra.update(
+                {
+                    "rule": self.rule,
+                    "belief-samples": self.samples,
+                    "candidates": [c.to_data() for c in self.candidates],
+                }
+            )
+        if self.number:
+            extra["reprojection"] = self.number
         return {
             "parameters": list(self.parameters),
             "runs": [r.to_data() for r in self.records],
@@ -233,15 +313,25 @@ class ProjectionOutcome:
             "inference-time": self.inference_time,
             "cost-function": self.cost_function,
             **({"unavailable": self.unavailable} if self.unavailable else {}),
+            **extra,
         }
+
+
+@dataclass(frozen=True)
+class _RunSpec:
+    """One run to make: its index, reasoning seed, belief sample (seed) and hard bindings."""
+
+    run_index: int
+    seed: int
+    sample_seed: int | None = None
+    bindings: dict[str, Any] | None = None
 
 
 def _project_once(
     ctx: PlanContext,
     *,
     projection: ProjectionContext | RemoteProjectionContext,
-    run_index: int,
-    seed: int,
+    spec: _RunSpec,
     belief: BeliefState,
     body: Callable[[Mapping[str, Any]], Any],
     segment: Segment | None,
@@ -250,6 +340,7 @@ def _project_once(
 ) -> tuple[TaskTree, str, PlanFailure | None, float, str]:
     """One run: its tree, root path, failure, wall time, and why it could not be made ("" if it was)."""
     started = time.perf_counter()
+    run_index, seed = spec.run_index, spec.seed
     tree_id = f"{ctx.projection_tree_prefix}/{run_index}"
     failure: PlanFailure | None = None
     tree: TaskTree | None = None
@@ -258,19 +349,32 @@ def _project_once(
             if segment is None:
                 raise TypeError("a remote projection context needs the body as a registered segment")
             job = ProjectionJob(
-                run_index, tree_id, seed, belief, segment, root_name, root_description, ctx.candidate_order
+                run_index,
+                tree_id,
+                seed,
+                belief,
+                segment,
+                root_name,
+                root_description,
+                ctx.candidate_order,
+                spec.sample_seed,
+                spec.bindings,
             )
             tree, failure = projection.project(job)
         else:
-            with projection.projection_run(run_index, belief) as world:
+            sampled = belief if spec.sample_seed is None else sample_belief(belief, spec.sample_seed)
+            with projection.projection_run(run_index, sampled) as world:
                 if isinstance(world, ProjectionWorld):
                     run_ctx = ctx.for_projection_run(run_index, world.process_modules, world.knowledge, seed)
                 else:
                     run_ctx = ctx.for_projection_run(run_index, world, None, seed)
+                if spec.sample_seed is not None:
+                    run_ctx.belief.set(sampled)
                 tree = run_ctx.tree
                 if ctx.on_projection_tree is not None:
                     ctx.on_projection_tree(tree)
-                failure = _run_root(run_ctx, run_index, root_name, root_description, body)
+                bound = None if spec.bindings is None else HardBindings(spec.bindings)
+                failure = _run_root(run_ctx, run_index, root_name, root_description, body, bound=bound)
     except PlanFailure as f:  # e.g. the world could not be reset: a failed run, not a fault
         failure = f
     except ProjectionUnavailable as e:  # no worker could make the run: it is missing, not failed
@@ -283,6 +387,156 @@ def _project_once(
     return tree, root_path, failure, time.perf_counter() - started, ""
 
 
+def sample_seed(base_seed: int, sample: int) -> int:
+    """The seed of belief sample ``sample`` (≥ 1) of a projection whose runs start at ``base_seed``.
+
+    The same for every candidate of that projection, so candidates are compared on the same worlds.
+    """
+    return (base_seed * 1_000_003 + 7_919 * sample) & 0xFFFFFFFF
+
+
+@dataclass
+class _Projector:
+    """Everything one ``with_projected_task_tree`` needs to project its body (again)."""
+
+    ctx: PlanContext
+    parameters: list[str]
+    runs: int
+    cost: CostFunction
+    body: Callable[[Mapping[str, Any]], Any]
+    projection: ProjectionContext | RemoteProjectionContext
+    segment: Segment | None
+    extract: ParameterExtractor
+    rule: str
+    samples: int
+    root_name: str
+    root_description: Designator | None
+    next_index: int = 0
+    """Run indices continue over re-projections, so every run of the segment has its own tree id."""
+
+    def _run_all(
+        self, specs: Sequence[_RunSpec], belief: BeliefState
+    ) -> list[tuple[TaskTree, str, PlanFailure | None, float, str]]:
+        def run(spec: _RunSpec) -> tuple[TaskTree, str, PlanFailure | None, float, str]:
+            # A fresh contextvars.Context per run: runs never see each other's task or context.
+            return contextvars.Context().run(
+                _project_once,
+                self.ctx,
+                projection=self.projection,
+                spec=spec,
+                belief=belief,
+                body=self.body,
+                segment=self.segment,
+                root_name=self.root_name,
+                root_description=self.root_description,
+            )
+
+        workers = max(1, min(int(self.projection.workers), len(specs)))
+        if workers == 1:
+            return [run(s) for s in specs]
+        with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="projection") as pool:
+            return list(pool.map(run, specs))
+
+    def _record(
+        self, result: tuple[TaskTree, str, PlanFailure | None, float, str], spec: _RunSpec, start: Pose, number: int
+    ) -> ProjectionRecord:
+        tree, root_path, failure, duration, unavailable = result
+        if unavailable:
+            return ProjectionRecord(
+                spec.run_index, UNAVAILABLE, UNAVAILABLE, [], None, {}, tree, duration, unavailable, number
+            )
+        params = self.extract(tree, root_path) if failure is None else None
+        return ProjectionRecord(
+            run_index=spec.run_index,
+            outcome="failed" if failure is not None else "succeeded",
+            failure="" if failure is None else failure.name,
+            failures=leaf_failures(tree),
+            cost=self.cost(tree, root_path, start) if params is not None else None,
+            parameters=params or {},
+            tree=tree,
+            duration=duration,
+            projection=number,
+        )
+
+    def project(self, number: int) -> ProjectionOutcome:
+        """Project from the belief of this moment; record a ``projecting`` task; the outcome (also logged)."""
+        ctx = self.ctx
+        belief = ctx.belief.state
+        start = belief.robot_pose
+        base_seed = ctx.random.getrandbits(32)
+        outcome = ProjectionOutcome(
+            list(self.parameters),
+            cost_function=getattr(self.cost, "__name__", "cost"),
+            rule=self.rule,
+            samples=self.samples,
+            number=number,
+        )
+        task_parameters: dict[str, Any] = {"parameters": list(self.parameters), "runs": self.runs}
+        if number:
+            task_parameters["reprojection"] = number
+        with task("projecting", task_parameters) as node:
+            t0 = time.perf_counter()
+            first = self.next_index
+            nominal = [_RunSpec(first + i, base_seed + i) for i in range(self.runs)]
+            self.next_index += self.runs
+            results = self._run_all(nominal, belief)
+            outcome.records = [self._record(r, s, start, number) for s, r in zip(nominal, results, strict=True)]
+            best: float | None = None
+            for k, record in enumerate(outcome.records):
+                if record.cost is not None and (best is None or record.cost < best):
+                    best, outcome.chosen_run = record.cost, k
+            if self.samples > 1:
+                self._project_candidates(outcome, belief, base_seed, start, number)
+            t1 = time.perf_counter()
+            if all(r.outcome == UNAVAILABLE for r in outcome.records):
+                outcome.unavailable = outcome.records[0].note if outcome.records else ""
+            if outcome.chosen_run is not None:
+                chosen = outcome.records[outcome.chosen_run].parameters
+                outcome.chosen_parameters = {k: chosen[k] for k in self.parameters if k in chosen}
+            outcome.projection_time = t1 - t0
+            outcome.inference_time = time.perf_counter() - t1
+            ctx.tree.update_parameters(node, outcome.to_data())
+        ctx.projection_log.append(outcome)
+        return outcome
+
+    def _project_candidates(
+        self, outcome: ProjectionOutcome, belief: BeliefState, base_seed: int, start: Pose, number: int
+    ) -> None:
+        """K candidates × (M − 1) drawn beliefs as hard bindings; ``outcome.chosen_run`` by the rule."""
+        for k, record in enumerate(outcome.records):
+            if record.cost is None:
+                continue
+            params = {p: record.parameters[p] for p in self.parameters if p in record.parameters}
+            if any(c.parameters == params for c in outcome.candidates):
+                continue
+            candidate = Candidate(len(outcome.candidates), k, record.cost, params)
+            candidate.samples.append(SampleResult(0, record.run_index, True, record.cost))
+            outcome.candidates.append(candidate)
+        specs: list[tuple[Candidate, int, _RunSpec]] = []
+        for candidate in outcome.candidates:
+            for j in range(1, self.samples):
+                index = self.next_index
+                self.next_index += 1
+                spec = _RunSpec(
+                    index,
+                    base_seed + (index - outcome.records[0].run_index),
+                    sample_seed(base_seed, j),
+                    candidate.parameters,
+                )
+                specs.append((candidate, j, spec))
+        results = self._run_all([s for _, _, s in specs], belief)
+        for (candidate, j, spec), result in zip(specs, results, strict=True):
+            record = self._record(result, spec, start, number)
+            record.candidate, record.sample = candidate.index, j
+            outcome.records.append(record)
+            if record.outcome != UNAVAILABLE:
+                ok = record.outcome == "succeeded"
+                candidate.samples.append(SampleResult(j, spec.run_index, ok, record.cost, record.failure))
+        chosen = choose_candidate(outcome.candidates, self.rule)
+        if chosen is not None:
+            outcome.chosen_run = chosen.nominal_run
+
+
 def with_projected_task_tree(
     parameters: Sequence[str],
     runs: int,
@@ -293,79 +547,44 @@ def with_projected_task_tree(
     segment: Segment | None = None,
     extract: ParameterExtractor = fetch_and_deliver_parameters,
     ctx: PlanContext | None = None,
+    rule: str = BEST_RUN,
+    samples: int = 1,
+    reprojections: int = 0,
 ) -> T:
-    """Project ``body`` ``runs`` times, bind the best run's ``parameters``, run ``body`` for real.
+    """Project ``body`` ``runs`` times, bind the chosen ``parameters``, run ``body`` for real.
 
     ``body(bindings)`` gets ``{}`` in projection and the chosen parameters (names from
     ``parameters``) in the real run; without ``projection`` or with ``runs < 1`` it just runs.
     ``segment`` names the same body for remote projection contexts (required by them).
     Failed runs are recorded, not fatal; faults and cancellation propagate.
+
+    Robust projection (issue 14): with ``samples`` M > 1 every successful run's parameters (a
+    candidate, K ≤ ``runs``) are projected as :class:`HardBindings` on M − 1 beliefs drawn from
+    the belief's uncertainty (see :mod:`foresight.candidates`), and ``rule`` (``best-run`` or
+    ``robust``) chooses. With ``reprojections`` > 0 the real body gets :class:`ProjectedBindings`
+    whose ``reproject()`` projects again from the belief of that moment, up to that many times.
     """
     ctx = ctx or current_context()
     if projection is None or runs < 1:
         return body({})
+    if rule not in PROJECTION_RULES:
+        raise ValueError(f"projection rule must be one of {', '.join(PROJECTION_RULES)}, not {rule!r}")
     parent = current_task()
-    root_name = parent.name if parent is not None else "projected"
-    root_description = parent.description if parent is not None else None
-    belief = ctx.belief.state
-    start = belief.robot_pose
-    base_seed = ctx.random.getrandbits(32)
-    outcome = ProjectionOutcome(list(parameters), cost_function=getattr(cost, "__name__", "cost"))
-    with task("projecting", {"parameters": list(parameters), "runs": runs}) as node:
-        t0 = time.perf_counter()
-
-        def run(i: int) -> tuple[TaskTree, str, PlanFailure | None, float, str]:
-            # A fresh contextvars.Context per run: runs never see each other's task or context.
-            return contextvars.Context().run(
-                _project_once,
-                ctx,
-                projection=projection,
-                run_index=i,
-                seed=base_seed + i,
-                belief=belief,
-                body=body,
-                segment=segment,
-                root_name=root_name,
-                root_description=root_description,
-            )
-
-        workers = max(1, min(int(projection.workers), runs))
-        if workers == 1:
-            results = [run(i) for i in range(runs)]
-        else:
-            with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="projection") as pool:
-                results = list(pool.map(run, range(runs)))
-        t1 = time.perf_counter()
-        best: float | None = None
-        for i, (tree, root_path, failure, duration, unavailable) in enumerate(results):
-            if unavailable:
-                outcome.records.append(
-                    ProjectionRecord(i, UNAVAILABLE, UNAVAILABLE, [], None, {}, tree, duration, unavailable)
-                )
-                continue
-            params = extract(tree, root_path) if failure is None else None
-            run_cost = cost(tree, root_path, start) if params is not None else None
-            outcome.records.append(
-                ProjectionRecord(
-                    run_index=i,
-                    outcome="failed" if failure is not None else "succeeded",
-                    failure="" if failure is None else failure.name,
-                    failures=leaf_failures(tree),
-                    cost=run_cost,
-                    parameters=params or {},
-                    tree=tree,
-                    duration=duration,
-                )
-            )
-            if run_cost is not None and (best is None or run_cost < best):
-                best, outcome.chosen_run = run_cost, i
-        if all(r.outcome == UNAVAILABLE for r in outcome.records):
-            outcome.unavailable = outcome.records[0].note if outcome.records else ""
-        if outcome.chosen_run is not None:
-            chosen = outcome.records[outcome.chosen_run].parameters
-            outcome.chosen_parameters = {k: chosen[k] for k in parameters if k in chosen}
-        outcome.projection_time = t1 - t0
-        outcome.inference_time = time.perf_counter() - t1
-        ctx.tree.update_parameters(node, outcome.to_data())
-    ctx.projection_log.append(outcome)
+    projector = _Projector(
+        ctx,
+        list(parameters),
+        runs,
+        cost,
+        body,
+        projection,
+        segment,
+        extract,
+        rule,
+        max(1, samples),
+        parent.name if parent is not None else "projected",
+        parent.description if parent is not None else None,
+    )
+    outcome = projector.project(0)
+    if reprojections > 0:
+        return body(ProjectedBindings(outcome.chosen_parameters, projector, reprojections))
     return body(dict(outcome.chosen_parameters))

@@ -379,8 +379,9 @@ class FakeRemoteProjection:
         )
         with self._lock:
             self.jobs.append(job)
-        pm = FakeProcessModules(FakeWorld.from_belief(job.belief), arm_reach=self.arm_reach, grip_tolerance=0.05)
-        tree, failure = run_projection_job(job, pm, FakeKnowledge())
+        belief = job.run_belief()  # a belief sample when the job asks for one
+        pm = FakeProcessModules(FakeWorld.from_belief(belief), arm_reach=self.arm_reach, grip_tolerance=0.05)
+        tree, failure = run_projection_job(job, pm, FakeKnowledge(), belief=belief)
         return TaskTree.from_data(json.loads(json.dumps(tree.to_data()))), failure
 
 

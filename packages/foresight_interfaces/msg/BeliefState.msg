@@ -9,3 +9,5 @@ ObjectState[] objects
 # held_objects[i] is in the gripper of held_arms[i] ("left"/"right")
 string[] held_arms
 string[] held_objects
+# Covariance of robot_pose (the localization estimate), row-major 6x6 over (x, y, z, roll, pitch, yaw).
+float64[36] robot_covariance

@@ -14,3 +14,5 @@ uint32 projection_runs
 float64 projection_time
 float64 inference_time
 float64 execution_time
+# Re-projections after a chosen parameterization failed in reality.
+uint32 reprojections

@@ -12,3 +12,9 @@ diagnostic_msgs/KeyValue[] parameters
 # Seconds of the run as the executive saw it (one round trip), and inside the worker.
 float64 wall_time
 float64 worker_time
+# Robust projection (K candidates x M belief samples): which projection of the segment made the run
+# (0 the first, 1.. re-projections), which candidate it projected (-1: a nominal run, which
+# proposes a candidate) and on which belief sample (-1: the nominal belief).
+uint32 projection
+int32 candidate
+int32 sample

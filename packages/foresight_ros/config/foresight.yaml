@@ -9,6 +9,11 @@ executive:
     request_timeout: 10.0        # s; a backend that does not answer in time fails the goal
     recording: ""                # path of the session's MCAP recording, reported in results
     candidate_order: sampled     # arm and grasp candidates: sampled (seeded random, the paper's baseline) or fixed
+    projection_rule: best-run    # best-run (the paper) | robust (most likely to succeed over the belief samples)
+    belief_samples: 1            # M belief samples per candidate, the nominal belief included; 1 = the paper
+    reprojections: 0             # re-projections per segment after a chosen parameterization failed; 0 = off
+    localization_xy_sigma: 0.01  # m; the base pose covariance the robot assumes (the mismatch model's localization σ)
+    localization_yaw_sigma: 0.008727  # rad (0.5°)
     use_sim_time: false
 projection_world:
   ros__parameters:

@@ -9,9 +9,10 @@ from typing import Any
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import KeyValue
-from foresight.belief import BeliefState, ObjectBelief
+from foresight.belief import NO_COVARIANCE, BeliefState, Covariance, FlipHypotheses, ObjectBelief
 from foresight.designators import Designator
 from foresight.geometry import Pose
+from foresight.plain import from_plain, to_plain
 from foresight.process_modules import Detection
 from foresight.projection import ProjectionJob
 from foresight.rules import CANDIDATE_ORDERS
@@ -27,6 +28,8 @@ __all__ = [
     "STATUS_CODES",
     "belief_from_msg",
     "belief_to_msg",
+    "covariance_from_msg",
+    "covariance_to_msg",
     "detection_from_msg",
     "detection_to_msg",
     "event_from_msg",
@@ -101,14 +104,42 @@ def stamp_to_seconds(stamp: Time) -> float:
     return float(stamp.sec) + float(stamp.nanosec) * 1e-9
 
 
+def covariance_to_msg(covariance: Covariance) -> list[float]:
+    """A covariance (36 values, or ``()`` for none) → the 36 values of a message (zeros for none)."""
+    return [float(v) for v in covariance] if covariance else [0.0] * 36
+
+
+def covariance_from_msg(values: Iterable[float]) -> Covariance:
+    """36 message values → a covariance; all zero (the field's default) means none (``()``)."""
+    covariance = tuple(float(v) for v in values)
+    return covariance if any(covariance) else NO_COVARIANCE
+
+
+def _object_state(name: str, otype: str, pose: Pose, covariance: Covariance, flips: FlipHypotheses) -> ObjectState:
+    return ObjectState(
+        name=name,
+        type=otype,
+        pose=pose_to_msg(pose),
+        covariance=covariance_to_msg(covariance),
+        flip_yaws=[float(y) for y, _ in flips],
+        flip_probabilities=[float(p) for _, p in flips],
+    )
+
+
+def _flips_from_msg(msg: ObjectState) -> FlipHypotheses:
+    return tuple((float(y), float(p)) for y, p in zip(msg.flip_yaws, msg.flip_probabilities, strict=True))
+
+
 def detection_to_msg(detection: Detection) -> ObjectState:
-    """A detection as foresight_interfaces/ObjectState."""
-    return ObjectState(name=detection.name, type=detection.type, pose=pose_to_msg(detection.pose))
+    """A detection as foresight_interfaces/ObjectState, with its covariance and axis hypotheses."""
+    return _object_state(detection.name, detection.type, detection.pose, detection.covariance, detection.flips)
 
 
 def detection_from_msg(msg: ObjectState) -> Detection:
     """foresight_interfaces/ObjectState → detection in map."""
-    return Detection(msg.name, msg.type, pose_from_msg(msg.pose))
+    return Detection(
+        msg.name, msg.type, pose_from_msg(msg.pose), covariance_from_msg(msg.covariance), _flips_from_msg(msg)
+    )
 
 
 def furniture_to_msgs(poses: Mapping[str, Pose]) -> list[ObjectState]:
@@ -130,9 +161,10 @@ def belief_to_msg(belief: BeliefState, stamp: float = 0.0) -> BeliefStateMsg:
         robot_pose=pose_to_msg(belief.robot_pose),
         joint_names=[n for n, _ in joints],
         joint_positions=[float(v) for _, v in joints],
-        objects=[ObjectState(name=o.name, type=o.type, pose=pose_to_msg(o.pose)) for o in belief.objects.values()],
+        objects=[_object_state(o.name, o.type, o.pose, o.covariance, o.flips) for o in belief.objects.values()],
         held_arms=[a for a, _ in held],
         held_objects=[o for _, o in held],
+        robot_covariance=covariance_to_msg(belief.robot_covariance),
     )
 
 
@@ -141,8 +173,14 @@ def belief_from_msg(msg: BeliefStateMsg) -> BeliefState:
     return BeliefState(
         robot_pose=pose_from_msg(msg.robot_pose),
         joint_positions=dict(zip(msg.joint_names, (float(v) for v in msg.joint_positions), strict=True)),
-        objects={o.name: ObjectBelief(o.name, o.type, pose_from_msg(o.pose)) for o in msg.objects},
+        objects={
+            o.name: ObjectBelief(
+                o.name, o.type, pose_from_msg(o.pose), covariance_from_msg(o.covariance), _flips_from_msg(o)
+            )
+            for o in msg.objects
+        },
         held=dict(zip(msg.held_arms, msg.held_objects, strict=True)),
+        robot_covariance=covariance_from_msg(msg.robot_covariance),
     )
 
 
@@ -227,6 +265,9 @@ def job_to_request(job: ProjectionJob) -> Project.Request:
         root_name=job.root_name,
         root_description_json="" if job.root_description is None else json.dumps(job.root_description.to_data()),
         candidate_order=job.candidate_order,
+        sample_belief=job.sample_seed is not None,
+        sample_seed=0 if job.sample_seed is None else job.sample_seed,
+        bindings_json="" if job.bindings is None else json.dumps(to_plain(job.bindings)),
     )
 
 
@@ -237,10 +278,13 @@ def job_from_request(request: Project.Request) -> ProjectionJob:
         description = json.loads(request.root_description_json) if request.root_description_json else None
         root = None if description is None else Designator.from_data(description)
         belief = belief_from_msg(request.belief)
+        bindings = from_plain(json.loads(request.bindings_json)) if request.bindings_json else None
     except (json.JSONDecodeError, KeyError, TypeError) as error:
         raise ValueError(f"malformed projection request: {error}") from None
     if not isinstance(arguments, dict):
         raise ValueError("arguments_json must be a JSON object")
+    if bindings is not None and not isinstance(bindings, dict):
+        raise ValueError("bindings_json must be a JSON object")
     if not request.segment or not request.root_name:
         raise ValueError("a projection request needs a segment and a root_name")
     order = request.candidate_order or "sampled"
@@ -255,6 +299,8 @@ def job_from_request(request: Project.Request) -> ProjectionJob:
         root_name=request.root_name,
         root_description=root,
         candidate_order=order,
+        sample_seed=int(request.sample_seed) if request.sample_belief else None,
+        bindings=bindings,
     )
 
 

@@ -16,7 +16,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from foresight.belief import BeliefState
+from foresight.belief import NO_COVARIANCE, BeliefState, Covariance
+from foresight.belief_sampling import diagonal_covariance
 from foresight.context import BeliefHolder, PlanContext
 from foresight.failures import PlanFailure
 from foresight.knowledge import WorldKnowledge
@@ -75,6 +76,21 @@ class ExecutiveConfig:
     """The ``scenario`` parameter the semantic map came from (a reset for another one is refused)."""
     candidate_order: str = "sampled"
     """How the rules order arms and grasps (``sampled``: the paper's baseline; ``fixed``: ablation)."""
+    projection_rule: str = "best-run"
+    """``best-run`` (the paper) or ``robust`` (issue 14)."""
+    belief_samples: int = 1
+    """Belief samples per candidate, M (the nominal belief included); 1 = the paper's projection."""
+    reprojections: int = 0
+    """Re-projections per segment after a chosen parameterization failed in reality; 0 = off."""
+    localization_xy_sigma: float = 0.01
+    """σ of the base's localization estimate in x and y, m: what the robot knows of its localization."""
+    localization_yaw_sigma: float = math.radians(0.5)
+    """σ of the localization estimate's yaw, rad."""
+
+    def robot_covariance(self) -> Covariance:
+        """The base pose's covariance from the localization σ (a real robot's localization reports it)."""
+        s, yaw = self.localization_xy_sigma, self.localization_yaw_sigma
+        return diagonal_covariance(x=s, y=s, yaw=yaw) if s > 0 or yaw > 0 else NO_COVARIANCE
 
 
 class Executive:
@@ -87,6 +103,7 @@ class Executive:
         self._config = config
         self._knowledge = knowledge
         self._belief = belief or BeliefHolder()
+        self._belief.set(replace(self._belief.state, robot_covariance=config.robot_covariance()))
         self._joints: dict[str, float] = {}
         self._joints_stamp = 0.0
         self._joints_changed = threading.Condition()
@@ -160,7 +177,11 @@ class Executive:
                     f"no /pr2/joint_states after the last motion within {_STATE_WAIT:.0f} s; projecting from older ones"
                 )
             joints = dict(self._joints)
-        return replace(belief, joint_positions={**belief.joint_positions, **joints})
+        return replace(
+            belief,
+            joint_positions={**belief.joint_positions, **joints},
+            robot_covariance=self._config.robot_covariance(),
+        )
 
     # --- scenario runs -------------------------------------------------------------------
     def _on_reset(self, request: Reset.Request, response: Reset.Response) -> Reset.Response:
@@ -188,7 +209,13 @@ class Executive:
             self._config = replace(self._config, seed=int(request.seed))
             self._goals = 0
             state = self._belief.state
-            self._belief.reset(BeliefState(robot_pose=state.robot_pose, joint_positions=state.joint_positions))
+            self._belief.reset(
+                BeliefState(
+                    robot_pose=state.robot_pose,
+                    joint_positions=state.joint_positions,
+                    robot_covariance=self._config.robot_covariance(),
+                )
+            )
             # The stand-in's clock starts again at 0: forget the stamps of the run before.
             self._real.state_stamp = 0.0
             with self._joints_changed:
@@ -230,6 +257,9 @@ class Executive:
                 target = self._config.targets.get(object_type, self._config.target_location)
                 goal = Transport.Goal(object_type=object_type, target_location=target)
                 goal.projection_runs = runs
+                goal.projection_rule = handle.request.projection_rule
+                goal.belief_samples = handle.request.belief_samples
+                goal.reprojections = handle.request.reprojections
 
                 def forward(f: Transport.Feedback, i: int = index, o: str = object_type) -> None:
                     handle.publish_feedback(
@@ -310,6 +340,9 @@ class Executive:
             projection_tree_prefix=f"projection/{tree.tree_id.split('/', 1)[1]}-{len(tree.roots)}",
             on_projection_done=progress.on_projection_done,
             candidate_order=self._config.candidate_order,
+            projection_rule=request.projection_rule or self._config.projection_rule,
+            belief_samples=self._config.belief_samples if request.belief_samples is None else request.belief_samples,
+            reprojections=self._config.reprojections if request.reprojections is None else request.reprojections,
         )
         # A call waiting for a hung backend or worker ends within CANCEL_POLL of a cancel.
         self._real.cancel = self._projection.cancel = ctx.canceled
@@ -389,6 +422,7 @@ class _Progress:
 def _projection_runs(
     result: TransportResult, workers: Mapping[int, str], worker_times: Mapping[int, float]
 ) -> list[ProjectionRun]:
+    chosen = {p.records[p.chosen_run].run_index for p in result.projections if p.chosen_run is not None}
     return [
         ProjectionRun(
             run=record.run_index,
@@ -397,10 +431,13 @@ def _projection_runs(
             success=record.outcome == "succeeded",
             failures=list(record.failures),
             cost=math.nan if record.cost is None else float(record.cost),
-            chosen=record.run_index == result.chosen_run,
+            chosen=record.run_index in chosen,
             parameters=key_values(record.parameters),
             wall_time=record.duration,
             worker_time=worker_times.get(record.run_index, math.nan),
+            projection=record.projection,
+            candidate=record.candidate,
+            sample=record.sample,
         )
         for record in result.runs
     ]
@@ -426,6 +463,7 @@ def _object_row(object_type: str, result: Transport.Result) -> ObjectResult:
         grasp=str(params.get("grasp") or ""),
         projection_successes=sum(1 for r in result.projection if r.success),
         projection_runs=len(result.projection),
+        reprojections=max((r.projection for r in result.projection), default=0),
         projection_time=result.projection_time,
         inference_time=result.inference_time,
         execution_time=result.execution_time,

@@ -7,14 +7,17 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from foresight.belief import ARMS
+from foresight.candidates import PROJECTION_RULES
 from foresight.geometry import Pose
 from foresight_world.scenario import Location
 
 from .conversions import pose_from_stamped
 
 __all__ = [
+    "MAX_BELIEF_SAMPLES",
     "MAX_FIELD_LENGTH",
     "MAX_PROJECTION_RUNS",
+    "MAX_REPROJECTIONS",
     "TARGET_HEIGHT_RANGE",
     "InvalidGoal",
     "TransportRequest",
@@ -22,6 +25,8 @@ __all__ = [
 ]
 
 MAX_PROJECTION_RUNS = 64
+MAX_BELIEF_SAMPLES = 16
+MAX_REPROJECTIONS = 8
 MAX_FIELD_LENGTH = 64
 """Characters of a goal's names (object type, locations, arm, grasp); longer ones are refused."""
 TARGET_HEIGHT_RANGE = (0.0, 0.4)
@@ -43,6 +48,12 @@ class TransportRequest:
     arm: str | None
     grasp: str | None
     projection_runs: int | None
+    projection_rule: str | None = None
+    """``best-run`` or ``robust`` (None: the node's ``projection_rule``)."""
+    belief_samples: int | None = None
+    """Belief samples per candidate, M (None: the node's ``belief_samples``)."""
+    reprojections: int | None = None
+    """Re-projections per segment after a failed prediction (None: the node's ``reprojections``)."""
 
 
 def validate_transport(
@@ -87,7 +98,27 @@ def validate_transport(
     runs = int(getattr(goal, "projection_runs", -1))
     if runs < -1 or runs > MAX_PROJECTION_RUNS:
         raise InvalidGoal(f"projection_runs must be -1 (node default), 0 (off) or 1..{MAX_PROJECTION_RUNS}")
-    return TransportRequest(object_type, search, target, target_pose, arm, grasp, None if runs == -1 else runs)
+    rule = str(getattr(goal, "projection_rule", "")).strip() or None
+    if rule is not None and rule not in PROJECTION_RULES:
+        raise InvalidGoal(f"projection_rule must be '' (node default) or one of {', '.join(PROJECTION_RULES)}")
+    samples = int(getattr(goal, "belief_samples", -1))
+    if samples != -1 and not 1 <= samples <= MAX_BELIEF_SAMPLES:
+        raise InvalidGoal(f"belief_samples must be -1 (node default) or 1..{MAX_BELIEF_SAMPLES}")
+    again = int(getattr(goal, "reprojections", -1))
+    if again != -1 and not 0 <= again <= MAX_REPROJECTIONS:
+        raise InvalidGoal(f"reprojections must be -1 (node default), 0 (off) or 1..{MAX_REPROJECTIONS}")
+    return TransportRequest(
+        object_type,
+        search,
+        target,
+        target_pose,
+        arm,
+        grasp,
+        None if runs == -1 else runs,
+        rule,
+        None if samples == -1 else samples,
+        None if again == -1 else again,
+    )
 
 
 def _target_pose(goal: object) -> Pose | None:

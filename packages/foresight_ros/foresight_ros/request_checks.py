@@ -10,7 +10,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from foresight.belief import ARMS, BeliefState
+from foresight.belief import ARMS, BeliefState, Covariance, FlipHypotheses
+from foresight.belief_sampling import cholesky
 from foresight.geometry import Pose
 from foresight_interfaces.srv import Gripper
 from foresight_world import pr2
@@ -160,15 +161,40 @@ def _checked_domain_pose(pose: Pose, what: str) -> None:
         raise InvalidRequest(f"{what} orientation is not a finite unit quaternion")
 
 
+MAX_VARIANCE = 1.0
+"""Largest variance a belief's covariance may have on its diagonal (m², rad²): σ ≤ 1."""
+
+MAX_FLIP_HYPOTHESES = 8
+
+
+def _checked_uncertainty(covariance: Covariance, flips: FlipHypotheses, what: str) -> None:
+    """A covariance a sample can be drawn from (finite, positive semidefinite, σ ≤ 1) and sane axis hypotheses."""
+    if covariance:
+        try:
+            cholesky(covariance)
+        except ValueError as error:
+            raise InvalidRequest(f"covariance of {what}: {error}") from None
+        if any(covariance[i * 7] > MAX_VARIANCE for i in range(6)):
+            raise InvalidRequest(f"covariance of {what} has a variance above {MAX_VARIANCE}")
+    if len(flips) > MAX_FLIP_HYPOTHESES:
+        raise InvalidRequest(f"{len(flips)} axis hypotheses for {what}; at most {MAX_FLIP_HYPOTHESES}")
+    if not all(math.isfinite(y) and abs(y) <= 2 * math.pi and 0.0 <= p <= 1.0 for y, p in flips):
+        raise InvalidRequest(f"axis hypotheses of {what} need finite yaws within ±2π and probabilities in [0, 1]")
+    if sum(p for _, p in flips) > 1.0 + 1e-9:
+        raise InvalidRequest(f"axis hypotheses of {what} have probabilities summing above 1")
+
+
 def checked_belief(belief: BeliefState) -> BeliefState:
-    """A belief a projection world can show: finite poses, joints within their limits, bounded size."""
+    """A belief a projection world can show: finite poses and uncertainty, joints within limits, bounded size."""
     _checked_domain_pose(belief.robot_pose, "robot_pose")
+    _checked_uncertainty(belief.robot_covariance, (), "robot_pose")
     if len(belief.objects) > MAX_BELIEF_OBJECTS:
         raise InvalidRequest(f"{len(belief.objects)} objects in the belief; at most {MAX_BELIEF_OBJECTS}")
     for name, obj in belief.objects.items():
         checked_name(name, "object name")
         checked_name(obj.type, f"type of {name}")
         _checked_domain_pose(obj.pose, f"pose of {name}")
+        _checked_uncertainty(obj.covariance, obj.flips, name)
     for joint, value in belief.joint_positions.items():
         limit = pr2.JOINT_LIMITS.get(joint)
         if not math.isfinite(value):

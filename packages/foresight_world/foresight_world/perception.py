@@ -4,6 +4,10 @@ What the camera sees (frustum + occlusion, ≥ 90 % visible) is reported with po
 growing with distance (σ = 0.005 m + 0.01 per metre, ≈ 2 cm at 1.5 m), small height and yaw
 noise, and random axis flips of box-shaped objects (yaw off by a multiple of 90°/180°),
 the failure source the paper reports for the milk. Works on any :class:`World`.
+Each detection carries the model's uncertainty at that distance — a diagonal pose covariance
+(σ_xy, σ_z, σ_yaw) and, for boxes, the other axis hypotheses with their share of the flip
+probability — which is what a real perception pipeline reports with its detections
+(:func:`detection_uncertainty`); it uses no random draws, so the noise streams are unchanged.
 
 :class:`Perception` adds what a real robot's perception has besides noise: detections are
 expressed in map through the robot's localization estimate, and with a flip memory an axis
@@ -17,13 +21,15 @@ import math
 import random
 from dataclasses import dataclass
 
+from foresight.belief import Covariance, FlipHypotheses
+from foresight.belief_sampling import diagonal_covariance
 from foresight.geometry import Pose, quaternion_from_yaw, quaternion_multiply
 from foresight.process_modules import Detection
 
 from .visibility import is_visible
 from .world import World
 
-__all__ = ["NO_NOISE", "Perception", "PerceptionNoise", "detect_objects"]
+__all__ = ["NO_NOISE", "Perception", "PerceptionNoise", "detect_objects", "detection_uncertainty", "flip_yaws"]
 
 
 @dataclass(frozen=True)
@@ -38,6 +44,24 @@ class PerceptionNoise:
 
 
 NO_NOISE = PerceptionNoise(0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def flip_yaws(size: tuple[float, ...]) -> tuple[float, ...]:
+    """The yaw flips a box of ``size`` can be perceived with: ±90° and 180° when square, else 180°."""
+    return (math.pi / 2.0, math.pi, -math.pi / 2.0) if abs(size[0] - size[1]) < 0.01 else (math.pi,)
+
+
+def detection_uncertainty(
+    noise: PerceptionNoise, distance: float, box_size: tuple[float, ...] | None
+) -> tuple[Covariance, FlipHypotheses]:
+    """The covariance and axis hypotheses of a detection at ``distance`` m (``box_size`` for boxes, else None)."""
+    sigma = noise.position_sigma + noise.position_sigma_per_metre * distance
+    covariance = diagonal_covariance(x=sigma, y=sigma, z=noise.height_sigma, yaw=noise.yaw_sigma)
+    if box_size is None or noise.flip_probability <= 0.0:
+        return covariance, ()
+    yaws = flip_yaws(box_size)
+    # A flip of +90° is undone by −90°: the hypotheses about the truth are the flips negated.
+    return covariance, tuple((-yaw, noise.flip_probability / len(yaws)) for yaw in yaws)
 
 
 class Perception:
@@ -81,10 +105,18 @@ class Perception:
         correction = estimate.compose(world.base_pose().inverse()) if estimate is not None else None
         held = {h.name for h in world.held.values()}
         return [
-            Detection(n, world.types[n], self._noisy(world, n, correction))
+            self._detection(world, n, correction)
             for n in world.object_names()
             if (not object_type or world.types[n] == object_type) and n not in held and is_visible(world, n)
         ]
+
+    def _detection(self, world: World, name: str, correction: Pose | None) -> Detection:
+        pose = self._noisy(world, name, correction)
+        otype = world.object_type(world.types[name])
+        distance = world.object_pose(name).distance_to(world.camera_pose())
+        box = otype.size if otype.shape == "box" else None
+        covariance, flips = detection_uncertainty(self.noise, distance, box)
+        return Detection(name, world.types[name], pose, covariance, flips)
 
     def _noisy(self, world: World, name: str, correction: Pose | None) -> Pose:
         rng, noise = self.rng, self.noise
@@ -101,8 +133,8 @@ class Perception:
             # Always the same draws as without a memory, so the other noise stays the same stream.
             flip = 0.0
             if rng.random() < noise.flip_probability:
-                square = abs(otype.size[0] - otype.size[1]) < 0.01
-                flip = rng.choice((math.pi / 2.0, math.pi, -math.pi / 2.0)) if square else math.pi
+                yaws = flip_yaws(otype.size)
+                flip = rng.choice(yaws) if len(yaws) > 1 else math.pi
             yaw += self._remembered_flip(name, true.inverse().compose(camera), flip)
         return Pose(position, quaternion_multiply(quaternion_from_yaw(yaw), pose.orientation))
 

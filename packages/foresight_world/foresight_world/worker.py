@@ -3,8 +3,11 @@
 It owns a world without objects, its teleporting :class:`ProjectionEngine` and its own
 :class:`GeometricKnowledge`. Each job resets the world to the job's belief (joints the belief
 leaves out go back to where they started, not where the last run left them) and runs the
-job's segment. It satisfies :class:`foresight.projection.RemoteProjectionContext` with one
-worker, so it also serves projection in-process.
+job's segment. A job that asks for a belief sample (robust projection) gets its world drawn
+from the belief's uncertainty (:meth:`~foresight.projection.ProjectionJob.run_belief`): the same
+world, only the sampled object and base poses moved. It satisfies
+:class:`foresight.projection.RemoteProjectionContext` with one worker, so it also serves
+projection in-process.
 """
 
 from __future__ import annotations
@@ -68,8 +71,9 @@ class ProjectionWorker:
 
     def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
         """Reset the world to ``job.belief`` and run the job; ``KeyError``/``ValueError`` for a bad job."""
-        self.reset(job.belief)
-        return run_projection_job(job, self.engine, self.knowledge)
+        belief = job.run_belief()
+        self.reset(belief)
+        return run_projection_job(job, self.engine, self.knowledge, belief=belief)
 
     def close(self) -> None:
         """Release the world."""

@@ -10,6 +10,12 @@ after re-perceiving.
 Soft constraints (``prefer``: the arm, grasp and base a projection chose) are tried first and
 relaxed in :data:`RELAXATION` order — base location, then arm and grasp — on the same counters:
 a projected fetching has exactly the attempts of an unprojected one.
+
+Re-projection (issue 14): when the preferred grounding fails and the enclosing plan can replan
+(:func:`~foresight.language.replanning`), fetching re-perceives the object from where it stands
+and asks for new soft constraints before relaxing; the groundings start again from them on the
+same counters, and a re-projection counts as one relocation (it is refused when none is left),
+so the real attempts never exceed what the counters give an unprojected fetching.
 """
 
 from __future__ import annotations
@@ -26,7 +32,16 @@ from ..failures import (
     PlanFailure,
 )
 from ..geometry import Pose
-from ..language import RetryCounter, current_context, current_task, perform, plan, relaxed_groundings
+from ..language import (
+    RetryCounter,
+    can_replan,
+    current_context,
+    current_task,
+    perform,
+    plan,
+    relaxed_groundings,
+    replan,
+)
 
 __all__ = ["REGRASP_RETRIES", "RELAXATION", "RELOCATION_RETRIES", "fetching"]
 
@@ -49,6 +64,7 @@ def fetching(action: Designator) -> Designator:
     except DesignatorGroundingFailed as e:
         raise ObjectUnfetchable(f"no way to fetch {obj}") from e
     perceived_at: Pose | None = None
+    reprojections = 0
     while True:
         failure: PlanFailure
         try:
@@ -74,6 +90,23 @@ def fetching(action: Designator) -> Designator:
         except DesignatorGroundingFailed as f:
             failure, different = f, None
         previous = g["robot-location"]
+        if solutions.level == 0 and action.get("prefer") is not None and relocations.remaining > 0 and can_replan():
+            obj = _reperceive(obj, perceived_at is not None)
+            prefer = replan()
+            if prefer is not None:
+                relocations.consume()
+                reprojections += 1
+                action = action.without("prefer").augmented(prefer=prefer)
+                solutions = relaxed_groundings(action, RELAXATION)
+                perceived_at = None
+                node = current_task()
+                if node is not None:
+                    ctx.tree.update_parameters(node, {"relocations": relocations.used, "reprojections": reprojections})
+                try:
+                    g = solutions.next()
+                except DesignatorGroundingFailed:
+                    raise ObjectUnfetchable(f"no grounding after re-projecting: {failure.name}") from failure
+                continue
         try:
             g = solutions.next() if different is None else solutions.next_different(different)
         except DesignatorGroundingFailed:
@@ -84,3 +117,15 @@ def fetching(action: Designator) -> Designator:
             node = current_task()
             if node is not None:
                 ctx.tree.update_parameters(node, {"relocations": relocations.used})
+
+
+def _reperceive(obj: Designator, at_base: bool) -> Designator:
+    """Look at and detect ``obj`` again from where the robot stands (the belief follows); as it was on failure."""
+    if not at_base:
+        return obj
+    try:
+        perform(an_action(type="looking", target=obj))
+        seen: Designator = perform(an_action(type="detecting", object=obj))
+    except PlanFailure:
+        return obj
+    return seen

@@ -87,7 +87,7 @@ def detecting(action: Designator) -> Designator:
     obj: Designator = action["object"]
     seen = ctx.process_modules.detect("")
     for d in seen:
-        ctx.belief.add_object(ObjectBelief(d.name, d.type, d.pose))
+        ctx.belief.add_object(ObjectBelief(d.name, d.type, d.pose, d.covariance, d.flips))
     detections = [d for d in seen if d.type == obj.type]
     if not detections:
         raise PerceptionObjectNotFound(f"no {obj.type} in view")

@@ -27,9 +27,11 @@ from ..introspection import (
     fetch_and_deliver_parameters,
     pick_best_parameters_by_distance,
 )
-from ..language import current_context, perform, plan, task, use_context
+from ..language import current_context, perform, plan, replanning, task, use_context
 from ..plain import PlainData, to_plain
 from ..projection import (
+    HardBindings,
+    ProjectedBindings,
     ProjectionContext,
     ProjectionOutcome,
     ProjectionRecord,
@@ -45,12 +47,23 @@ __all__ = ["FETCH_AND_DELIVER", "TransportResult", "fetch_and_deliver", "transpo
 FETCH_AND_DELIVER = "fetch-and-deliver"
 
 
-def _fetch(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> Designator:
-    """Fetch; the projection's arm, grasp and base (if any) are preferred, not required."""
-    prefer = _preferences(
+def _fetch_preferences(bound: Mapping[str, Any]) -> Designator | None:
+    return _preferences(
         {"arm": bound.get("arm"), "grasp": bound.get("grasp"), "robot-location": bound.get("fetch-robot-location")}
     )
-    fetched: Designator = perform(
+
+
+def _fetch(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> Designator:
+    """Fetch; the projection's arm, grasp and base (if any) are preferred, not required.
+
+    :class:`~foresight.projection.HardBindings` (a candidate on a belief sample) are required instead.
+    """
+    if isinstance(bound, HardBindings):
+        hard = action_properties(_fetch_preferences(bound))
+        fetched: Designator = perform(an_action(type="fetching", object=obj, **hard))
+        return fetched
+    prefer = _fetch_preferences(bound)
+    fetched = perform(
         an_action(type="fetching", object=obj, arm=action.get("arm"), grasp=action.get("grasp"), prefer=prefer)
     )
     return fetched
@@ -65,10 +78,17 @@ def _deliver(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> D
             "robot-location": bound.get("deliver-robot-location"),
         }
     )
-    delivered: Designator = perform(
-        an_action(type="delivering", object=obj, target=action.get("target"), prefer=prefer)
-    )
+    if isinstance(bound, HardBindings):
+        hard = {"target": action.get("target"), **action_properties(prefer)}
+        delivered: Designator = perform(an_action(type="delivering", object=obj, **hard))
+        return delivered
+    delivered = perform(an_action(type="delivering", object=obj, target=action.get("target"), prefer=prefer))
     return delivered
+
+
+def action_properties(description: Designator | None) -> dict[str, Any]:
+    """The properties of a soft-constraint description (empty for None)."""
+    return {} if description is None else dict(description.properties)
 
 
 def _preferences(values: Mapping[str, Any]) -> Designator | None:
@@ -90,7 +110,17 @@ def fetch_and_deliver(arguments: Mapping[str, PlainData]) -> SegmentBody:
 
 def _fetch_and_deliver_body(found: Designator, action: Designator) -> Callable[[Mapping[str, Any]], Designator]:
     def body(bound: Mapping[str, Any]) -> Designator:
-        fetched = _fetch(found, action, bound)
+        if isinstance(bound, ProjectedBindings):
+            # A failed projected fetching may re-project (issue 14); delivering then reads the new choice.
+            reprojected = bound
+
+            def fetch_again() -> Designator | None:
+                return _fetch_preferences(reprojected) if reprojected.reproject() else None
+
+            with replanning(fetch_again, lambda: reprojected.remaining > 0):
+                fetched = _fetch(found, action, bound)
+        else:
+            fetched = _fetch(found, action, bound)
         try:
             return _deliver(fetched, action, bound)
         except ObjectUndeliverable:
@@ -150,6 +180,9 @@ def transporting(action: Designator) -> Designator:
         _fetch_and_deliver_body(found, action),
         projection=ctx.projection,
         segment=segment,
+        rule=ctx.projection_rule,
+        samples=ctx.belief_samples,
+        reprojections=ctx.reprojections,
     )
 
 
@@ -189,11 +222,18 @@ class TransportResult:
     task_path: str
     object: Designator | None = None
     extras: dict[str, Any] = field(default_factory=dict)
+    reprojections: list[ProjectionOutcome] = field(default_factory=list)
+    """Re-projections after a chosen parameterization failed in reality (``projection`` is the first)."""
+
+    @property
+    def projections(self) -> list[ProjectionOutcome]:
+        """The first projection and every re-projection, in order."""
+        return ([] if self.projection is None else [self.projection]) + self.reprojections
 
     @property
     def runs(self) -> list[ProjectionRecord]:
-        """The projection runs (empty without projection)."""
-        return [] if self.projection is None else self.projection.records
+        """The projection runs of every projection (empty without projection)."""
+        return [r for p in self.projections for r in p.records]
 
     @property
     def chosen_run(self) -> int | None:
@@ -202,13 +242,13 @@ class TransportResult:
 
     @property
     def projection_time(self) -> float:
-        """Wall time of the projection runs, seconds."""
-        return 0.0 if self.projection is None else self.projection.projection_time
+        """Wall time of the projection runs (re-projections included), seconds."""
+        return sum(p.projection_time for p in self.projections)
 
     @property
     def inference_time(self) -> float:
-        """Time to rate the runs and choose, seconds."""
-        return 0.0 if self.projection is None else self.projection.inference_time
+        """Time to rate the runs and choose (re-projections included), seconds."""
+        return sum(p.inference_time for p in self.projections)
 
     def to_data(self) -> dict[str, PlainData]:
         """Plain data (without the trees)."""
@@ -220,6 +260,7 @@ class TransportResult:
             "parameters": to_plain(self.parameters),
             "projection": None if self.projection is None else self.projection.to_data(),
             "task_path": self.task_path,
+            **({"reprojections": [p.to_data() for p in self.reprojections]} if self.reprojections else {}),
         }
 
 
@@ -265,15 +306,18 @@ def transport(
             failure = f
     node = ctx.tree.roots[index]
     outcomes = ctx.projection_log[before:]
-    outcome = outcomes[-1] if outcomes else None
+    outcome = outcomes[0] if outcomes else None
+    # What the real run was told last: a re-projection that found nothing left the choice as it was.
+    last = next((o for o in reversed(outcomes) if o.chosen_parameters), outcome)
     used = fetch_and_deliver_parameters(ctx.tree, node.path) if failure is None else None
     return TransportResult(
         success=failure is None,
         failure=failure,
-        chosen_parameters=dict(outcome.chosen_parameters) if outcome else {},
+        chosen_parameters=dict(last.chosen_parameters) if last else {},
         parameters=used or {},
         projection=outcome,
         tree=ctx.tree,
         task_path=node.path,
         object=obj,
+        reprojections=list(outcomes[1:]),
     )

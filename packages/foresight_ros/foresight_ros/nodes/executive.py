@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import sys
 
+from foresight.candidates import BEST_RUN, PROJECTION_RULES
 from foresight.context import BeliefHolder
 from foresight.rules import CANDIDATE_ORDERS
 from foresight_world.knowledge import GeometricKnowledge
+from foresight_world.mismatch import Mismatch
 from foresight_world.world import World
 from rclpy.node import Node
 
 from ..executive import Executive, ExecutiveConfig
+from ..goals import MAX_BELIEF_SAMPLES, MAX_REPROJECTIONS
 from ..parameters import declare
 from ..runtime import run_node
 
@@ -40,6 +43,44 @@ class ExecutiveNode(Node):
         if candidate_order not in CANDIDATE_ORDERS:
             known = ", ".join(CANDIDATE_ORDERS)
             raise ValueError(f"unknown candidate_order {candidate_order!r}; available: {known}")
+        rule = declare(
+            self,
+            "projection_rule",
+            BEST_RUN,
+            "How a projection chooses: best-run (the paper: the cheapest successful run) or robust "
+            "(the candidate most likely to succeed over its belief samples, ties by expected cost)",
+        )
+        if rule not in PROJECTION_RULES:
+            raise ValueError(f"unknown projection_rule {rule!r}; available: {', '.join(PROJECTION_RULES)}")
+        samples = declare(
+            self,
+            "belief_samples",
+            1,
+            "Belief samples per candidate (M, the nominal belief included); 1 = the paper's projection",
+            int_range=(1, MAX_BELIEF_SAMPLES),
+        )
+        reprojections = declare(
+            self,
+            "reprojections",
+            0,
+            "Re-projections per projected segment after a chosen parameterization failed in reality; 0 = off",
+            int_range=(0, MAX_REPROJECTIONS),
+        )
+        localization = Mismatch()
+        xy_sigma = declare(
+            self,
+            "localization_xy_sigma",
+            localization.localization_xy_sigma,
+            "σ of the base localization estimate in x and y, m (the base pose covariance in the belief)",
+            float_range=(0.0, 1.0),
+        )
+        yaw_sigma = declare(
+            self,
+            "localization_yaw_sigma",
+            localization.localization_yaw_sigma,
+            "σ of the base localization estimate's yaw, rad",
+            float_range=(0.0, 1.0),
+        )
         if cost != "pick_best_parameters_by_distance":
             raise ValueError(f"unknown cost_function {cost!r}; available: pick_best_parameters_by_distance")
         # The executive knows the kitchen's semantic map, never the true object or furniture poses.
@@ -58,6 +99,11 @@ class ExecutiveNode(Node):
             recording=recording,
             scenario=scenario,
             candidate_order=candidate_order,
+            projection_rule=rule,
+            belief_samples=samples,
+            reprojections=reprojections,
+            localization_xy_sigma=xy_sigma,
+            localization_yaw_sigma=yaw_sigma,
             surfaces=spec.locations,
         )
         # The knowledge world follows the belief (what was perceived and placed) before it
