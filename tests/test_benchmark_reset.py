@@ -60,6 +60,7 @@ def _fresh(log_dir: Path, client: Client, mode: str) -> list[dict[str, Any]]:
             "projection_successes": int(r.projection_successes),
             "projection_runs": int(r.projection_runs),
             "execution_time": float(r.execution_time),
+            "message": r.message,
         }
         for r in result.objects
     )
@@ -76,7 +77,7 @@ def test_a_run_after_resets_repeats_the_fresh_nodes_rows(tmp_path: Path) -> None
     try:
         fresh = {mode: _fresh(tmp_path / f"fresh-{mode}", client, mode) for mode in (WITHOUT, WITH)}
         settings = RunSettings(PLAN, 1, PROJECTION_RUNS, 120.0, False, Variant("t", "t", "mismatch", "sampled", None))
-        system = System(settings, client.node, tmp_path / "reset")
+        system = System(settings, tmp_path / "reset")
         try:
             system.start()
             # another layout and seed first, so the reset has a moved robot and a placed cup to undo

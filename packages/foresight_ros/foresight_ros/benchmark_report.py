@@ -284,7 +284,12 @@ def ablation_table(ablations: Mapping[str, Any]) -> list[str]:
         f"({_layouts(first.get(WITHOUT, {}).get('layout_seeds', []))}, seeds "
         f"{_seed_range(first.get(WITHOUT, {}).get('seeds', []))}) on a fresh node set; everything not named in "
         "the row is as in the first row. 95 % bootstrap intervals."
-        + (f" {note}" if (note := ablations.get("note")) else ""),
+        + (f" {note}" if (note := ablations.get("note")) else "")
+        + (
+            f" **Incomplete:** {len(variants)} of {ablations.get('planned_variants', '?')} variants finished."
+            if ablations.get("complete") is False
+            else ""
+        ),
         "",
         *table(header, rows),
         "",

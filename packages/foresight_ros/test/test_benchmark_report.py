@@ -488,3 +488,6 @@ def test_ablation_table_has_a_row_per_variant_and_checks_the_unaffected_mode() -
     page = results_markdown(reference, "results.png", ablations)
     assert "## Ablations" in page and "`scripts/benchmark --ablations` at abc1234" in page
     assert "## Ablations" in results_markdown(None, None, ablations)
+    assert "Incomplete" not in page
+    partial = {**ablations, "complete": False, "planned_variants": 5}
+    assert "**Incomplete:** 3 of 5 variants finished." in "\n".join(ablation_table(partial))

@@ -27,8 +27,7 @@ import shlex
 import subprocess
 import sys
 import time
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, replace
 from datetime import datetime
 from pathlib import Path
@@ -42,7 +41,6 @@ from ..benchmark_plot import plot_comparison
 from ..benchmark_report import results_markdown
 from ..benchmark_tables import markdown_tables
 from ..goals import MAX_PROJECTION_RUNS
-from .action_client import spinning_node
 from .benchmark_runs import (
     NodeSetError,
     Restart,
@@ -358,15 +356,9 @@ class _Job:
     run_dir: Path
 
 
-@contextmanager
-def _client_node() -> Iterator[Any]:
-    with spinning_node("benchmark") as node:
-        yield node
-
-
-def _run_variant(job: _Job, node: Any, started: float) -> tuple[list[ScenarioRun], System]:
+def _run_variant(job: _Job, started: float) -> tuple[list[ScenarioRun], System]:
     """Every (layout, seed) pair of ``job`` in each mode, interleaved, on one node set."""
-    system = System(job.settings, node, job.run_dir)
+    system = System(job.settings, job.run_dir)
     results: list[ScenarioRun] = []
     n = len(job.specs)
     try:
@@ -462,6 +454,35 @@ def _write_reports(
     return md, png
 
 
+def _write_ablations(
+    args: argparse.Namespace, documents: list[tuple[Variant, dict[str, Any]]], planned: int, info: dict[str, Any]
+) -> Path:
+    """Write the ablations' JSON (the variants done so far) and results.md with the headline's JSON."""
+    ablations = {
+        **info,
+        "machine": machine_info(),
+        "note": ABLATION_NOTE if args.runs < HEADLINE_RUNS else "",
+        "complete": len(documents) == planned,
+        "planned_variants": planned,
+        "variants": [
+            {
+                "name": v.name,
+                "title": v.title,
+                "reality": v.reality,
+                "candidate_order": v.candidate_order,
+                "reach_margin_m": d["protocol"]["reach_margin_m"],
+                "document": d,
+            }
+            for v, d in documents
+        ],
+    }
+    args.ablations_json.parent.mkdir(parents=True, exist_ok=True)
+    args.ablations_json.write_text(json.dumps(ablations, indent=2) + "\n")
+    headline = _read_json(args.json)
+    md, _ = _write_reports(reaggregate(headline) if headline else None, None, args.output_dir, ablations)
+    return md
+
+
 def _from_json(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     try:
         doc = json.loads(args.from_json.read_text())
@@ -536,55 +557,37 @@ def main(argv: Sequence[str] | None = None) -> int:
     documents: list[tuple[Variant, dict[str, Any]]] = []
     any_error = False
     try:
-        with _client_node() as node:
-            for variant in variants:
-                settings = RunSettings(plan, args.workers, args.projection_runs, args.timeout, args.record, variant)
-                job = _Job(settings, specs, modes, args.retries, say, run_dir / variant.name)
-                if args.ablations:
-                    print(f"benchmark: variant {variant.title}", flush=True)
-                variant_started = time.monotonic()
-                results, system = _run_variant(job, node, started)
-                any_error |= any(r.error for r in results)
-                doc = _document(
-                    results,
-                    job,
-                    system,
-                    args,
-                    time.monotonic() - variant_started,
-                    command=command,
-                    date=date,
-                    commit=commit,
-                )
-                documents.append((variant, doc))
+        for variant in variants:
+            settings = RunSettings(plan, args.workers, args.projection_runs, args.timeout, args.record, variant)
+            job = _Job(settings, specs, modes, args.retries, say, run_dir / variant.name)
+            if args.ablations:
+                print(f"benchmark: variant {variant.title}", flush=True)
+            variant_started = time.monotonic()
+            results, system = _run_variant(job, started)
+            any_error |= any(r.error for r in results)
+            doc = _document(
+                results,
+                job,
+                system,
+                args,
+                time.monotonic() - variant_started,
+                command=command,
+                date=date,
+                commit=commit,
+            )
+            documents.append((variant, doc))
+            if args.ablations:  # after each variant, so an interruption keeps the finished ones
+                info = {"command": command, "date": date, "commit": commit, "wall_time_s": time.monotonic() - started}
+                _write_ablations(args, documents, len(variants), info)
     except KeyboardInterrupt:
-        print(f"\nbenchmark: interrupted after {time.monotonic() - started:.0f} s; nodes stopped, nothing written")
+        kept = f"; the finished variants are in {args.ablations_json}" if args.ablations and documents else ""
+        print(f"\nbenchmark: interrupted after {time.monotonic() - started:.0f} s; nodes stopped{kept}")
         return 130
     wall = time.monotonic() - started
     commit = _commits(commit, _git_commit(root))
     if args.ablations:
-        ablations = {
-            "command": command,
-            "date": date,
-            "commit": commit,
-            "wall_time_s": wall,
-            "machine": machine_info(),
-            "note": ABLATION_NOTE if args.runs < HEADLINE_RUNS else "",
-            "variants": [
-                {
-                    "name": v.name,
-                    "title": v.title,
-                    "reality": v.reality,
-                    "candidate_order": v.candidate_order,
-                    "reach_margin_m": d["protocol"]["reach_margin_m"],
-                    "document": d,
-                }
-                for v, d in documents
-            ],
-        }
-        args.ablations_json.parent.mkdir(parents=True, exist_ok=True)
-        args.ablations_json.write_text(json.dumps(ablations, indent=2) + "\n")
-        headline = _read_json(args.json)
-        md, _ = _write_reports(reaggregate(headline) if headline else None, None, args.output_dir, ablations)
+        info = {"command": command, "date": date, "commit": commit, "wall_time_s": wall}
+        md = _write_ablations(args, documents, len(variants), info)
         print(f"benchmark: ablations wall time {wall:.1f} s; wrote {args.ablations_json} and {md}; logs in {run_dir}")
         return 1 if any_error else 0
     doc = {**documents[0][1], "wall_time_s": wall, "commit": commit}

@@ -11,6 +11,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable, Sequence
+from contextlib import ExitStack
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ from foresight_interfaces.srv import Reset
 
 from ..benchmark_figures import WITH, ObjectRow, ScenarioRun
 from ..launcher import NodeSet
-from .action_client import GoalRejected, GoalTimeout, send_goal
+from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
 from .demo import start_system
 
 __all__ = [
@@ -51,6 +52,8 @@ SETTLE = 1.0
 """Seconds to wait after discovery before the first request to a new node set (see send_goal)."""
 
 Say = Callable[[str], None]
+
+_RETIRED_NODES: list[Any] = []
 
 
 @dataclass(frozen=True)
@@ -149,19 +152,24 @@ class Restart:
 
 @dataclass
 class System:
-    """One node set serving every scenario run of a benchmark; restarted only after a system error."""
+    """One node set serving every scenario run of a benchmark; restarted only after a system error.
+
+    Each node set gets its own client node: in one 20-minute ablation run a client node that had
+    served four node sets stopped getting answers to its goals from a healthy fifth one.
+    """
 
     settings: RunSettings
-    node: Any
-    """The benchmark's client node (spun by another thread)."""
     log_dir: Path
     nodes: NodeSet | None = None
+    node: Any = None
+    """The client node of the current node set (spun by another thread)."""
     startup_wall: list[float] = field(default_factory=list)
     restarts: list[Restart] = field(default_factory=list)
     _clients: dict[str, Any] = field(default_factory=dict)
+    _client_node: ExitStack = field(default_factory=ExitStack)
 
     def start(self) -> None:
-        """Start a fresh node set and wait until it answers."""
+        """Start a fresh node set and a client node, and wait until the node set answers."""
         started = time.monotonic()
         variant = self.settings.variant
         nodes = self.nodes = NodeSet(self.log_dir / f"nodes-{len(self.startup_wall) + 1}")
@@ -177,6 +185,10 @@ class System:
             candidate_order=variant.candidate_order,
             reach_margin=variant.reach_margin,
         )
+        self.node = self._client_node.enter_context(spinning_node("benchmark"))
+        # send_goal keeps one action client per id(node): an old node must not die and free its id
+        _RETIRED_NODES.append(self.node)
+        self._clients = {}
         try:
             self._wait_ready()
         finally:
@@ -186,12 +198,10 @@ class System:
         from rclpy.action import ActionClient
 
         end = time.monotonic() + READY_TIMEOUT
+        # never destroyed: destroying a client while the node spins can break the executor
         probe = ActionClient(self.node, SetTable, "/executive/set_table")
-        try:
-            if not probe.wait_for_server(timeout_sec=READY_TIMEOUT):
-                raise NodeSetError(f"the executive's action server did not come up in {READY_TIMEOUT:.0f} s")
-        finally:
-            probe.destroy()
+        if not probe.wait_for_server(timeout_sec=READY_TIMEOUT):
+            raise NodeSetError(f"the executive's action server did not come up in {READY_TIMEOUT:.0f} s")
         for name in RESET_SERVICES:
             if not self._client(name).wait_for_service(timeout_sec=max(0.1, end - time.monotonic())):
                 raise NodeSetError(f"no service {name} after {READY_TIMEOUT:.0f} s")
@@ -203,10 +213,12 @@ class System:
         return self._clients[name]
 
     def stop(self) -> None:
-        """Stop the node set (if any)."""
+        """Stop the node set and its client node (if any)."""
         if self.nodes is not None:
             self.nodes.stop()
             self.nodes = None
+        self._client_node.close()
+        self.node = None
 
     def restart(self, reason: str, mode: str, spec: RunSpec) -> None:
         """Stop and start the node set; the restart is reported with ``reason``."""
