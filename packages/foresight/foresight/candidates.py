@@ -56,6 +56,7 @@ class Candidate:
 
     index: int
     nominal_run: int
+    """Run index of the nominal run that proposed it."""
     nominal_cost: float
     parameters: dict[str, Any]
     samples: list[SampleResult] = field(default_factory=list)

@@ -19,7 +19,7 @@ from __future__ import annotations
 import contextvars
 import time
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 from typing import Any, Protocol, TypeVar, runtime_checkable
@@ -307,7 +307,7 @@ class ProjectionOutcome:
         return {
             "parameters": list(self.parameters),
             "runs": [r.to_data() for r in self.records],
-            "chosen-run": self.chosen_run,
+            "chosen-run": None if self.chosen_run is None else self.records[self.chosen_run].run_index,
             "chosen-parameters": to_plain(self.chosen_parameters),
             "projection-time": self.projection_time,
             "inference-time": self.inference_time,
@@ -315,6 +315,10 @@ class ProjectionOutcome:
             **({"unavailable": self.unavailable} if self.unavailable else {}),
             **extra,
         }
+
+
+_RunResult = tuple[TaskTree, str, "PlanFailure | None", float, str]
+"""One run's tree, root path, failure, wall time, and why it could not be made."""
 
 
 @dataclass(frozen=True)
@@ -414,32 +418,69 @@ class _Projector:
     next_index: int = 0
     """Run indices continue over re-projections, so every run of the segment has its own tree id."""
 
-    def _run_all(
-        self, specs: Sequence[_RunSpec], belief: BeliefState
-    ) -> list[tuple[TaskTree, str, PlanFailure | None, float, str]]:
-        def run(spec: _RunSpec) -> tuple[TaskTree, str, PlanFailure | None, float, str]:
-            # A fresh contextvars.Context per run: runs never see each other's task or context.
-            return contextvars.Context().run(
-                _project_once,
-                self.ctx,
-                projection=self.projection,
-                spec=spec,
-                belief=belief,
-                body=self.body,
-                segment=self.segment,
-                root_name=self.root_name,
-                root_description=self.root_description,
-            )
+    def _run_one(self, spec: _RunSpec, belief: BeliefState) -> _RunResult:
+        # A fresh contextvars.Context per run: runs never see each other's task or context.
+        return contextvars.Context().run(
+            _project_once,
+            self.ctx,
+            projection=self.projection,
+            spec=spec,
+            belief=belief,
+            body=self.body,
+            segment=self.segment,
+            root_name=self.root_name,
+            root_description=self.root_description,
+        )
 
-        workers = max(1, min(int(self.projection.workers), len(specs)))
+    def _run_pipelined(
+        self, nominal: Sequence[_RunSpec], belief: BeliefState, start: Pose, number: int, base_seed: int
+    ) -> tuple[list[ProjectionRecord], dict[tuple[int, int], ProjectionRecord]]:
+        """The nominal runs, and each successful one's drawn samples as soon as it succeeded.
+
+        No barrier between the two phases: a worker that finished a nominal run takes the samples
+        of a candidate while slower nominal runs go on. Every run's index and seeds depend only
+        on its place in the K × M grid, so the outcome is the same whatever the order of completion.
+        """
+        first, drawn = nominal[0].run_index, self.samples - 1
+
+        def samples_of(k: int, record: ProjectionRecord) -> list[tuple[int, int, _RunSpec]]:
+            if drawn <= 0 or record.cost is None:
+                return []
+            params = {p: record.parameters[p] for p in self.parameters if p in record.parameters}
+            specs = []
+            for j in range(1, self.samples):
+                index = first + len(nominal) + k * drawn + j - 1
+                specs.append((k, j, _RunSpec(index, base_seed + index - first, sample_seed(base_seed, j), params)))
+            return specs
+
+        records: dict[int, ProjectionRecord] = {}
+        sampled: dict[tuple[int, int], ProjectionRecord] = {}
+        workers = max(1, min(int(self.projection.workers), len(nominal) * self.samples))
         if workers == 1:
-            return [run(s) for s in specs]
+            for k, spec in enumerate(nominal):
+                records[k] = self._record(self._run_one(spec, belief), spec, start, number)
+            for k in range(len(nominal)):
+                for _, j, spec in samples_of(k, records[k]):
+                    sampled[(k, j)] = self._record(self._run_one(spec, belief), spec, start, number)
+            return [records[k] for k in range(len(nominal))], sampled
         with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="projection") as pool:
-            return list(pool.map(run, specs))
+            pending: dict[Future[_RunResult], tuple[int, int, _RunSpec]] = {
+                pool.submit(self._run_one, spec, belief): (k, 0, spec) for k, spec in enumerate(nominal)
+            }
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    k, j, spec = pending.pop(future)
+                    record = self._record(future.result(), spec, start, number)
+                    if j:
+                        sampled[(k, j)] = record
+                        continue
+                    records[k] = record
+                    for item in samples_of(k, record):
+                        pending[pool.submit(self._run_one, item[2], belief)] = item
+        return [records[k] for k in range(len(nominal))], sampled
 
-    def _record(
-        self, result: tuple[TaskTree, str, PlanFailure | None, float, str], spec: _RunSpec, start: Pose, number: int
-    ) -> ProjectionRecord:
+    def _record(self, result: _RunResult, spec: _RunSpec, start: Pose, number: int) -> ProjectionRecord:
         tree, root_path, failure, duration, unavailable = result
         if unavailable:
             return ProjectionRecord(
@@ -478,15 +519,14 @@ class _Projector:
             t0 = time.perf_counter()
             first = self.next_index
             nominal = [_RunSpec(first + i, base_seed + i) for i in range(self.runs)]
-            self.next_index += self.runs
-            results = self._run_all(nominal, belief)
-            outcome.records = [self._record(r, s, start, number) for s, r in zip(nominal, results, strict=True)]
+            self.next_index += self.runs * self.samples
+            outcome.records, sampled = self._run_pipelined(nominal, belief, start, number, base_seed)
             best: float | None = None
             for k, record in enumerate(outcome.records):
                 if record.cost is not None and (best is None or record.cost < best):
                     best, outcome.chosen_run = record.cost, k
             if self.samples > 1:
-                self._project_candidates(outcome, belief, base_seed, start, number)
+                self._choose_candidate(outcome, sampled)
             t1 = time.perf_counter()
             if all(r.outcome == UNAVAILABLE for r in outcome.records):
                 outcome.unavailable = outcome.records[0].note if outcome.records else ""
@@ -499,42 +539,34 @@ class _Projector:
         ctx.projection_log.append(outcome)
         return outcome
 
-    def _project_candidates(
-        self, outcome: ProjectionOutcome, belief: BeliefState, base_seed: int, start: Pose, number: int
+    def _choose_candidate(
+        self, outcome: ProjectionOutcome, sampled: Mapping[tuple[int, int], ProjectionRecord]
     ) -> None:
-        """K candidates × (M − 1) drawn beliefs as hard bindings; ``outcome.chosen_run`` by the rule."""
-        for k, record in enumerate(outcome.records):
+        """Every successful nominal run is a candidate, scored on its samples; ``outcome.chosen_run`` by the rule.
+
+        A drawn sample's cost is its run's, or — for a body that projects only the part of the
+        segment a sample can change (see :class:`HardBindings`) — the candidate's nominal cost.
+        """
+        nominal = list(outcome.records)
+        for k, record in enumerate(nominal):
             if record.cost is None:
                 continue
             params = {p: record.parameters[p] for p in self.parameters if p in record.parameters}
-            if any(c.parameters == params for c in outcome.candidates):
-                continue
-            candidate = Candidate(len(outcome.candidates), k, record.cost, params)
+            candidate = Candidate(len(outcome.candidates), record.run_index, record.cost, params)
             candidate.samples.append(SampleResult(0, record.run_index, True, record.cost))
-            outcome.candidates.append(candidate)
-        specs: list[tuple[Candidate, int, _RunSpec]] = []
-        for candidate in outcome.candidates:
             for j in range(1, self.samples):
-                index = self.next_index
-                self.next_index += 1
-                spec = _RunSpec(
-                    index,
-                    base_seed + (index - outcome.records[0].run_index),
-                    sample_seed(base_seed, j),
-                    candidate.parameters,
-                )
-                specs.append((candidate, j, spec))
-        results = self._run_all([s for _, _, s in specs], belief)
-        for (candidate, j, spec), result in zip(specs, results, strict=True):
-            record = self._record(result, spec, start, number)
-            record.candidate, record.sample = candidate.index, j
-            outcome.records.append(record)
-            if record.outcome != UNAVAILABLE:
-                ok = record.outcome == "succeeded"
-                candidate.samples.append(SampleResult(j, spec.run_index, ok, record.cost, record.failure))
+                run = sampled[(k, j)]
+                run.candidate, run.sample = candidate.index, j
+                outcome.records.append(run)
+                if run.outcome == UNAVAILABLE:
+                    continue
+                ok = run.outcome == "succeeded"
+                cost = run.cost if run.cost is not None else (record.cost if ok else None)
+                candidate.samples.append(SampleResult(j, run.run_index, ok, cost, run.failure))
+            outcome.candidates.append(candidate)
         chosen = choose_candidate(outcome.candidates, self.rule)
         if chosen is not None:
-            outcome.chosen_run = chosen.nominal_run
+            outcome.chosen_run = next(k for k, r in enumerate(nominal) if r.run_index == chosen.nominal_run)
 
 
 def with_projected_task_tree(

@@ -21,6 +21,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 
 from .belief import ARMS, BeliefState
+from .belief_sampling import diagonal_covariance
 from .context import BeliefHolder, PlanContext
 from .failures import (
     GripperClosedCompletely,
@@ -202,7 +203,8 @@ class FakeProcessModules:
                 continue
             sigma = self.perception_noise
             seen = pose.translated(self._rng.gauss(0, sigma), self._rng.gauss(0, sigma)) if sigma > 0 else pose
-            found.append(Detection(name, otype, seen))
+            covariance = diagonal_covariance(x=sigma, y=sigma) if sigma > 0 else ()
+            found.append(Detection(name, otype, seen, covariance))
         if not found:
             raise PerceptionObjectNotFound(f"no {object_type or 'object'} in view")
         return found

@@ -104,8 +104,11 @@ def test_robust_picks_the_grasp_that_survives_the_belief_and_best_run_the_cheape
         # Every candidate is recorded with its per-sample outcomes and costs on the projecting task.
         recorded = ctx.tree.get("outer/projecting").parameters
         assert recorded["rule"] in {"robust", "best-run"} and recorded["belief-samples"] == samples
-        assert [len(c["samples"]) for c in recorded["candidates"]] == [samples, samples]
-        assert {r["candidate"] for r in recorded["runs"] if "candidate" in r} == {0, 1}
+        assert [len(c["samples"]) for c in recorded["candidates"]] == [samples] * 4  # every nominal run
+        assert {r["candidate"] for r in recorded["runs"] if "candidate" in r} == {0, 1, 2, 3}
+        # The drawn samples are the same worlds for every candidate: both A candidates fail alike.
+        a_runs = [c for c in outcome.candidates if c.parameters["grasp"] == "A"]
+        assert len(a_runs) == 2 and len({tuple(s.succeeded for s in c.samples) for c in a_runs}) == 1
     # The same seed gives the same samples: both rules saw the same outcomes, sample by sample.
     outcomes = [
         [[(s.sample, s.succeeded) for s in c.samples] for c in ctx.projection_log[-1].candidates]
@@ -202,9 +205,10 @@ def test_reprojection_after_a_failed_prediction_is_recorded_and_used() -> None:
     # the re-projection, then at the new base.
     assert len(list(action_subtask(ctx.tree, "transporting/fetching", "detecting"))) == 4
     detections = [n.path for n, _ in action_subtask(ctx.tree, "transporting/fetching", "detecting")]
-    assert ctx.tree.get("transporting/fetching").children.index(again) > [
-        ctx.tree.get("transporting/fetching").children.index(ctx.tree.get(p)) for p in detections
-    ][2]
+    assert (
+        ctx.tree.get("transporting/fetching").children.index(again)
+        > [ctx.tree.get("transporting/fetching").children.index(ctx.tree.get(p)) for p in detections][2]
+    )
 
 
 def test_no_reprojection_by_default_and_none_when_the_prediction_holds() -> None:

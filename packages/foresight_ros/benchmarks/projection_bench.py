@@ -3,6 +3,7 @@
 Run from the repository root (after ``source scripts/env.sh``)::
 
     python packages/foresight_ros/benchmarks/projection_bench.py [--runs 8] [--rounds 2] [--workers 1 2]
+        [--samples M --rule robust]   # robust projection: K = runs candidates x M belief samples
 
 For each worker count it starts the whole system (reality stand-in, perception, W workers,
 executive) and transports every breakfast object ``rounds`` times with ``runs`` projection
@@ -11,7 +12,8 @@ runs each, then prints, side by side: the per-run wall time as the executive see
 difference (messaging: request, response with the whole tree, rebuilding it) and the
 throughput (projected runs per second of projection time). Before that it times the
 same runs in this process without ROS (the workers' :class:`ProjectionWorker`): the share
-that is geometry and plan, not messaging.
+that is geometry and plan, not messaging. A second table gives the projection time per object
+(all K x M runs of one transport, as the executive waits for them): median and p90.
 """
 
 from __future__ import annotations
@@ -50,6 +52,8 @@ class Sample:
     worker: list[float] = field(default_factory=list)
     projection_time: float = 0.0
     runs: int = 0
+    per_object: list[float] = field(default_factory=list)
+    """Projection wall time of each transported object (every run of its projection), seconds."""
 
 
 def _p90(values: list[float]) -> float:
@@ -70,7 +74,7 @@ class _TimedWorker(ProjectionWorker):
         return result
 
 
-def in_process(scenario: str, runs: int, rounds: int, seed: int) -> Sample:
+def in_process(scenario: str, runs: int, rounds: int, seed: int, *, rule: str = "best-run", samples: int = 1) -> Sample:
     """Project every object ``rounds`` times in this process (reality stand-in in-process too)."""
     sample = Sample()
     for r in range(rounds):
@@ -84,9 +88,12 @@ def in_process(scenario: str, runs: int, rounds: int, seed: int) -> Sample:
             seed=seed + r,
             projection=projection,
             projection_runs=runs,
+            projection_rule=rule,
+            belief_samples=samples,
         )
         for obj in OBJECTS:
             result = transport(ctx, obj, target_location="table")
+            sample.per_object.append(result.projection_time)
             sample.projection_time += result.projection_time
             sample.runs += len(result.runs)
         sample.wall += projection.times
@@ -94,7 +101,9 @@ def in_process(scenario: str, runs: int, rounds: int, seed: int) -> Sample:
     return sample
 
 
-def over_ros(workers: int, runs: int, rounds: int, seed: int, log_root: Path) -> Sample:
+def over_ros(
+    workers: int, runs: int, rounds: int, seed: int, log_root: Path, *, rule: str = "best-run", samples: int = 1
+) -> Sample:
     """Start the system with ``workers`` workers and transport every object ``rounds`` times."""
     sample = Sample()
     for r in range(rounds):
@@ -104,7 +113,9 @@ def over_ros(workers: int, runs: int, rounds: int, seed: int, log_root: Path) ->
             with spinning_node(f"projection_bench_{workers}_{r}") as node:
                 for obj in OBJECTS:
                     goal = Transport.Goal(object_type=obj, target_location="table", projection_runs=runs)
+                    goal.projection_rule, goal.belief_samples = rule, samples
                     result = send_goal(node, Transport, "/executive/transport", goal, timeout=300, server_timeout=60)
+                    sample.per_object.append(result.projection_time)
                     sample.projection_time += result.projection_time
                     sample.runs += len(result.projection)
                     sample.wall += [p.wall_time for p in result.projection]
@@ -119,15 +130,27 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=2, help="set-table rounds per configuration (fresh system)")
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="worker counts to compare")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--samples", type=int, default=1, help="belief samples per candidate (M); 1 = the paper")
+    parser.add_argument("--rule", choices=("best-run", "robust"), default="best-run", help="projection rule")
+    parser.add_argument("--skip-in-process", action="store_true", help="only the ROS configurations")
     args = parser.parse_args()
     os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
-    print(f"projection: {args.runs} runs x {len(OBJECTS)} objects x {args.rounds} rounds, cpus {os.cpu_count()}")
-    results: dict[str, Sample] = {"in-process": in_process("breakfast", args.runs, args.rounds, args.seed)}
-    print("  in-process done", flush=True)
+    print(
+        f"projection: {args.runs} runs x {args.samples} samples ({args.rule}) x {len(OBJECTS)} objects"
+        f" x {args.rounds} rounds, cpus {os.cpu_count()}"
+    )
+    results: dict[str, Sample] = {}
+    if not args.skip_in_process:
+        results["in-process"] = in_process(
+            "breakfast", args.runs, args.rounds, args.seed, rule=args.rule, samples=args.samples
+        )
+        print("  in-process done", flush=True)
     with tempfile.TemporaryDirectory(prefix="projection-bench-") as logs:
         for w in args.workers:
             name = f"ROS, {w} worker{'s' if w > 1 else ''}"
-            results[name] = over_ros(w, args.runs, args.rounds, args.seed, Path(logs))
+            results[name] = over_ros(
+                w, args.runs, args.rounds, args.seed, Path(logs), rule=args.rule, samples=args.samples
+            )
             print(f"  {w} worker(s) done", flush=True)
     print()
     print(
@@ -145,6 +168,15 @@ def main() -> None:
         print(
             f"| {name} | {s.runs} | {statistics.median(s.wall):.3f} | {_p90(s.wall):.3f} "
             f"| {statistics.median(s.worker):.3f} | {messaging:.3f} | {throughput:.1f} | {ratio} |"
+        )
+
+    print()
+    print("| configuration | objects | projection time per object, median (s) | p90 (s) | runs per object |")
+    print("|---|---|---|---|---|")
+    for name, s in results.items():
+        print(
+            f"| {name} | {len(s.per_object)} | {statistics.median(s.per_object):.3f} | {_p90(s.per_object):.3f} "
+            f"| {s.runs / len(s.per_object):.1f} |"
         )
 
 

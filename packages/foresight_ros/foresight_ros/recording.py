@@ -575,6 +575,12 @@ class ProjectionRow:
     """Fetch-and-deliver parameters found by introspection over the run's rebuilt tree."""
     recorded: bool
     """Whether the run's own tree is in the file."""
+    candidate: int = -1
+    """Robust projection: the candidate this run projected on a belief sample (-1: a nominal run)."""
+    sample: int = -1
+    """... and on which drawn belief sample (-1: the nominal belief)."""
+    projection: int = 0
+    """0 for the first projection of the segment, n for its n-th re-projection."""
 
     def to_data(self) -> dict[str, Any]:
         """Plain data (parameters as their short text)."""
@@ -591,6 +597,9 @@ class ProjectionRow:
             "chosen": self.chosen,
             "parameters": {k: format_value(v) for k, v in self.parameters.items()},
             "recorded": self.recorded,
+            "candidate": self.candidate,
+            "sample": self.sample,
+            "projection": self.projection,
         }
 
 
@@ -636,6 +645,9 @@ def _run_row(real_id: str, node: TaskNode, r: Any, trees: Mapping[str, TaskTree]
         chosen=chosen is not None and run == _run_int(chosen, f"{task}: chosen-run"),
         parameters=params,
         recorded=run_tree is not None,
+        candidate=_run_int(r.get("candidate", -1), f"{where}: run {run}: candidate"),
+        sample=_run_int(r.get("sample", -1), f"{where}: run {run}: sample"),
+        projection=_run_int(r.get("projection", 0), f"{where}: run {run}: projection"),
     )
 
 

@@ -78,11 +78,9 @@ def _deliver(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> D
             "robot-location": bound.get("deliver-robot-location"),
         }
     )
-    if isinstance(bound, HardBindings):
-        hard = {"target": action.get("target"), **action_properties(prefer)}
-        delivered: Designator = perform(an_action(type="delivering", object=obj, **hard))
-        return delivered
-    delivered = perform(an_action(type="delivering", object=obj, target=action.get("target"), prefer=prefer))
+    delivered: Designator = perform(
+        an_action(type="delivering", object=obj, target=action.get("target"), prefer=prefer)
+    )
     return delivered
 
 
@@ -110,6 +108,11 @@ def fetch_and_deliver(arguments: Mapping[str, PlainData]) -> SegmentBody:
 
 def _fetch_and_deliver_body(found: Designator, action: Designator) -> Callable[[Mapping[str, Any]], Designator]:
     def body(bound: Mapping[str, Any]) -> Designator:
+        if isinstance(bound, HardBindings):
+            # A candidate on a drawn belief sample: the sample moves the objects (and the start
+            # pose), i.e. fetching's world; delivering from the bound base to the bound target is
+            # what the candidate's nominal run already projected, so only fetching is projected.
+            return _fetch(found, action, bound)
         if isinstance(bound, ProjectedBindings):
             # A failed projected fetching may re-project (issue 14); delivering then reads the new choice.
             reprojected = bound

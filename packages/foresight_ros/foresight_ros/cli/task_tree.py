@@ -176,7 +176,8 @@ def _cmd_projections(args: argparse.Namespace) -> int:
         print(f"no projection runs{what} in {args.file}")
         return 0
     current = None
-    for row in rows:
+    trees = rec.trees()
+    for index, row in enumerate(rows):
         if (row.real_tree, row.projecting_path) != current:
             current = (row.real_tree, row.projecting_path)
             where = f"{printable(row.real_tree, 80)} {printable(row.projecting_path, 200)}"
@@ -189,9 +190,43 @@ def _cmd_projections(args: argparse.Namespace) -> int:
         missing = "" if row.recorded else "  (tree not recorded)"
         tree_id = printable(row.tree_id, 80)
         print(f"  {row.run:3d}  {tree_id:24s} {outcome:22s} {cost:>7s}  {mark:6s}  {failures}{missing}")
+        if row.candidate >= 0:
+            print(f"         {'candidate, belief sample':24s} {row.candidate}, {row.sample}")
         for key, value in row.parameters.items():
             print(f"         {printable(str(key), 60):24s} {printable(format_value(value), 200)}")
+        following = rows[index + 1] if index + 1 < len(rows) else None
+        if following is None or (following.real_tree, following.projecting_path) != current:
+            _print_candidates(trees[row.real_tree].get(row.projecting_path).parameters)
     return 0
+
+
+def _print_candidates(parameters: dict[str, Any]) -> None:
+    """A robust projection's candidates: per-sample outcomes and costs, success rate, expected cost."""
+    candidates = parameters.get("candidates")
+    if not isinstance(candidates, list) or not candidates:
+        return
+    rule = printable(str(parameters.get("rule", "")), 20)
+    samples = printable(str(parameters.get("belief-samples", "")), 10)
+    chosen = parameters.get("chosen-run")
+    print(f"  candidates (rule {rule}, {samples} belief samples each, sample 0 the nominal belief):")
+    for c in candidates:
+        if not isinstance(c, dict) or not isinstance(c.get("samples"), list):
+            continue
+        outcomes = " ".join(
+            f"{s.get('sample')}:{'ok' if s.get('outcome') == 'succeeded' else 'x'}"
+            + (f"({s['cost']:.2f})" if isinstance(s.get("cost"), int | float) else "")
+            for s in c["samples"]
+            if isinstance(s, dict)
+        )
+        rate, cost = c.get("success-rate"), c.get("expected-cost")
+        rate_text = f"{rate:.0%}" if isinstance(rate, int | float) else "?"
+        cost_text = f"{cost:.3f}" if isinstance(cost, int | float) else "?"
+        mark = "  chosen" if chosen is not None and c.get("nominal-run") == chosen else ""
+        print(
+            f"    #{printable(str(c.get('candidate')), 6)} from run {printable(str(c.get('nominal-run')), 6)}: "
+            f"success {rate_text}, expected cost {cost_text}{mark}"
+        )
+        print(f"       {printable(outcomes, 400)}")
 
 
 def _cmd_failures(args: argparse.Namespace) -> int:
