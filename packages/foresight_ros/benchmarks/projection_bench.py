@@ -102,7 +102,15 @@ def in_process(scenario: str, runs: int, rounds: int, seed: int, *, rule: str = 
 
 
 def over_ros(
-    workers: int, runs: int, rounds: int, seed: int, log_root: Path, *, rule: str = "best-run", samples: int = 1
+    workers: int,
+    runs: int,
+    rounds: int,
+    seed: int,
+    log_root: Path,
+    *,
+    rule: str = "best-run",
+    samples: int = 1,
+    reprojections: int = 0,
 ) -> Sample:
     """Start the system with ``workers`` workers and transport every object ``rounds`` times."""
     sample = Sample()
@@ -113,7 +121,7 @@ def over_ros(
             with spinning_node(f"projection_bench_{workers}_{r}") as node:
                 for obj in OBJECTS:
                     goal = Transport.Goal(object_type=obj, target_location="table", projection_runs=runs)
-                    goal.projection_rule, goal.belief_samples = rule, samples
+                    goal.projection_rule, goal.belief_samples, goal.reprojections = rule, samples, reprojections
                     result = send_goal(node, Transport, "/executive/transport", goal, timeout=300, server_timeout=60)
                     sample.per_object.append(result.projection_time)
                     sample.projection_time += result.projection_time
@@ -132,6 +140,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--samples", type=int, default=1, help="belief samples per candidate (M); 1 = the paper")
     parser.add_argument("--rule", choices=("best-run", "robust"), default="best-run", help="projection rule")
+    parser.add_argument("--reprojections", type=int, default=0, help="re-projections per segment (ROS only)")
     parser.add_argument("--skip-in-process", action="store_true", help="only the ROS configurations")
     args = parser.parse_args()
     os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
@@ -149,7 +158,14 @@ def main() -> None:
         for w in args.workers:
             name = f"ROS, {w} worker{'s' if w > 1 else ''}"
             results[name] = over_ros(
-                w, args.runs, args.rounds, args.seed, Path(logs), rule=args.rule, samples=args.samples
+                w,
+                args.runs,
+                args.rounds,
+                args.seed,
+                Path(logs),
+                rule=args.rule,
+                samples=args.samples,
+                reprojections=args.reprojections,
             )
             print(f"  {w} worker(s) done", flush=True)
     print()
