@@ -325,7 +325,9 @@ class Executive:
     ) -> Transport.Result:
         """Run the transport plan for one object; every outcome becomes a result, nothing escapes."""
         runs = self._config.projection_runs if request.projection_runs is None else request.projection_runs
-        progress = _Progress(runs, feedback)
+        samples = self._config.belief_samples if request.belief_samples is None else request.belief_samples
+        # At most K x M runs per projection (fewer when nominal runs fail; more with re-projections).
+        progress = _Progress(runs * samples, feedback)
         remove = tree.add_listener(progress.on_real_event)
         robot_time = self._real.robot_time
         ctx = PlanContext(
@@ -341,7 +343,7 @@ class Executive:
             on_projection_done=progress.on_projection_done,
             candidate_order=self._config.candidate_order,
             projection_rule=request.projection_rule or self._config.projection_rule,
-            belief_samples=self._config.belief_samples if request.belief_samples is None else request.belief_samples,
+            belief_samples=samples,
             reprojections=self._config.reprojections if request.reprojections is None else request.reprojections,
         )
         # A call waiting for a hung backend or worker ends within CANCEL_POLL of a cancel.
