@@ -13,6 +13,7 @@ from dataclasses import asdict
 from typing import Any
 
 from .benchmark_figures import MODE_TITLES, MODES, WITH, WITHOUT, runs_from_document
+from .benchmark_projection_modes import projection_modes_table
 from .benchmark_tables import fmt_interval, fmt_ratio, markdown_tables, num, pct, table
 
 __all__ = [
@@ -311,7 +312,10 @@ def ablation_table(ablations: Mapping[str, Any]) -> list[str]:
 
 
 def results_markdown(
-    doc: Mapping[str, Any] | None, plot_name: str | None, ablations: Mapping[str, Any] | None = None
+    doc: Mapping[str, Any] | None,
+    plot_name: str | None,
+    ablations: Mapping[str, Any] | None = None,
+    projection_modes: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> str:
     """``docs/results.md``: what was run where, the protocol, targets, the plot (a path relative to the
     Markdown file), the tables and, with ``ablations``, the ablation table."""
@@ -367,6 +371,8 @@ def results_markdown(
     if plot_name:
         lines += [f"![Success rate and failures per run, with and without projection]({plot_name})", ""]
     text = "\n".join(lines) + "\n" + markdown_tables(doc)
+    if projection_modes and WITHOUT in doc and WITH in doc:
+        text += "\n" + "\n".join(projection_modes_table(doc, projection_modes)) + "\n"
     if ablations:
         text += "\n" + "\n".join(ablation_table(ablations)) + "\n"
     return text

@@ -491,3 +491,32 @@ def test_ablation_table_has_a_row_per_variant_and_checks_the_unaffected_mode() -
     assert "Incomplete" not in page
     partial = {**ablations, "complete": False, "planned_variants": 5}
     assert "**Incomplete:** 3 of 5 variants finished." in "\n".join(ablation_table(partial))
+
+
+def test_projection_modes_are_paired_with_the_headline_by_layout_and_seed() -> None:
+    from foresight_ros.benchmark_projection_modes import PROJECTION_MODES, projection_modes_table
+
+    def runs(mode: str, failures: list[int], delivered: int = 2) -> list[ScenarioRun]:
+        return [
+            ScenarioRun(
+                mode,
+                i,
+                100 + i,
+                (_row("milk", i < delivered, f, 1.0), _row("cup", True, 0, 1.0)),
+                layout_seed=200 + i,
+            )
+            for i, f in enumerate(failures)
+        ]
+
+    headline = benchmark_document(
+        runs("without_projection", [8, 6, 4]) + runs("with_projection", [4, 3, 2]), ["milk", "cup"], 1.0
+    )
+    # The robust mode ran two of the three pairs, with a quarter of the paper's failures.
+    robust = benchmark_document(runs("with_projection", [1, 0]), ["milk", "cup"], 1.0, commit="abc")
+    lines = projection_modes_table(json.loads(json.dumps(headline)), {"robust": json.loads(json.dumps(robust))})
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
+    robust_row = rows[PROJECTION_MODES["robust"]["title"]]
+    assert "14.0× [8.0×, ∞] (2 pairs)" in robust_row  # (8 + 6) / (1 + 0), resampled pairs
+    assert "7.0× [4.0×, ∞] (2 pairs)" in robust_row  # paper (4 + 3) / robust (1 + 0)
+    assert " 2 |" in robust_row and "abc" in lines[2]
+    assert PROJECTION_MODES["sampling"]["title"] not in rows  # not run: no row

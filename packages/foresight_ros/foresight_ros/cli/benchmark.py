@@ -38,6 +38,7 @@ from foresight_world.scenario import SCENARIO_DIR, ScenarioError, load_scenario,
 
 from ..benchmark_figures import MODE_TITLES, MODES, ScenarioRun, benchmark_document, machine_info, reaggregate
 from ..benchmark_plot import plot_comparison
+from ..benchmark_projection_modes import PROJECTION_MODES
 from ..benchmark_report import results_markdown
 from ..benchmark_tables import markdown_tables
 from ..goals import MAX_PROJECTION_RUNS
@@ -245,6 +246,20 @@ def _parser(root: Path) -> argparse.ArgumentParser:
         "--json", type=Path, default=root / "docs" / "results.json", help="JSON output (default: docs/results.json)"
     )
     parser.add_argument(
+        "--projection",
+        choices=list(PROJECTION_MODES),
+        default="paper",
+        help="projection mode of the runs with projection (default: paper, the headline's); another mode runs "
+        "with projection only over the same pairs and is stored in --projection-modes-json beside the headline",
+    )
+    parser.add_argument(
+        "--projection-modes-json",
+        type=Path,
+        default=root / "docs" / "projection_modes.json",
+        help="the other projection modes' JSON, written by --projection and read for results.md "
+        "(default: docs/projection_modes.json)",
+    )
+    parser.add_argument(
         "--ablations-json",
         type=Path,
         default=root / "docs" / "ablations.json",
@@ -297,6 +312,10 @@ def _check(args: argparse.Namespace) -> list[str]:
         problems.append(f"--layout-seed must be 0..{MAX_SEED - max(args.layouts, 1)} (layout seeds L..L+N-1 are used)")
     if args.reach_margin is not None and not 0.0 <= args.reach_margin <= MAX_REACH_MARGIN:
         problems.append(f"--reach-margin must be 0..{MAX_REACH_MARGIN} m, not {args.reach_margin}")
+    if args.projection != "paper" and args.ablations:
+        problems.append("--ablations varies the headline's design choices; run --projection on its own")
+    if args.projection != "paper" and args.modes == "without":
+        problems.append("--projection selects how the runs with projection project; --modes without has none")
     if args.ablations and args.modes != "both":
         problems.append("--ablations runs both modes; leave out --modes")
     if args.retries < 0:
@@ -439,7 +458,11 @@ def _reaggregate_ablations(ablations: dict[str, Any]) -> dict[str, Any]:
 
 
 def _write_reports(
-    doc: dict[str, Any] | None, json_path: Path | None, output_dir: Path, ablations: dict[str, Any] | None
+    doc: dict[str, Any] | None,
+    json_path: Path | None,
+    output_dir: Path,
+    ablations: dict[str, Any] | None,
+    modes: dict[str, Any] | None = None,
 ) -> tuple[Path, Path | None]:
     """Write the JSON (unless ``json_path`` is None), ``results.png`` (with a document) and ``results.md``."""
     output_dir.mkdir(parents=True, exist_ok=True)
@@ -450,7 +473,7 @@ def _write_reports(
             json_path.write_text(json.dumps(doc, indent=2) + "\n")
         png = plot_comparison(doc, output_dir / "results.png")
     md = output_dir / "results.md"
-    md.write_text(results_markdown(doc, png.name if png else None, ablations))
+    md.write_text(results_markdown(doc, png.name if png else None, ablations, modes))
     return md, png
 
 
@@ -479,7 +502,8 @@ def _write_ablations(
     args.ablations_json.parent.mkdir(parents=True, exist_ok=True)
     args.ablations_json.write_text(json.dumps(ablations, indent=2) + "\n")
     headline = _read_json(args.json)
-    md, _ = _write_reports(reaggregate(headline) if headline else None, None, args.output_dir, ablations)
+    modes = _read_json(args.projection_modes_json)
+    md, _ = _write_reports(reaggregate(headline) if headline else None, None, args.output_dir, ablations, modes)
     return md
 
 
@@ -497,7 +521,7 @@ def _from_json(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
         ablations = _reaggregate_ablations(ablations) if ablations else None
     except (KeyError, TypeError, ValueError) as error:
         parser.error(f"--ablations-json: {args.ablations_json} is not an ablation result: {error!r}")
-    md, png = _write_reports(doc, args.json, args.output_dir, ablations)
+    md, png = _write_reports(doc, args.json, args.output_dir, ablations, _read_json(args.projection_modes_json))
     print(f"benchmark: wrote {args.json}, {md} and {png} from the rows in {args.from_json}")
     return 0
 
@@ -534,9 +558,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.from_json is not None:
         return _from_json(args, args.parser)
     plan: ScenarioPlan = args.plan
-    modes = MODE_CHOICES[args.modes]
+    # Another projection mode is compared with the headline's runs without projection: run it only.
+    modes = MODE_CHOICES["with" if args.projection != "paper" else args.modes]
     run_dir = args.run_dir or root / "runs" / datetime.now().strftime("benchmark-%Y%m%d-%H%M%S")
-    reference = Variant("reference", "reference", args.reality, args.order, args.reach_margin)
+    reference = Variant("reference", "reference", args.reality, args.order, args.reach_margin, args.projection)
     variants = ablation_variants(reference, _default_margin()) if args.ablations else [reference]
     specs = run_specs(args.runs, args.layouts, args.layout_seed, args.seed)
     command = os.environ.get("FORESIGHT_BENCHMARK_COMMAND") or shlex.join(["benchmark", *arguments])
@@ -591,7 +616,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"benchmark: ablations wall time {wall:.1f} s; wrote {args.ablations_json} and {md}; logs in {run_dir}")
         return 1 if any_error else 0
     doc = {**documents[0][1], "wall_time_s": wall, "commit": commit}
-    md, png = _write_reports(doc, args.json, args.output_dir, _read_json(args.ablations_json))
+    if args.projection != "paper":  # another projection mode: beside the headline, not instead of it
+        stored = _read_json(args.projection_modes_json) or {}
+        stored[args.projection] = doc
+        args.projection_modes_json.parent.mkdir(parents=True, exist_ok=True)
+        args.projection_modes_json.write_text(json.dumps(stored, indent=2) + "\n")
+        headline = _read_json(args.json)
+        md, _ = _write_reports(
+            reaggregate(headline) if headline else None, None, args.output_dir, _read_json(args.ablations_json), stored
+        )
+        print(f"benchmark: wall time {wall:.1f} s; wrote {args.projection_modes_json} and {md}; logs in {run_dir}")
+        return 1 if any_error else 0
+    md, png = _write_reports(
+        doc, args.json, args.output_dir, _read_json(args.ablations_json), _read_json(args.projection_modes_json)
+    )
     print()
     print(markdown_tables(doc))
     print(f"benchmark: wall time {wall:.1f} s; wrote {args.json}, {md}, {png}; logs in {run_dir}")

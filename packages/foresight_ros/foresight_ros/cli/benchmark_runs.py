@@ -20,6 +20,7 @@ from foresight_interfaces.action import SetTable
 from foresight_interfaces.srv import Reset
 
 from ..benchmark_figures import WITH, ObjectRow, ScenarioRun
+from ..benchmark_projection_modes import PROJECTION_MODES
 from ..launcher import NodeSet
 from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
 from .demo import start_system
@@ -93,6 +94,8 @@ class Variant:
     candidate_order: str
     reach_margin: float | None
     """Metres; None = the projection workers' default."""
+    projection: str = "paper"
+    """The projection mode of the runs with projection (a key of ``PROJECTION_MODES``)."""
 
 
 def object_row(result: Any) -> ObjectRow:
@@ -257,7 +260,14 @@ class System:
 
 
 def _set_table(
-    node: Any, plan: ScenarioPlan, runs: int, timeout: float, *, rows: list[ObjectRow], say: Say | None
+    node: Any,
+    plan: ScenarioPlan,
+    runs: int,
+    timeout: float,
+    *,
+    rows: list[ObjectRow],
+    say: Say | None,
+    projection: str = "paper",
 ) -> tuple[str, float]:
     """One SetTable goal; its rows are appended to ``rows``. Returns the message and the executive's wall time."""
     current = [-1]
@@ -271,13 +281,24 @@ def _set_table(
         node,
         SetTable,
         "/executive/set_table",
-        SetTable.Goal(object_types=list(plan.order), projection_runs=runs),
+        _goal(plan, runs, projection),
         timeout=timeout,
         server_timeout=60.0,
         feedback=progress,
     )
     rows.extend(object_row(r) for r in result.objects)
     return str(result.message), float(result.wall_time)
+
+
+def _goal(plan: ScenarioPlan, runs: int, projection: str) -> SetTable.Goal:
+    """The SetTable goal of a run: no projection (``runs`` 0), or ``runs`` runs in the given projection mode."""
+    goal = SetTable.Goal(object_types=list(plan.order), projection_runs=runs)
+    if runs > 0:
+        mode = PROJECTION_MODES[projection]
+        goal.projection_rule = mode["rule"]
+        goal.belief_samples = mode["samples"]
+        goal.reprojections = mode["reproj"]
+    return goal
 
 
 def scenario_run(system: System, mode: str, spec: RunSpec, *, say: Say | None) -> ScenarioRun:
@@ -293,7 +314,15 @@ def scenario_run(system: System, mode: str, spec: RunSpec, *, say: Say | None) -
             raise NodeSetError(f"nodes died before the run: {', '.join(dead)}")
         system.reset(spec, settings.variant.reality)
         reset_wall = time.monotonic() - started
-        message, plan_wall = _set_table(system.node, settings.plan, runs, settings.timeout, rows=rows, say=say)
+        message, plan_wall = _set_table(
+            system.node,
+            settings.plan,
+            runs,
+            settings.timeout,
+            rows=rows,
+            say=say,
+            projection=settings.variant.projection,
+        )
         error = system_error(rows, settings.plan.order, message)
     except (GoalRejected, GoalTimeout, NodeSetError) as failure:
         error = str(failure)
