@@ -223,17 +223,32 @@ def protocol_text(doc: Mapping[str, Any]) -> list[str]:
     return lines
 
 
-def _comparable(doc: Mapping[str, Any], mode: str) -> list[dict[str, Any]]:
-    """A mode's rows without the wall-clock fields (what must repeat exactly for the same pair)."""
-    rows = []
+def _comparable(doc: Mapping[str, Any], mode: str) -> dict[tuple[int, int], list[dict[str, Any]]]:
+    """A mode's object rows per (layout, seed) pair without the wall-clock fields: what must repeat
+    for the same pair (the simulated time to a µs; its float sums differ in the last digits)."""
+    rows = {}
     for run in runs_from_document(doc):
         if run.mode == mode:
-            raw = asdict(run)
-            objects = [
-                {k: v for k, v in o.items() if k not in ("projection_time", "inference_time")} for o in raw["objects"]
+            rows[run.pair] = [
+                {
+                    k: round(v, 6) if k == "execution_time" else v
+                    for k, v in o.items()
+                    if k not in ("projection_time", "inference_time")
+                }
+                for o in asdict(run)["objects"]
             ]
-            rows.append({"pair": run.pair, "objects": objects})
     return rows
+
+
+def _same_rows(a: Mapping[str, Any], b: Mapping[str, Any]) -> tuple[int, int]:
+    """(scenario runs with identical rows, scenario runs of the same pair and mode in both documents)."""
+    same = common = 0
+    for mode in MODES:
+        mine, theirs = _comparable(a, mode), _comparable(b, mode)
+        for pair in mine.keys() & theirs.keys():
+            common += 1
+            same += mine[pair] == theirs[pair]
+    return same, common
 
 
 def ablation_table(ablations: Mapping[str, Any]) -> list[str]:
@@ -375,4 +390,11 @@ def results_markdown(
         text += "\n" + "\n".join(projection_modes_table(doc, projection_modes)) + "\n"
     if ablations:
         text += "\n" + "\n".join(ablation_table(ablations)) + "\n"
+        variants = ablations.get("variants", [])
+        if variants:
+            same, common = _same_rows(doc, variants[0]["document"])
+            text += (
+                f"\nThe ablations' *{variants[0]['title']}* and the headline run above share {common} scenario runs "
+                f"(same layout, seed and mode, on other node sets): {same} of them have identical rows.\n"
+            )
     return text

@@ -482,6 +482,10 @@ def test_ablation_table_has_a_row_per_variant_and_checks_the_unaffected_mode() -
     assert "rows of *reach margin off* without projection are identical to those of *reference*" in text
     assert "the same 4 (layout, seed) pairs" in text
     assert "95 % bootstrap intervals. Fewer pairs than the headline's." in text
+    jitter = [replace(r, objects=(_row("milk", True, 9 if r.mode == "without_projection" else 2, 1.0 + 1e-12),))
+              for r in runs_from_document(no_margin)]  # fmt: skip
+    ablations["variants"][1]["document"] = benchmark_document(jitter, ("milk",), 1.0)
+    assert "are identical to" in "\n".join(ablation_table(ablations))  # the last digits of a float do not count
     changed = [replace(r, objects=(_row("milk", True, 8, 1.0),)) for r in runs_from_document(no_margin)]
     ablations["variants"][1]["document"] = benchmark_document(changed, ("milk",), 1.0)
     assert "are NOT identical to" in "\n".join(ablation_table(ablations))
@@ -489,6 +493,8 @@ def test_ablation_table_has_a_row_per_variant_and_checks_the_unaffected_mode() -
     assert "## Ablations" in page and "`scripts/benchmark --ablations` at abc1234" in page
     assert "## Ablations" in results_markdown(None, None, ablations)
     assert "Incomplete" not in page
+    assert "*reference* and the headline run above share 8 scenario runs (same layout, seed and mode, on other " in page
+    assert "8 of them have identical rows." in page
     partial = {**ablations, "complete": False, "planned_variants": 5}
     assert "**Incomplete:** 3 of 5 variants finished." in "\n".join(ablation_table(partial))
 
