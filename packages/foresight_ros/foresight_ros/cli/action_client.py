@@ -15,8 +15,10 @@ from rclpy.node import Node
 
 __all__ = ["GoalRejected", "GoalTimeout", "send_goal", "spinning_node"]
 
-_ANSWER_WAIT = 3.0
-"""Seconds to wait for a goal response before sending the goal again."""
+_ANSWER_WAIT = 10.0
+"""Seconds to wait for a goal response before sending the goal again. Long enough that a slow
+answer on a loaded machine is not mistaken for a lost request: the resend of a goal that did
+arrive is refused as ``executive-busy`` (seen with 3 s in a benchmark on a loaded machine)."""
 _SETTLE = 0.5
 """Seconds a new client waits after it sees the server, before its first goal."""
 
