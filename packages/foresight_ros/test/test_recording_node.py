@@ -122,9 +122,11 @@ def test_sigint_gives_a_complete_file_with_every_event(
     started = time.perf_counter()
     _publish(real, projected, load)
     joints.publish(JointState(name=["torso_lift_joint"], position=[0.3]))
-    deadline = time.monotonic() + 20
+    # Wait until every event is on disk before SIGINT: a loaded machine (seen once in a full suite
+    # with other sessions' benchmarks) needed more than the 20 s this wait used to allow.
+    deadline = time.monotonic() + 90
     while _record_count(path) < len(load) and time.monotonic() < deadline:
-        time.sleep(0.1)
+        time.sleep(0.25)
     elapsed = time.perf_counter() - started
     out = _stop(proc, signal.SIGINT)
     assert proc.returncode == 0, out
