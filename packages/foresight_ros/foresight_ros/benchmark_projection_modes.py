@@ -13,10 +13,10 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from .benchmark_figures import WITH, WITHOUT, ScenarioRun, runs_from_document
-from .benchmark_stats import bootstrap_mean, paired_ratio
+from .benchmark_stats import Interval, bootstrap_mean, paired_ratio
 from .benchmark_tables import fmt_interval, num, pct, table
 
-__all__ = ["PROJECTION_MODES", "projection_modes_table"]
+__all__ = ["PROJECTION_MODES", "mode_figures", "projection_modes_table"]
 
 PROJECTION_MODES: dict[str, dict[str, Any]] = {
     "paper": {"title": "the paper's projection (4 runs, best run)", "rule": "best-run", "samples": 1, "reproj": 0},
@@ -79,6 +79,23 @@ def _row(
         ratio(paper),
         num(per_object),
     ]
+
+
+def mode_figures(headline: Mapping[str, Any], doc: Mapping[str, Any]) -> dict[str, Interval] | None:
+    """A projection mode's success rate and its paired failure ratios against no projection (``none``)
+    and the paper's projection (``paper``), over the pairs it shares with the headline; None without any."""
+    runs = runs_from_document(headline)
+    base, paper = _by_pair(runs, WITHOUT), _by_pair(runs, WITH)
+    mine = _by_pair(runs_from_document(doc), WITH)
+    common = [p for p in mine if p in base and p in paper]
+    if not common:
+        return None
+    due = len(headline.get("object_order", [])) or 1
+    return {
+        "none": paired_ratio([base[p].failures for p in common], [mine[p].failures for p in common]),
+        "paper": paired_ratio([paper[p].failures for p in common], [mine[p].failures for p in common]),
+        "success": bootstrap_mean([mine[p].delivered / due for p in common]),
+    }
 
 
 def projection_modes_table(headline: Mapping[str, Any], modes: Mapping[str, Mapping[str, Any]]) -> list[str]:

@@ -13,7 +13,8 @@ from dataclasses import asdict
 from typing import Any
 
 from .benchmark_figures import MODE_TITLES, MODES, WITH, WITHOUT, runs_from_document
-from .benchmark_projection_modes import projection_modes_table
+from .benchmark_projection_modes import mode_figures, projection_modes_table
+from .benchmark_stats import Interval
 from .benchmark_tables import fmt_interval, fmt_ratio, markdown_tables, num, pct, table
 
 __all__ = [
@@ -59,8 +60,15 @@ def _status(estimate: float | None, low: float | None, target: float) -> str:
     return "missed"
 
 
-def targets_table(doc: Mapping[str, Any]) -> list[str]:
-    """The targets of DESIGN §8 against the measured figures, each met or missed."""
+def _times_interval(r: Interval) -> str:
+    def t(x: float) -> str:
+        return "∞" if math.isinf(x) else f"{x:.1f}×"
+
+    return f"{t(r.estimate)} [{t(r.low)}, {t(r.high)}]"
+
+
+def targets_table(doc: Mapping[str, Any], projection_modes: Mapping[str, Mapping[str, Any]] | None = None) -> list[str]:
+    """The targets of DESIGN §8 (and issue 14's with a robust run) against the measured figures, each met or missed."""
     off, on = doc[WITHOUT]["total"], doc[WITH]["total"]
     rows = []
     ratio = doc.get("comparison", {}).get("failure_ratio")
@@ -71,13 +79,35 @@ def targets_table(doc: Mapping[str, Any]) -> list[str]:
             _status(ratio["estimate"], ratio["low"], FAILURE_RATIO_TARGET) if ratio else "not measured",
         ]
     )
-    rows.append(
-        [
-            "robust projection ≥ 2× fewer failures than the paper's",
-            "not measured: the paper's figures come from a physical PR2 in another kitchen",
-            "not evaluated",
-        ]
-    )
+    robust = (projection_modes or {}).get("robust")
+    figures = mode_figures(doc, robust) if robust else None
+    if figures is None:
+        rows.append(
+            [
+                "robust projection ≥ 2× fewer failures than the paper's projection",
+                "not measured (`scripts/benchmark --projection robust`)",
+                "not evaluated",
+            ]
+        )
+    else:
+        for label, key, target in (
+            (
+                f"robust projection ≥ {FAILURE_RATIO_TARGET:.0f}× fewer failures per run than none",
+                "none",
+                FAILURE_RATIO_TARGET,
+            ),
+            ("robust projection ≥ 2× fewer failures than the paper's projection", "paper", 2.0),
+        ):
+            r = figures[key]
+            rows.append([label, _times_interval(r), _status(r.estimate, r.low, target)])
+        s = figures["success"]
+        rows.append(
+            [
+                f"success ≥ {pct(SUCCESS_TARGET)} with robust projection",
+                f"{pct(s.estimate)} [{pct(s.low)}, {pct(s.high)}]",
+                _status(s.estimate, s.low, SUCCESS_TARGET),
+            ]
+        )
     success = on.get("intervals", {}).get("success_rate")
     rows.append(
         [
@@ -382,7 +412,7 @@ def results_markdown(
         ]
         lines.append("")
     if WITHOUT in doc and WITH in doc:
-        lines += ["## Results", "", *targets_table(doc), ""]
+        lines += ["## Results", "", *targets_table(doc, projection_modes), ""]
     if plot_name:
         lines += [f"![Success rate and failures per run, with and without projection]({plot_name})", ""]
     text = "\n".join(lines) + "\n" + markdown_tables(doc)
