@@ -341,14 +341,15 @@ def _clock(seconds: float) -> str:
 
 
 def _git_commit(root: Path) -> str:
-    """HEAD of the repository at ``root``, marked when the working tree has changes; "" outside git."""
+    """HEAD of the repository at ``root``, marked when the working tree has changes outside docs/; "" outside git."""
 
     def git(*args: str) -> subprocess.CompletedProcess[str]:
         return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True, timeout=10, check=False)
 
     try:
         head = git("rev-parse", "--short", "HEAD")
-        status = git("status", "--porcelain", "--untracked-files=no")
+        # The benchmark's own outputs (docs/) are not changes of the code that ran.
+        status = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)docs")
     except (OSError, subprocess.TimeoutExpired):
         return ""
     if head.returncode != 0:
