@@ -116,6 +116,14 @@ def projection_modes_table(headline: Mapping[str, Any], modes: Mapping[str, Mapp
     return [
         "## Projection modes side by side (issue 14)",
         "",
+        "Robust projection: each of the K = 4 nominal runs (the paper's) that succeeds proposes a candidate, "
+        "tested with its parameters bound on M − 1 = 3 more beliefs drawn from the belief's uncertainty (object "
+        "poses from their covariance, one axis hypothesis per box, the base from its localization covariance); "
+        "the candidate most likely to succeed wins, ties by expected cost. Re-projection: when the chosen "
+        "parameters fail in reality, fetching re-perceives and projects again from the updated belief (at most "
+        "2 times), each time spending one relocation of the same CRAM counter, so no mode gets more real "
+        "attempts than the baseline.",
+        "",
         "Each projection mode ran the headline's (layout, seed) pairs with projection only, on the same "
         f"reality; ratios are paired over the pairs both ran (95 % bootstrap). Modes run at {', '.join(commits)}.",
         "",

@@ -524,5 +524,5 @@ def test_projection_modes_are_paired_with_the_headline_by_layout_and_seed() -> N
     robust_row = rows[PROJECTION_MODES["robust"]["title"]]
     assert "14.0× [8.0×, ∞] (2 pairs)" in robust_row  # (8 + 6) / (1 + 0), resampled pairs
     assert "7.0× [4.0×, ∞] (2 pairs)" in robust_row  # paper (4 + 3) / robust (1 + 0)
-    assert " 2 |" in robust_row and "abc" in lines[2]
+    assert " 2 |" in robust_row and any("Modes run at abc" in line for line in lines)
     assert PROJECTION_MODES["sampling"]["title"] not in rows  # not run: no row
