@@ -7,16 +7,18 @@ if [ ! -f "$_foresight_root/install/local_setup.bash" ]; then
     echo "foresight: workspace not built; run $_foresight_root/scripts/setup" >&2
     return 1 2>/dev/null || exit 1
 fi
-# The sourced scripts are not `set -u` clean; restore the caller's options afterwards.
-_foresight_opts="$(set +o)"
+# The sourced scripts are not `set -u` clean: lift nounset for them and put it back afterwards.
+# (Not via "$(set +o)": a command substitution does not inherit errexit, so restoring its output
+# switched `set -e` off in the caller, and scripts/test went on after a failing lint.)
+case $- in *u*) _foresight_nounset=1 ;; *) _foresight_nounset=0 ;; esac
 set +u
 # shellcheck disable=SC1091
 source "$_foresight_root/.venv/bin/activate"
 export AMENT_PREFIX_PATH="$_foresight_root/.venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
 # shellcheck disable=SC1091
 source "$_foresight_root/install/local_setup.bash"
-eval "$_foresight_opts"
-unset _foresight_opts
+if [ "$_foresight_nounset" = 1 ]; then set -u; fi
+unset _foresight_nounset
 # DDS stays on this machine: every socket bound to loopback by the shipped Fast DDS profile
 # (a discovery range of LOCALHOST alone still binds 0.0.0.0, and the profile needs it unset).
 # FORESIGHT_DDS=network instead: discovery over the subnet, for projection workers on other hosts.

@@ -46,7 +46,7 @@ PlanFunction = Callable[[Designator], Any]
 
 _CONTEXT: ContextVar[PlanContext | None] = ContextVar("foresight_plan_context", default=None)
 _TASK: ContextVar[TaskNode | None] = ContextVar("foresight_current_task", default=None)
-_REPLAN: ContextVar[tuple[Callable[[], Designator | None], Callable[[], bool]] | None] = ContextVar(
+_REPLAN: ContextVar[tuple[Callable[[Designator | None], Designator | None], Callable[[], bool]] | None] = ContextVar(
     "foresight_replan", default=None
 )
 
@@ -73,7 +73,9 @@ def current_task() -> TaskNode | None:
 
 
 @contextmanager
-def replanning(replan_fn: Callable[[], Designator | None], available: Callable[[], bool]) -> Iterator[None]:
+def replanning(
+    replan_fn: Callable[[Designator | None], Designator | None], available: Callable[[], bool]
+) -> Iterator[None]:
     """Within this block, :func:`replan` asks ``replan_fn`` for new soft constraints.
 
     Set by a plan that can think again (transporting around fetching: a re-projection after a
@@ -86,10 +88,13 @@ def replanning(replan_fn: Callable[[], Designator | None], available: Callable[[
         _REPLAN.reset(token)
 
 
-def replan() -> Designator | None:
-    """New soft constraints (a ``prefer`` description) from the enclosing :func:`replanning`, or None."""
+def replan(obj: Designator | None = None) -> Designator | None:
+    """New soft constraints (a ``prefer`` description) from the enclosing :func:`replanning`, or None.
+
+    ``obj``: the object as just perceived again, for the new thinking to start from.
+    """
     hook = _REPLAN.get()
-    return None if hook is None or not hook[1]() else hook[0]()
+    return None if hook is None or not hook[1]() else hook[0](obj)
 
 
 def can_replan() -> bool:

@@ -90,10 +90,18 @@ class ProjectedBindings(dict[str, Any]):
         self.remaining = budget if projector is not None else 0
         self.reprojections = 0
 
-    def reproject(self) -> bool:
-        """Project again from the current belief; True (and these bindings replaced) when a run succeeded."""
+    def reproject(self, body: Callable[[Mapping[str, Any]], Any] | None = None, segment: Segment | None = None) -> bool:
+        """Project again from the current belief; True (and these bindings replaced) when a run succeeded.
+
+        ``body``/``segment`` replace the projected ones from now on (e.g. built around the object
+        as it was just perceived again).
+        """
         if self._projector is None or self.remaining <= 0:
             return False
+        if body is not None:
+            self._projector.body = body
+        if segment is not None:
+            self._projector.segment = segment
         self.remaining -= 1
         self.reprojections += 1
         outcome = self._projector.project(self.reprojections)

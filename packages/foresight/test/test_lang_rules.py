@@ -125,7 +125,7 @@ def test_a_preferred_value_refines_the_hard_one_until_relaxed(fake, cup) -> None
     from foresight.designators import a_location
     from foresight.plans.delivering import RELAXATION
 
-    ctx, pm = fake
+    _, pm = fake
     pose = Pose.from_xy_yaw(-1.2, 0.1, 0.0, z=0.8)
     base = Pose.from_xy_yaw(-0.6, 0.1, 3.14)
     prefer = an_action(target=a_location(pose=pose), robot_location=base)

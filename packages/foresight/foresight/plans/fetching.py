@@ -92,7 +92,7 @@ def fetching(action: Designator) -> Designator:
         previous = g["robot-location"]
         if solutions.level == 0 and action.get("prefer") is not None and relocations.remaining > 0 and can_replan():
             obj = _reperceive(obj, perceived_at is not None)
-            prefer = replan()
+            prefer = replan(obj)
             if prefer is not None:
                 relocations.consume()
                 reprojections += 1

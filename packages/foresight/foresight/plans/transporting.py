@@ -106,7 +106,12 @@ def fetch_and_deliver(arguments: Mapping[str, PlainData]) -> SegmentBody:
     return _fetch_and_deliver_body(found, action)
 
 
-def _fetch_and_deliver_body(found: Designator, action: Designator) -> Callable[[Mapping[str, Any]], Designator]:
+def _fetch_and_deliver_body(
+    found: Designator, action: Designator, put_back_to: Designator | None = None
+) -> Callable[[Mapping[str, Any]], Designator]:
+    """Fetch ``found`` and deliver it; a delivery that fails for good puts it back where
+    ``put_back_to`` (default ``found``) was seen."""
+
     def body(bound: Mapping[str, Any]) -> Designator:
         if isinstance(bound, HardBindings):
             # A candidate on a drawn belief sample: the sample moves the objects (and the start
@@ -117,8 +122,12 @@ def _fetch_and_deliver_body(found: Designator, action: Designator) -> Callable[[
             # A failed projected fetching may re-project (issue 14); delivering then reads the new choice.
             reprojected = bound
 
-            def fetch_again() -> Designator | None:
-                return _fetch_preferences(reprojected) if reprojected.reproject() else None
+            def fetch_again(perceived: Designator | None) -> Designator | None:
+                # Think again about the object as just perceived, not as the search saw it.
+                again = perceived.without("held-by", "grasp") if perceived is not None else found
+                body = _fetch_and_deliver_body(again, action, put_back_to=found)
+                segment = Segment(FETCH_AND_DELIVER, {"object": again.to_data(), "action": action.to_data()})
+                return _fetch_preferences(reprojected) if reprojected.reproject(body, segment) else None
 
             with replanning(fetch_again, lambda: reprojected.remaining > 0):
                 fetched = _fetch(found, action, bound)
@@ -128,7 +137,7 @@ def _fetch_and_deliver_body(found: Designator, action: Designator) -> Callable[[
             return _deliver(fetched, action, bound)
         except ObjectUndeliverable:
             if not current_context().is_projection:  # a projected run just fails; the robot must not lose the object
-                _put_back(fetched, found)
+                _put_back(fetched, put_back_to or found)
             raise
 
     return body
