@@ -241,3 +241,20 @@ def test_equal_budgets_with_reprojection(seed: int) -> None:
     assert base_again == 0 and again == 2  # both re-projections happened
     assert base_navs == navs == 1 + RELOCATION_RETRIES
     assert 0 < picks <= base_picks
+
+
+def test_a_reprojection_thinks_about_the_object_as_just_perceived() -> None:
+    """With perception noise every detection differs: the re-projection plans on the newest one."""
+    ctx, pm = make_fake_context(seed=11, projection=FakeProjection(), runs=2, perception_noise=0.01)
+    ctx.reprojections = 2
+    pm.fail_grips = 2
+    result = transport(ctx, "cup", search_location="counter", target_location="table")
+    assert result.reprojections
+    detections = [a for _, a in action_subtask(ctx.tree, "transporting", "detecting")]
+    seen = [d["object"]["location"] for d in detections]
+    search_pose, reperceived = seen[0], seen[3]  # searching; fetching: base, regrasp, before re-projecting
+    assert search_pose != reperceived
+    for record in result.reprojections[0].records:
+        root = record.tree.roots[0].path
+        planned = record.tree.get(f"{root}/fetching").description["object"]["location"]
+        assert planned == reperceived
