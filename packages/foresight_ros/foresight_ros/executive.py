@@ -27,6 +27,7 @@ from foresight.task_tree import TaskTree, leaf_failures
 from foresight_interfaces.action import SetTable, Transport
 from foresight_interfaces.msg import ObjectResult, ProjectionRun
 from foresight_interfaces.srv import Reset
+from foresight_world.mismatch import Mismatch
 from foresight_world.scenario import Location
 from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -82,9 +83,11 @@ class ExecutiveConfig:
     """Belief samples per candidate, M (the nominal belief included); 1 = the paper's projection."""
     reprojections: int = 0
     """Re-projections per segment after a chosen parameterization failed in reality; 0 = off."""
-    localization_xy_sigma: float = 0.01
-    """σ of the base's localization estimate in x and y, m: what the robot knows of its localization."""
-    localization_yaw_sigma: float = math.radians(0.5)
+    localization_xy_sigma: float = Mismatch.localization_xy_sigma
+    """σ of the base's localization estimate in x and y, m: what the robot knows of its localization
+    (by default the stand-in's own magnitude — a modelling assumption: a real robot's localization
+    reports its covariance)."""
+    localization_yaw_sigma: float = Mismatch.localization_yaw_sigma
     """σ of the localization estimate's yaw, rad."""
 
     def robot_covariance(self) -> Covariance:

@@ -12,6 +12,7 @@ from foresight.geometry import Pose
 from foresight_world.scenario import Location
 
 from .conversions import pose_from_stamped
+from .request_checks import MAX_NAME_LENGTH, InvalidRequest, checked_name
 
 __all__ = [
     "MAX_BELIEF_SAMPLES",
@@ -27,7 +28,7 @@ __all__ = [
 MAX_PROJECTION_RUNS = 64
 MAX_BELIEF_SAMPLES = 16
 MAX_REPROJECTIONS = 8
-MAX_FIELD_LENGTH = 64
+MAX_FIELD_LENGTH = MAX_NAME_LENGTH
 """Characters of a goal's names (object type, locations, arm, grasp); longer ones are refused."""
 TARGET_HEIGHT_RANGE = (0.0, 0.4)
 """Metres above a surface where a ``target_pose`` (the object's centre) may be."""
@@ -68,11 +69,10 @@ def validate_transport(
     With ``surfaces`` (the semantic map's locations) a ``target_pose`` must lie on one of them.
     """
     for name in ("object_type", "search_location", "target_location", "arm", "grasp"):
-        value = str(getattr(goal, name, ""))
-        if len(value) > MAX_FIELD_LENGTH:
-            raise InvalidGoal(f"{name} is longer than {MAX_FIELD_LENGTH} characters ({value[:32]!r}...)")
-        if not value.isprintable():
-            raise InvalidGoal(f"{name} contains control characters")
+        try:
+            checked_name(str(getattr(goal, name, "")), name, empty=True)
+        except InvalidRequest as error:
+            raise InvalidGoal(str(error)) from None
     object_type = str(getattr(goal, "object_type", "")).strip()
     if not object_type:
         raise InvalidGoal("object_type is empty")

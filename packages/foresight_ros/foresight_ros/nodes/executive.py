@@ -8,7 +8,6 @@ from foresight.candidates import BEST_RUN, PROJECTION_RULES
 from foresight.context import BeliefHolder
 from foresight.rules import CANDIDATE_ORDERS
 from foresight_world.knowledge import GeometricKnowledge
-from foresight_world.mismatch import Mismatch
 from foresight_world.world import World
 from rclpy.node import Node
 
@@ -66,18 +65,17 @@ class ExecutiveNode(Node):
             "Re-projections per projected segment after a chosen parameterization failed in reality; 0 = off",
             int_range=(0, MAX_REPROJECTIONS),
         )
-        localization = Mismatch()
         xy_sigma = declare(
             self,
             "localization_xy_sigma",
-            localization.localization_xy_sigma,
+            ExecutiveConfig.localization_xy_sigma,
             "σ of the base localization estimate in x and y, m (the base pose covariance in the belief)",
             float_range=(0.0, 1.0),
         )
         yaw_sigma = declare(
             self,
             "localization_yaw_sigma",
-            localization.localization_yaw_sigma,
+            ExecutiveConfig.localization_yaw_sigma,
             "σ of the base localization estimate's yaw, rad",
             float_range=(0.0, 1.0),
         )
