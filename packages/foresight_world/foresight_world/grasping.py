@@ -1,31 +1,27 @@
-"""Grasps per object type (CRAM's table, DESIGN §5) and the tool poses they give.
+"""The tool poses of grasps: grasping, pregrasp, lift, put and retract poses, and the grip zone.
 
-Grasp names are object-relative: ``back`` puts the gripper at the object's −x side
-approaching along +x, ``front`` at +x, ``left-side`` at +y, ``right-side`` at −y, ``top``
-from above. The tool frame's x axis is the approach direction, fingers close along its y.
+Grasps come with their object type (:mod:`.object_types`); a grasp's approach direction decides
+where the tool goes: ``+x`` (CRAM's ``back``) puts the gripper at the object's −x side
+approaching along +x, ``-x`` (``front``) at +x, ``-y`` (``left-side``) at +y, ``+y``
+(``right-side``) at −y, ``-z`` (``top``) from above. The tool frame's x axis is the approach
+direction, fingers close along its y.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 from foresight.geometry import Pose, quaternion_multiply
 
 from . import pr2
 from .kinematics import matrix_from_quaternion
-from .scenario import ObjectType
+from .object_types import RIM_RADIUS, Grasp, ObjectType
 
 __all__ = [
-    "DEFAULT_EFFORT",
-    "DEFAULT_OPENING",
-    "GRASP_TABLE",
     "LIFT_HEIGHT",
-    "PREGRASP_OFFSET",
     "PUT_CLEARANCE",
-    "GraspSpec",
     "grasp_in_object",
     "grasp_pose",
     "grip_zone_points",
@@ -37,35 +33,11 @@ __all__ = [
     "retract_poses",
 ]
 
-DEFAULT_EFFORT = 35.0
-DEFAULT_OPENING = 0.10
 LIFT_HEIGHT = 0.15
-PREGRASP_OFFSET = 0.15
 PUT_CLEARANCE = 0.01
 """The put pose holds the object this far above its target; release drops it."""
 _SIDE_DEPTH = 0.035
 """How far the tool frame goes past an object's face on a side grasp (at most to its centre)."""
-
-
-@dataclass(frozen=True)
-class GraspSpec:
-    """Grasp knowledge of one object type."""
-
-    grasps: tuple[str, ...]
-    effort: float = DEFAULT_EFFORT
-    opening: float = DEFAULT_OPENING
-    pregrasp_z: float = PREGRASP_OFFSET
-    """Height of the pregrasp above the grasp for ``top`` grasps."""
-
-
-_SIDES = ("back", "front", "left-side", "right-side")
-GRASP_TABLE: dict[str, GraspSpec] = {
-    "cup": GraspSpec(_SIDES, effort=50.0),
-    "milk": GraspSpec(_SIDES, effort=15.0),
-    "cereal": GraspSpec(("back", "front"), effort=20.0),
-    "bowl": GraspSpec(("top",), effort=100.0, pregrasp_z=0.20),
-    "spoon": GraspSpec(("top",), effort=100.0, opening=0.04),
-}
 
 
 def _yaw_q(yaw: float) -> tuple[float, float, float, float]:
@@ -74,32 +46,33 @@ def _yaw_q(yaw: float) -> tuple[float, float, float, float]:
 
 _TOP = (0.0, math.sin(math.pi / 4.0), 0.0, math.cos(math.pi / 4.0))  # R_y(90°): tool x = −z
 _ORIENTATION = {
-    "back": (0.0, 0.0, 0.0, 1.0),
-    "front": _yaw_q(math.pi),
-    "left-side": _yaw_q(-math.pi / 2.0),
-    "right-side": _yaw_q(math.pi / 2.0),
-    "top": _TOP,
+    "+x": (0.0, 0.0, 0.0, 1.0),
+    "-x": _yaw_q(math.pi),
+    "-y": _yaw_q(-math.pi / 2.0),
+    "+y": _yaw_q(math.pi / 2.0),
+    "-z": _TOP,
 }
 
 
 def grasp_in_object(otype: ObjectType, grasp: str) -> Pose:
-    """The tool-frame pose in the object frame for ``grasp``."""
+    """The tool-frame pose in the object frame for the type's grasp ``grasp`` (ValueError if it has none)."""
+    approach = otype.grasp(grasp).approach
     hx, hy, hz = otype.half_extents
-    if grasp == "back":
-        return Pose((-hx + min(hx, _SIDE_DEPTH), 0.0, 0.0), _ORIENTATION[grasp], "object")
-    if grasp == "front":
-        return Pose((hx - min(hx, _SIDE_DEPTH), 0.0, 0.0), _ORIENTATION[grasp], "object")
-    if grasp == "left-side":
-        return Pose((0.0, hy - min(hy, _SIDE_DEPTH), 0.0), _ORIENTATION[grasp], "object")
-    if grasp == "right-side":
-        return Pose((0.0, -hy + min(hy, _SIDE_DEPTH), 0.0), _ORIENTATION[grasp], "object")
-    if grasp == "top":
+    if approach == "+x":
+        return Pose((-hx + min(hx, _SIDE_DEPTH), 0.0, 0.0), _ORIENTATION[approach], "object")
+    if approach == "-x":
+        return Pose((hx - min(hx, _SIDE_DEPTH), 0.0, 0.0), _ORIENTATION[approach], "object")
+    if approach == "-y":
+        return Pose((0.0, hy - min(hy, _SIDE_DEPTH), 0.0), _ORIENTATION[approach], "object")
+    if approach == "+y":
+        return Pose((0.0, -hy + min(hy, _SIDE_DEPTH), 0.0), _ORIENTATION[approach], "object")
+    if approach == "-z":
         z = hz - min(2.0 * hz - 0.006, 0.02)
-        if otype.shape == "cylinder" and hx > 0.05:  # a bowl: pinch the rim at its back
+        if otype.shape == "cylinder" and hx > RIM_RADIUS:  # a bowl: pinch the rim at its back
             rim = quaternion_multiply(_TOP, (math.sin(math.pi / 4.0), 0.0, 0.0, math.cos(math.pi / 4.0)))
             return Pose((-(hx - 0.01), 0.0, z), rim, "object")
         return Pose((0.0, 0.0, z), _TOP, "object")
-    raise ValueError(f"unknown grasp {grasp!r}")
+    raise ValueError(f"unknown approach {approach!r} of grasp {grasp!r}")
 
 
 def grasp_pose(object_pose: Pose, otype: ObjectType, grasp: str) -> Pose:
@@ -107,11 +80,11 @@ def grasp_pose(object_pose: Pose, otype: ObjectType, grasp: str) -> Pose:
     return object_pose.compose(grasp_in_object(otype, grasp))
 
 
-def pregrasp_pose(grasp_tool: Pose, grasp: str, spec: GraspSpec) -> Pose:
-    """Back off along the approach axis (side grasps) or up (``top``)."""
-    if grasp == "top":
-        return grasp_tool.translated(dz=spec.pregrasp_z)
-    return grasp_tool.compose(Pose((-PREGRASP_OFFSET, 0.0, 0.0)))
+def pregrasp_pose(grasp_tool: Pose, grasp: Grasp) -> Pose:
+    """Back off by the grasp's pregrasp offset along the approach axis (from the side) or up (from above)."""
+    if grasp.approach == "-z":
+        return grasp_tool.translated(dz=grasp.pregrasp)
+    return grasp_tool.compose(Pose((-grasp.pregrasp, 0.0, 0.0)))
 
 
 def lift_poses(grasp_tool: Pose) -> list[Pose]:
@@ -125,9 +98,9 @@ def put_poses(target: Pose, otype: ObjectType, grasp: str) -> list[Pose]:
     return [put.translated(dz=LIFT_HEIGHT), put]
 
 
-def retract_poses(put_tool: Pose, grasp: str, spec: GraspSpec) -> list[Pose]:
+def retract_poses(put_tool: Pose, grasp: Grasp) -> list[Pose]:
     """Move the open gripper away from the put pose (the reverse of the approach)."""
-    return [pregrasp_pose(put_tool, grasp, spec)]
+    return [pregrasp_pose(put_tool, grasp)]
 
 
 def grip_zone_points(tool: Pose, opening: float) -> np.ndarray:

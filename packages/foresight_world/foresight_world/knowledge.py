@@ -12,7 +12,8 @@ from foresight.geometry import Pose
 from foresight.rules import BeliefSource
 
 from .costmaps import base_locations
-from .grasping import GRASP_TABLE, GraspSpec, grasp_pose, lift_poses, pregrasp_pose, put_poses, retract_poses
+from .grasping import grasp_pose, lift_poses, pregrasp_pose, put_poses, retract_poses
+from .object_types import ObjectType
 from .stability import is_stable
 from .world import World
 
@@ -23,7 +24,7 @@ _CLEARANCE = 0.02
 
 
 class GeometricKnowledge:
-    """Semantic map (the scenario's furniture and locations), CRAM's grasp table and geometric reasoning.
+    """Semantic map (the scenario's furniture and locations), its object types' grasps and geometric reasoning.
 
     Args:
         world: the world whose geometry answers the questions (the executive's belief world
@@ -51,37 +52,38 @@ class GeometricKnowledge:
             self.world.apply_belief(state)
             self._shown = state
 
-    def _spec(self, object_type: str) -> GraspSpec:
+    def _type(self, object_type: str) -> ObjectType:
         try:
-            return GRASP_TABLE[object_type]
+            return self.world.object_type(object_type)
         except KeyError:
-            raise KeyError(f"no grasp knowledge for object type {object_type!r}") from None
+            raise KeyError(f"no object type {object_type!r} in scenario {self.world.scenario.name!r}") from None
 
     def object_types(self) -> Sequence[str]:
-        """Types with grasp knowledge that the scenario defines."""
-        return [t for t in GRASP_TABLE if t in self.world.scenario.object_types]
+        """The scenario's object types (each has its grasps)."""
+        return list(self.world.scenario.object_types)
 
     def location_names(self) -> Sequence[str]:
         """The scenario's named locations."""
         return list(self.world.scenario.locations)
 
     def grasps(self, object_type: str) -> Sequence[str]:
-        """CRAM's grasps for the type, in order."""
-        return self._spec(object_type).grasps
+        """The type's grasps, in order (CRAM's for the built-in types)."""
+        return self._type(object_type).grasp_names
 
     def gripper_opening(self, object_type: str) -> float:
         """Opening before grasping (m)."""
-        return self._spec(object_type).opening
+        return self._type(object_type).opening
 
     def grasping_force(self, object_type: str) -> float:
         """Effort when gripping (N)."""
-        return self._spec(object_type).effort
+        return self._type(object_type).effort
 
     def reaching_trajectory(self, object_type: str, arm: str, grasp: str, object_pose: Pose) -> list[Pose]:
         """Pregrasp, grasp."""
         del arm
-        g = grasp_pose(object_pose, self.world.object_type(object_type), grasp)
-        return [pregrasp_pose(g, grasp, self._spec(object_type)), g]
+        otype = self._type(object_type)
+        g = grasp_pose(object_pose, otype, grasp)
+        return [pregrasp_pose(g, otype.grasp(grasp)), g]
 
     def lifting_trajectory(self, object_type: str, arm: str, grasp: str, reach: Sequence[Pose]) -> list[Pose]:
         """Straight up from the grasp pose."""
@@ -96,7 +98,7 @@ class GeometricKnowledge:
     def retracting_trajectory(self, object_type: str, arm: str, grasp: str, put: Sequence[Pose]) -> list[Pose]:
         """Back off from the put pose."""
         del arm
-        return retract_poses(put[-1], grasp, self._spec(object_type))
+        return retract_poses(put[-1], self._type(object_type).grasp(grasp))
 
     def robot_base_locations(self, target: Pose, purpose: str, rng: random.Random) -> Iterator[Pose]:
         """Costmap samples for ``reach`` or ``see``, collision-free with the furniture."""

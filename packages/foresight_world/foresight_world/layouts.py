@@ -36,7 +36,6 @@ from foresight.failures import (
 )
 from foresight.geometry import Pose
 
-from .grasping import GRASP_TABLE
 from .knowledge import GeometricKnowledge
 from .projection import ProjectionEngine
 from .scenario import Location, ObjectSpec, ObjectType, Scenario, ScenarioError
@@ -250,8 +249,6 @@ def _generate(scenario: Scenario, seed: int) -> tuple[Scenario, int]:
         engine = ProjectionEngine(world)
         knowledge = GeometricKnowledge(world)
         for spec in scenario.objects:
-            if spec.type not in GRASP_TABLE:
-                raise LayoutError(f"{spec.name}: no grasp knowledge for type {spec.type!r}, cannot check its reach")
             otype = scenario.object_types[spec.type]
             location = scenario.locations[spec.location]
             why = "no pose was tried"

@@ -13,7 +13,7 @@ import pybullet as p
 import pytest
 from foresight.geometry import Pose
 from foresight_world import scenario as scenario_module
-from foresight_world.grasping import GRASP_TABLE, grasp_pose, pregrasp_pose
+from foresight_world.grasping import grasp_pose, pregrasp_pose
 from foresight_world.kinematics import Kinematics
 from foresight_world.layouts import (
     LAYOUT_CLEARANCE,
@@ -153,7 +153,7 @@ def test_every_object_reachable_rechecked_by_ik(name: str, layouts: dict[tuple[s
             # Independently: the grasping module's poses and plain IK from the witness base.
             otype = layout.object_types[o.type]
             g = grasp_pose(o.pose, otype, witness.grasp)
-            for target in (pregrasp_pose(g, witness.grasp, GRASP_TABLE[o.type]), g):
+            for target in (pregrasp_pose(g, otype.grasp(witness.grasp)), g):
                 sol = kin.ik(witness.arm, witness.base, target, 0.3, [0.0] * 7)
                 assert sol is not None, (o.name, witness)
                 tool = kin.fk(witness.arm, witness.base, sol.torso, sol.joints)

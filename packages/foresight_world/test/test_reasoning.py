@@ -7,7 +7,7 @@ from foresight.failures import NavigationPoseInCollision
 from foresight.geometry import Pose
 from foresight_world.collision import base_collisions, robot_collisions
 from foresight_world.costmaps import base_locations, footprint_free
-from foresight_world.grasping import GRASP_TABLE, grasp_pose, pregrasp_pose
+from foresight_world.grasping import grasp_pose, pregrasp_pose
 from foresight_world.motion import head_goal
 from foresight_world.projection import ProjectionEngine
 from foresight_world.stability import is_stable
@@ -88,18 +88,18 @@ def test_head_goal_limits(world: World):
     )  # pan axis is behind the base centre
 
 
-def test_grasp_table_and_poses():
-    assert GRASP_TABLE["cup"].grasps == ("back", "front", "left-side", "right-side")
-    assert GRASP_TABLE["bowl"].pregrasp_z == 0.2 and GRASP_TABLE["spoon"].opening == 0.04
-    from foresight_world.scenario import DEFAULT_OBJECT_TYPES
+def test_grasp_poses():
+    from foresight_world.object_types import builtin_object_types
 
-    cup = DEFAULT_OBJECT_TYPES["cup"]
+    cup, spoon = builtin_object_types()["cup"], builtin_object_types()["spoon"]
     obj = Pose.from_xy_yaw(1.0, 1.0, 0.0, 1.0)
     back = grasp_pose(obj, cup, "back")
-    pre = pregrasp_pose(back, "back", GRASP_TABLE["cup"])
+    pre = pregrasp_pose(back, cup.grasp("back"))
     assert pre.position[0] == pytest.approx(back.position[0] - 0.15)  # backed off along -x
-    top = grasp_pose(obj, DEFAULT_OBJECT_TYPES["spoon"], "top")
-    assert pregrasp_pose(top, "top", GRASP_TABLE["spoon"]).position[2] == pytest.approx(top.position[2] + 0.15)
+    top = grasp_pose(obj, spoon, "top")
+    assert pregrasp_pose(top, spoon.grasp("top")).position[2] == pytest.approx(top.position[2] + 0.15)
+    with pytest.raises(ValueError, match="unknown grasp 'top' for cup"):
+        grasp_pose(obj, cup, "top")
 
 
 def test_base_locations_are_lazy_free_and_face_target(world: World):

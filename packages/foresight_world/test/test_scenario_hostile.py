@@ -69,6 +69,12 @@ def _yaml(data: Any) -> str:
     return yaml.safe_dump(data, sort_keys=False)
 
 
+def _jam(**fields: Any) -> str:
+    """Breakfast with a jam type whose fields are ``fields`` over the README's jam."""
+    jam = {"shape": "cylinder", "size": [0.035, 0.09], "mass": 0.3, **fields}
+    return _yaml({**BASE, "object_types": {"jam": jam}})
+
+
 def _billion_laughs(levels: int = 9, width: int = 9) -> str:
     lines = ['a0: &a0 ["lol"]']
     for i in range(1, levels + 1):
@@ -126,6 +132,27 @@ HOSTILE: list[tuple[str, str, str]] = [
     ("target of no object", _yaml(_with("targets.ghost", {"location": "table", "xy": [0.5, 1.5]})), "targets.ghost"),
     ("object_types a list", _yaml({**BASE, "object_types": ["jam"]}), "object_types: expected a mapping"),
     ("object shape unknown", _yaml({**BASE, "object_types": {"jam": {"shape": "cone", "size": [1]}}}), "shape"),
+    # object types' grasps
+    ("grasp not standard", _jam(grasps=["handle"]), "object_types.jam.grasps[0]: 'handle' is not a standard grasp"),
+    ("grasps a string", _jam(grasps="back"), "object_types.jam.grasps: expected a list"),
+    ("no grasps", _jam(grasps=[]), "object_types.jam.grasps: a type needs at least one grasp"),
+    ("grasp twice", _jam(grasps=["back", {"name": "back"}]), "object_types.jam.grasps: names must be unique"),
+    ("20 grasps", _jam(grasps=[{"name": f"g{i}", "approach": "-z"} for i in range(20)]), "more than 16 entries"),
+    ("grasp a number", _jam(grasps=[3]), "object_types.jam.grasps[0]: expected a mapping"),
+    ("grasp without approach", _jam(grasps=[{"name": "lid"}]), "grasps[0]: missing required key 'approach'"),
+    ("grasp approach +z", _jam(grasps=[{"name": "lid", "approach": "+z"}]), "grasps[0].approach: expected one of"),
+    ("grasp approach not its name's", _jam(grasps=[{"name": "back", "approach": "-z"}]), "'back' approaches along +x"),
+    ("grasp unknown key", _jam(grasps=[{"name": "top", "force": 3}]), "object_types.jam.grasps[0].force: unknown key"),
+    ("grasp name empty", _jam(grasps=[{"name": "", "approach": "-z"}]), "grasps[0].name: a name must be non-empty"),
+    ("pregrasp negative", _jam(grasps=[{"name": "top", "pregrasp": -0.1}]), "grasps[0].pregrasp: expected more than 0"),
+    ("pregrasp 5 m", _jam(grasps=[{"name": "top", "pregrasp": 5}]), "grasps[0].pregrasp: expected more than 0"),
+    ("effort 1000 N", _jam(effort=1000), "object_types.jam.effort: expected more than 0 and at most 200 N"),
+    ("effort zero", _jam(effort=0), "object_types.jam.effort: expected more than 0"),
+    ("effort a string", _jam(effort="strong"), "object_types.jam.effort: expected a number"),
+    ("effort nan", _jam(effort=math.nan), "object_types.jam.effort: expected a finite number"),
+    ("opening 0.5 m", _jam(opening=0.5), "object_types.jam.opening: expected more than 0 and at most 0.1 m"),
+    ("opening infinite", _jam(opening=math.inf), "object_types.jam.opening: expected a finite number"),
+    ("too wide to grasp", _jam(shape="box", size=[0.3, 0.3, 0.2]), "object_types.jam: no grasp can be derived"),
     # NaN, infinity and huge numbers
     ("nan robot x", BREAKFAST.replace("xy: [2.2, 1.6]", "xy: [.nan, 1.6]"), "robot.pose.xy[0]: expected a finite"),
     ("inf robot yaw", BREAKFAST.replace("yaw: 1.5708}", "yaw: .inf}"), "robot.pose.yaw: expected a finite"),
