@@ -35,7 +35,7 @@ def main() -> int:
     print("\nChosen parameters:")
     print(render_parameters(result.chosen_parameters))
     print("\nReal task tree:")
-    print(render_tree(ctx.tree))
+    print(render_tree(ctx.tree, parameters=False))
     print(f"\n{'succeeded' if result.success else 'failed: ' + str(result.failure)}")
     return 0 if result.success else 1
 

@@ -5,26 +5,35 @@ paper's Prolog rules; they work on live trees and on trees loaded from events al
 ``subtree_path`` ``None`` or ``""`` means the whole tree; otherwise the strict subtree below
 that task. :func:`successful_fetch_and_deliver_params`, :func:`fetch_and_deliver_parameters`
 and :func:`pick_best_parameters_by_distance` are built only from the predicates (Section V).
+:func:`failed_tasks`, :func:`transported_object_type` and :func:`projection_runs` answer the
+questions a recording is asked (``task_tree failures`` / ``projections``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 from .designators import Designator
 from .geometry import Pose
+from .render import format_value, printable, short_value
 from .task_tree import TaskNode, TaskStatus, TaskTree
 
 __all__ = [
     "FETCH_AND_DELIVER_PARAMETERS",
+    "PROJECTING",
     "PUTTING_BACK",
     "FetchAndDeliverParams",
+    "MalformedTask",
+    "ProjectionRow",
     "action_subtask",
     "action_task_next_sibling",
     "action_task_previous_sibling",
+    "failed_tasks",
     "fetch_and_deliver_parameters",
     "pick_best_parameters_by_distance",
+    "projection_runs",
     "successful_fetch_and_deliver_params",
     "task",
     "task_created_at",
@@ -33,6 +42,7 @@ __all__ = [
     "task_outcome",
     "task_path",
     "task_started_at",
+    "transported_object_type",
 ]
 
 FETCH_AND_DELIVER_PARAMETERS: tuple[str, ...] = (
@@ -227,3 +237,147 @@ def pick_best_parameters_by_distance(tree: TaskTree, parent_path: str | None, st
         if isinstance(pick, Pose) and isinstance(place, Pose):
             return _leg(start, pick) + _leg(pick, place)
     return None
+
+
+# --- queries over recorded trees ---------------------------------------------------------
+class MalformedTask(ValueError):
+    """A task's recorded parameters are not what the plans write (a hostile or broken recording)."""
+
+
+def failed_tasks(tree: TaskTree, path: str | None = None) -> list[TaskNode]:
+    """Failed tasks of ``tree``, or of the task at ``path`` and below, depth first (KeyError: no such task)."""
+    nodes = tree.walk(tree.get(path)) if path else iter(tree)
+    return [n for n in nodes if n.status == TaskStatus.FAILED]
+
+
+def transported_object_type(node: TaskNode | None) -> str:
+    """The type of the object designator of ``node``'s action or of its nearest ancestor's ("" if none)."""
+    while node is not None:
+        action = node.action
+        if action is not None:
+            obj = action.get("object")
+            if isinstance(obj, Designator) and obj.get("type"):
+                return str(obj.get("type"))
+        node = node.parent
+    return ""
+
+
+PROJECTING = "projecting"
+"""The task under which a plan records its projection: ``runs``, ``chosen-run``, candidates."""
+
+
+@dataclass(frozen=True)
+class ProjectionRow:
+    """One projection run as the real tree's ``projecting`` task recorded it, checked on its tree."""
+
+    real_tree: str
+    projecting_path: str
+    object_type: str
+    run: int
+    tree_id: str
+    outcome: str
+    failure: str
+    failures: list[str]
+    cost: float | None
+    chosen: bool
+    parameters: dict[str, Any]
+    """Fetch-and-deliver parameters found by introspection over the run's own tree."""
+    recorded: bool
+    """Whether the run's own tree is known."""
+    candidate: int = -1
+    """Robust projection: the candidate this run projected on a belief sample (-1: a nominal run)."""
+    sample: int = -1
+    """... and on which drawn belief sample (-1: the nominal belief)."""
+    projection: int = 0
+    """0 for the first projection of the segment, n for its n-th re-projection."""
+
+    def to_data(self) -> dict[str, Any]:
+        """Plain data (parameters as their short text)."""
+        return {
+            "real_tree": self.real_tree,
+            "projecting_path": self.projecting_path,
+            "object": self.object_type,
+            "run": self.run,
+            "tree_id": self.tree_id,
+            "outcome": self.outcome,
+            "failure": self.failure,
+            "failures": list(self.failures),
+            "cost": self.cost,
+            "chosen": self.chosen,
+            "parameters": {k: format_value(v) for k, v in self.parameters.items()},
+            "recorded": self.recorded,
+            "candidate": self.candidate,
+            "sample": self.sample,
+            "projection": self.projection,
+        }
+
+
+def _run_int(value: Any, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not abs(value) <= 2**53:
+        raise MalformedTask(f"{where}: expected an integer, got {printable(short_value(value), 60)}")
+    return int(value)
+
+
+def _run_row(real_id: str, node: TaskNode, r: Any, trees: Mapping[str, TaskTree]) -> ProjectionRow:
+    """One entry of a ``projecting`` task's ``runs`` parameter as a row (MalformedTask if malformed)."""
+    task = f"tree {printable(real_id)!r}: task {printable(node.path, 80)!r}"
+    where = f"{task}: runs"
+    chosen = node.parameters.get("chosen-run")
+    if not isinstance(r, dict):
+        raise MalformedTask(f"{where}: an entry is not an object")
+    run = _run_int(r.get("run", 0), f"{where}.run")
+    run_tree = trees.get(str(r.get("tree_id", "")))
+    params: dict[str, Any] = {}
+    if run_tree is not None and run_tree.roots:
+        try:
+            params = fetch_and_deliver_parameters(run_tree, run_tree.roots[0].path) or {}
+        except (KeyError, TypeError, ValueError, AttributeError) as e:
+            raise MalformedTask(f"{where}: run {run}: its tree does not answer the query ({e})") from None
+    elif isinstance(r.get("parameters"), dict):
+        params = dict(r["parameters"])
+    cost = r.get("cost")
+    if cost is not None and (isinstance(cost, bool) or not isinstance(cost, int | float)):
+        raise MalformedTask(f"{where}: run {run}: cost is not a number")
+    failures = r.get("failures", [])
+    if not isinstance(failures, list):
+        raise MalformedTask(f"{where}: run {run}: failures is not a list")
+    return ProjectionRow(
+        real_tree=real_id,
+        projecting_path=node.path,
+        object_type=transported_object_type(node),
+        run=run,
+        tree_id=str(r.get("tree_id", "")),
+        outcome=str(r.get("outcome", "")),
+        failure=str(r.get("failure", "")),
+        failures=[str(x) for x in failures],
+        cost=None if cost is None else float(cost),
+        chosen=chosen is not None and run == _run_int(chosen, f"{task}: chosen-run"),
+        parameters=params,
+        recorded=run_tree is not None,
+        candidate=_run_int(r.get("candidate", -1), f"{where}: run {run}: candidate"),
+        sample=_run_int(r.get("sample", -1), f"{where}: run {run}: sample"),
+        projection=_run_int(r.get("projection", 0), f"{where}: run {run}: projection"),
+    )
+
+
+def projection_runs(trees: Mapping[str, TaskTree], object_type: str | None = None) -> list[ProjectionRow]:
+    """Every projection run of every ``projecting`` task in the real trees of ``trees`` (by id; optionally
+    only those transporting ``object_type``).
+
+    Outcome, cost and the chosen run come from the ``projecting`` task; the parameters are
+    recomputed with :func:`fetch_and_deliver_parameters` on the run's own tree when ``trees`` holds it.
+    Raises :class:`MalformedTask` for a ``runs`` parameter that is not what the plans write.
+    """
+    rows: list[ProjectionRow] = []
+    for real_id, tree in trees.items():
+        if not real_id.startswith("real"):
+            continue
+        for node in tree:
+            if node.name != PROJECTING or "runs" not in node.parameters:
+                continue
+            if object_type and transported_object_type(node) != object_type:
+                continue
+            runs = node.parameters.get("runs") or []
+            if isinstance(runs, list):
+                rows.extend(_run_row(real_id, node, r, trees) for r in runs)
+    return rows

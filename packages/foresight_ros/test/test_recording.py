@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import io
 import shutil
+import time
 from pathlib import Path
 from typing import Any
 
 import pytest
+from foresight.introspection import failed_tasks
 from foresight.plans.transporting import transport
+from foresight.render import render_tree, tree_to_dot
 from foresight.task_tree import TaskTree
 from foresight.testing import FakeProjection, make_fake_context
 from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC, TASK_TREE_TOPIC
@@ -17,16 +20,14 @@ from foresight_ros.recording import (
     EVENT_TYPE,
     METADATA_NAME,
     McapRecorder,
+    QueuedRecorder,
     RecordingError,
-    failures_under,
     message_definition,
     playback_schedule,
     projection_rows,
     qos_from_yaml,
     qos_profiles_yaml,
     read_recording,
-    render_task_tree,
-    tree_to_dot,
 )
 from foresight_ros.task_tree_publisher import TASK_TREE_QOS
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
@@ -92,6 +93,32 @@ def test_rebuilt_trees_equal_the_live_ones(scenario: dict[str, Any]) -> None:
     assert rec.event_topics["real/1"] == TASK_TREE_TOPIC
     assert rec.event_topics["projection/1-1/0"] == PROJECTION_TASK_TREE_TOPIC
     assert rec.metadata[METADATA_NAME] == META
+
+
+def test_queued_recorder_flushes_while_running_and_finishes_on_close(scenario: dict[str, Any], tmp_path: Path) -> None:
+    """The writer thread of the recorder node, through the package API: every put message is on disk
+    (readable, file unfinished) within a few flush intervals, and close() finishes the file."""
+    path = tmp_path / "queued.mcap"
+    recorder = McapRecorder(path, META, chunk_size=1024 * 1024)  # chunks end by flushing, not by size
+    for topic in (TASK_TREE_TOPIC, PROJECTION_TASK_TREE_TOPIC):
+        recorder.add_topic(topic, EVENT_TYPE, TASK_TREE_QOS)
+    errors: list[BaseException] = []
+    writer = QueuedRecorder(recorder, flush_interval=0.05, on_error=errors.append)
+    for i, (topic, event) in enumerate(scenario["events"]):
+        writer.put(topic, serialize_message(event_to_msg(event)), 1_000_000_000 + i * 1000)
+    assert writer.received == len(scenario["events"])
+    deadline = time.monotonic() + 30.0
+    while True:
+        running = read_recording(path)
+        if sum(len(e) for e in running.events.values()) == len(scenario["events"]) or time.monotonic() > deadline:
+            break
+        time.sleep(0.05)
+    assert not running.complete and running.trees() == scenario["trees"]
+    writer.close()
+    writer.close()  # idempotent
+    done = read_recording(path)
+    assert done.complete and done.trees() == scenario["trees"] and not errors
+    assert recorder.messages == len(scenario["events"])
 
 
 def test_a_different_tree_is_not_equal(scenario: dict[str, Any]) -> None:
@@ -198,16 +225,18 @@ def test_failures_render_and_dot(scenario: dict[str, Any]) -> None:
     rec = read_recording(scenario["path"])
     trees = rec.trees()
     all_failed = [(tid, n.path) for tid, t in trees.items() for n in t if n.status == "failed"]
-    found = [(tid, n.path) for tid, t in trees.items() for n in failures_under(t)]
+    found = [(tid, n.path) for tid, t in trees.items() for n in failed_tasks(t)]
     assert found == all_failed
     real = trees["real/1"]
-    assert failures_under(real, "transporting/projecting") == []
-    with pytest.raises(RecordingError, match="no task"):
-        failures_under(real, "nowhere")
-    text = render_task_tree(real, "transporting/fetching", depth=1)
+    assert failed_tasks(real, "transporting/projecting") == []
+    with pytest.raises(KeyError):
+        failed_tasks(real, "nowhere")
+    with pytest.raises(KeyError):
+        render_tree(real, "nowhere")
+    text = render_tree(real, "transporting/fetching", depth=1)
     assert text.splitlines()[0].startswith("✓ fetching [succeeded]")
     assert "picking-up" in text and "reaching" not in text  # depth 1
-    assert "  runs: [" in render_task_tree(real, depth=1)  # the projecting task's parameters
+    assert "  runs: [" in render_tree(real, depth=1)  # the projecting task's parameters
     dot = tree_to_dot([real])
     assert dot.startswith("digraph") and '"real/1:transporting" -> "real/1:transporting/fetching"' in dot
     assert dot.count("->") == len(real) - 1

@@ -27,12 +27,12 @@ from typing import Any
 
 import pytest
 import zstandard
+from foresight.render import printable, render_tree
 from foresight.task_tree import TaskTree
 from foresight_interfaces.msg import TaskTreeEvent
 from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC, TASK_TREE_TOPIC
 from foresight_ros.cli.task_tree import main
 from foresight_ros.conversions import event_to_msg
-from foresight_ros.mcap_records import MAGIC, MAX_CHUNK_BYTES, MAX_RECORD_BYTES, ReadStatus, iter_records
 from foresight_ros.recording import (
     EVENT_TYPE,
     MAX_JSON_DEPTH,
@@ -40,13 +40,12 @@ from foresight_ros.recording import (
     McapRecorder,
     RecordingError,
     message_definition,
-    printable,
     projection_rows,
     qos_profiles_yaml,
     read_recording,
-    render_task_tree,
     repair_recording,
 )
+from foresight_ros.recording.records import MAGIC, MAX_CHUNK_BYTES, MAX_RECORD_BYTES, ReadStatus, iter_records
 from foresight_ros.task_tree_publisher import TASK_TREE_QOS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -562,7 +561,7 @@ def _exercise(path: Path) -> None:
         rec = read_recording(path, keep_messages=True)
         for tree_id in rec.tree_ids():
             tree = rec.tree(tree_id)
-            render_task_tree(tree)
+            render_tree(tree)
             rec.missing_events(tree_id)
             rec.gaps(tree_id, limit=10)
         projection_rows(rec)

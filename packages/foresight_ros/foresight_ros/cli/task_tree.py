@@ -22,38 +22,20 @@ import json
 import shutil
 import subprocess
 import sys
-import threading
-import time
 from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from foresight.render import format_value
+from foresight.introspection import failed_tasks
+from foresight.render import format_value, printable, render_tree, tree_to_dot
 from foresight.task_tree import TaskTree
 
 from ..channels import TASK_TREE_TOPIC
-from ..recording import (
-    Recording,
-    RecordingError,
-    build_tree,
-    failures_under,
-    message_class,
-    playback_schedule,
-    printable,
-    projection_rows,
-    qos_from_yaml,
-    read_recording,
-    render_task_tree,
-    repair_recording,
-    tree_to_dot,
-)
+from ..recording import Recording, RecordingError, projection_rows, read_recording, repair_recording
+from .task_tree_live import UsageError, play, warn_incomplete, watch
 
 __all__ = ["main"]
-
-
-class _Usage(Exception):
-    """A usage error found after parsing (exit code 2)."""
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -113,18 +95,14 @@ def _selected(rec: Recording, tree_ids: Sequence[str] | None, every: bool = True
     return [rec.tree(t) for t in (ids if every or not real else real)]
 
 
-def _warn_incomplete(rec: Recording) -> None:
-    if not rec.complete:
-        print(
-            f"note: {printable(str(rec.path))} is not finished ({rec.error}); showing its complete records "
-            "(`task_tree repair` makes it a complete MCAP file)",
-            file=sys.stderr,
-        )
+def _check_path(tree: TaskTree, path: str | None) -> None:
+    if path and path not in tree:
+        raise RecordingError(f"no task {printable(path, 80)!r} in tree {printable(tree.tree_id)!r}")
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
     rec = read_recording(args.file)
-    _warn_incomplete(rec)
+    warn_incomplete(rec)
     state = "complete" if rec.complete else "unfinished"
     print(f"{printable(str(rec.path))}  ({state}, {rec.path.stat().st_size} bytes)")
     for name, values in rec.metadata.items():
@@ -151,7 +129,7 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
 def _cmd_show(args: argparse.Namespace) -> int:
     rec = read_recording(args.file)
-    _warn_incomplete(rec)
+    warn_incomplete(rec)
     trees = _selected(rec, [args.tree] if args.tree else None, every=args.all)
     if not trees:
         print(f"{args.file}: no task trees recorded", file=sys.stderr)
@@ -160,13 +138,14 @@ def _cmd_show(args: argparse.Namespace) -> int:
         if i:
             print()
         print(f"── {printable(tree.tree_id, 80)} ──")
-        print(render_task_tree(tree, args.path, depth=args.depth, parameters=not args.no_parameters))
+        _check_path(tree, args.path)
+        print(render_tree(tree, args.path, depth=args.depth, parameters=not args.no_parameters))
     return 0
 
 
 def _cmd_projections(args: argparse.Namespace) -> int:
     rec = read_recording(args.file)
-    _warn_incomplete(rec)
+    warn_incomplete(rec)
     rows = projection_rows(rec, args.object)
     if args.json:
         print(json.dumps([r.to_data() for r in rows], indent=2))
@@ -231,12 +210,13 @@ def _print_candidates(parameters: dict[str, Any]) -> None:
 
 def _cmd_failures(args: argparse.Namespace) -> int:
     rec = read_recording(args.file)
-    _warn_incomplete(rec)
+    warn_incomplete(rec)
     found = 0
     for tree in _selected(rec, [args.tree] if args.tree else None):
         if args.path and not args.tree and args.path not in tree:
             continue  # searching every tree: those without the path have nothing under it
-        for node in failures_under(tree, args.path):
+        _check_path(tree, args.path)
+        for node in failed_tasks(tree, args.path):
             leaf = not any(c.status == "failed" for c in node.children)
             where = f"{printable(tree.tree_id, 80):24s} {printable(node.path, 200):56s}"
             print(f"{where} {printable(node.failure_type, 100)}{' (leaf)' if leaf else ''}")
@@ -250,7 +230,7 @@ def _cmd_failures(args: argparse.Namespace) -> int:
 
 def _cmd_export(args: argparse.Namespace) -> int:
     rec = read_recording(args.file)
-    _warn_incomplete(rec)
+    warn_incomplete(rec)
     trees = _selected(rec, args.tree)
     if args.format == "json":
         text = json.dumps(
@@ -274,107 +254,6 @@ def _cmd_export(args: argparse.Namespace) -> int:
     else:
         Path(args.output).write_bytes(data)
         print(f"wrote {len(trees)} trees to {args.output}", file=sys.stderr)
-    return 0
-
-
-def _cmd_play(args: argparse.Namespace) -> int:
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
-    rec = read_recording(args.file, keep_messages=True)
-    _warn_incomplete(rec)
-    if args.rate <= 0:
-        raise _Usage("--rate must be positive")
-    topics = [t for t in rec.topics if args.topics is None or t in args.topics]
-    unknown = sorted(set(args.topics or []) - set(rec.topics))
-    if unknown:
-        raise RecordingError(f"{args.file}: topics not in the file: {', '.join(unknown)}")
-    rclpy.init()
-    try:
-        node = rclpy.create_node("task_tree_play")
-        publishers = {}
-        for t in topics:
-            try:
-                msg_type = message_class(rec.topics[t].type_name)
-                qos = qos_from_yaml(rec.topics[t].metadata.get("offered_qos_profiles", ""))
-            except RecordingError as e:
-                raise RecordingError(f"{args.file}: topic {printable(t, 80)}: {e}") from None
-            publishers[t] = node.create_publisher(msg_type, t, qos)
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        deadline = time.monotonic() + args.wait
-        while time.monotonic() < deadline and any(p.get_subscription_count() == 0 for p in publishers.values()):
-            executor.spin_once(timeout_sec=0.05)
-        start = time.monotonic()
-        count = 0
-        for offset, topic, data in playback_schedule(rec, args.rate, topics):
-            delay = start + offset - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
-            publishers[topic].publish(data)
-            count += 1
-        executor.spin_once(timeout_sec=0.2)  # let reliable writers hand the last samples over
-        print(f"played {count} messages on {len(topics)} topics in {time.monotonic() - start:.2f}s", file=sys.stderr)
-        node.destroy_node()
-    except KeyboardInterrupt:
-        pass
-    finally:
-        rclpy.try_shutdown()
-    return 0
-
-
-def _cmd_watch(args: argparse.Namespace) -> int:
-    import rclpy
-    from foresight_interfaces.msg import TaskTreeEvent
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-
-    from ..conversions import event_from_msg
-    from ..task_tree_publisher import TASK_TREE_QOS
-
-    events: dict[str, list[dict[str, Any]]] = {}
-    lock = threading.Lock()
-    changed: set[str] = set()
-
-    def on_event(msg: Any) -> None:
-        event = event_from_msg(msg)
-        with lock:
-            events.setdefault(event["tree_id"], []).append(event)
-            changed.add(event["tree_id"])
-
-    clear = sys.stdout.isatty()
-    rclpy.init()
-    try:
-        node = rclpy.create_node("task_tree_watch")
-        node.create_subscription(TaskTreeEvent, args.topic, on_event, TASK_TREE_QOS)
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        print(f"watching {args.topic} (Ctrl-C to stop)", flush=True)
-        stop = time.monotonic() + args.duration if args.duration > 0 else float("inf")
-        next_draw = 0.0
-        while time.monotonic() < stop:
-            executor.spin_once(timeout_sec=0.05)
-            if time.monotonic() < next_draw:
-                continue
-            with lock:
-                dirty = sorted(changed)
-                changed.clear()
-                snapshot = {t: sorted(events[t], key=lambda e: int(e["sequence"])) for t in dirty}
-            for tree_id, tree_events in snapshot.items():
-                try:
-                    tree = build_tree(tree_id, tree_events)
-                except RecordingError as e:
-                    print(f"task_tree: {args.topic}: {e}", file=sys.stderr)
-                    continue
-                if clear:
-                    print("\033[2J\033[H", end="")
-                print(f"── {printable(tree_id, 80)} ({len(tree_events)} events) ──")
-                print(render_task_tree(tree, parameters=not args.no_parameters), flush=True)
-            next_draw = time.monotonic() + args.period
-        node.destroy_node()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        rclpy.try_shutdown()
     return 0
 
 
@@ -408,8 +287,8 @@ _COMMANDS = {
     "projections": _cmd_projections,
     "failures": _cmd_failures,
     "export": _cmd_export,
-    "play": _cmd_play,
-    "watch": _cmd_watch,
+    "play": play,
+    "watch": watch,
     "repair": _cmd_repair,
 }
 
@@ -429,7 +308,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(e.code or 0)
     try:
         return _COMMANDS[args.command](args)
-    except _Usage as e:
+    except UsageError as e:
         print(f"task_tree: {printable(str(e), 2000)}", file=sys.stderr)
         return 2
     except RecordingError as e:

@@ -1,9 +1,9 @@
 """``ros2 run foresight_ros task_tree_recorder``: the real and every projected task tree, to MCAP.
 
 One rosbag2-compatible MCAP file per session (see :mod:`foresight_ros.recording`). The
-callbacks only enqueue the raw CDR bytes; a writer thread drains the queue, writes and ends a
-chunk every ``flush_interval`` seconds, so a kill -9 loses at most that much. SIGINT/SIGTERM
-finish the file with its summary.
+callbacks only hand the raw CDR bytes to a :class:`~foresight_ros.recording.QueuedRecorder`,
+whose thread writes them and ends a chunk every ``flush_interval`` seconds, so a kill -9 loses at
+most that much. SIGINT/SIGTERM finish the file with its summary.
 
 Parameters: ``output`` (file; default ``<run_dir>/task_trees.mcap``), ``run_dir`` (default
 ``runs/<UTC timestamp>``), ``record_context`` and ``context_topics`` (``/topic`` of a known
@@ -13,14 +13,11 @@ type or ``/topic:pkg/msg/Type``), ``seed`` and ``scenario`` (for the metadata re
 
 from __future__ import annotations
 
-import queue
 import sys
-import threading
-import time
+from collections.abc import Callable
 from datetime import UTC, datetime
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
-from typing import Any
 
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
@@ -28,7 +25,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from ..channels import PROJECTION_TASK_TREE_TOPIC, TASK_TREE_TOPIC
 from ..parameters import declare
-from ..recording import EVENT_TYPE, McapRecorder, message_class
+from ..recording import EVENT_TYPE, McapRecorder, QueuedRecorder, message_class
 from ..runtime import run_node
 from ..task_tree_publisher import TASK_TREE_QOS
 
@@ -43,8 +40,6 @@ CONTEXT_TOPICS: dict[str, tuple[str, QoSProfile]] = {
     "/reality/ground_truth": ("foresight_interfaces/msg/BeliefState", _LATCHED),
 }
 """Context recorded by default: type and the QoS the publishers offer."""
-
-_STOP = object()
 
 
 def _version() -> str:
@@ -72,12 +67,10 @@ class TaskTreeRecorderNode(Node):
         )
         seed = declare(self, "seed", 0, "Seed of the session (metadata only)", int_range=(0, 2**31 - 1))
         scenario = declare(self, "scenario", "", "Scenario of the session (metadata only)")
-        self._flush_interval = declare(
-            self, "flush_interval", 0.5, "Seconds between chunk flushes", float_range=(0.01, 60.0)
-        )
+        flush_interval = declare(self, "flush_interval", 0.5, "Seconds between chunk flushes", float_range=(0.01, 60.0))
         chunk_size = declare(self, "chunk_size", 64 * 1024, "Chunk size, bytes", int_range=(1024, 64 * 1024 * 1024))
         path = Path(output or Path(run_dir) / "task_trees.mcap")
-        self._recorder = McapRecorder(
+        recorder = McapRecorder(
             path,
             {
                 "seed": str(seed),
@@ -101,65 +94,40 @@ class TaskTreeRecorderNode(Node):
                     topics[topic] = CONTEXT_TOPICS[topic]
                 else:
                     self.get_logger().warning(f"context topic {topic}: unknown type, give it as {topic}:pkg/msg/Type")
-        self._queue: queue.SimpleQueue[Any] = queue.SimpleQueue()
-        self.received = 0
         group = MutuallyExclusiveCallbackGroup()  # one group: events of a topic are queued in arrival order
         for topic, (type_name, qos) in topics.items():
-            self._recorder.add_topic(topic, type_name, qos)
+            recorder.add_topic(topic, type_name, qos)
+        self._writer = QueuedRecorder(recorder, flush_interval, on_error=self._on_write_error)
+        for topic, (type_name, qos) in topics.items():
             self.create_subscription(
                 message_class(type_name), topic, self._callback(topic), qos, callback_group=group, raw=True
             )
-        self._recorder.flush()
-        self._error: BaseException | None = None
-        self._thread = threading.Thread(target=self._write_loop, name="mcap-writer", daemon=True)
-        self._thread.start()
         self.get_logger().info(f"recording {', '.join(topics)} to {path.resolve()}")
 
     @property
     def path(self) -> Path:
         """The file being written."""
-        return self._recorder.path
+        return self._writer.recorder.path
 
-    def _callback(self, topic: str) -> Any:
+    @property
+    def received(self) -> int:
+        """Messages received so far."""
+        return self._writer.received
+
+    def _callback(self, topic: str) -> Callable[[bytes], None]:
         def on_message(data: bytes) -> None:
-            self._queue.put((topic, data, time.time_ns()))
-            self.received += 1
+            self._writer.put(topic, data)
 
         return on_message
 
-    def _write_loop(self) -> None:
-        last_flush = time.monotonic()
-        pending = 0
-        try:
-            while True:
-                timeout = max(0.0, self._flush_interval - (time.monotonic() - last_flush))
-                try:
-                    item = self._queue.get(timeout=timeout)
-                except queue.Empty:
-                    item = None
-                if item is _STOP:
-                    return
-                if item is not None:
-                    topic, data, stamp = item
-                    self._recorder.write(topic, data, stamp)
-                    pending += 1
-                if pending and time.monotonic() - last_flush >= self._flush_interval:
-                    self._recorder.flush()
-                    pending = 0
-                if time.monotonic() - last_flush >= self._flush_interval:
-                    last_flush = time.monotonic()
-        except (OSError, ValueError) as e:  # a full disk or a closed file: say so, keep the node up
-            self._error = e
-            self.get_logger().error(f"recording to {self.path} failed: {type(e).__name__}: {e}")
+    def _on_write_error(self, error: BaseException) -> None:
+        self.get_logger().error(f"recording to {self.path} failed: {type(error).__name__}: {error}")
 
     def destroy_node(self) -> None:
         """Write what is queued, finish the file with its summary."""
-        self._queue.put(_STOP)
-        self._thread.join(timeout=30.0)
-        if not self._recorder.closed:
-            self._recorder.close()
+        self._writer.close()
         self.get_logger().info(
-            f"recorded {self._recorder.messages} of {self.received} messages to {self.path.resolve()}"
+            f"recorded {self._writer.recorder.messages} of {self.received} messages to {self.path.resolve()}"
         )
         super().destroy_node()
 

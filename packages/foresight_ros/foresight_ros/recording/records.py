@@ -1,4 +1,4 @@
-"""MCAP records read within limits, and unfinished recordings rewritten complete.
+"""MCAP records read within limits: any file ends in records or one :class:`RecordingError`.
 
 :func:`iter_records` reads a file front to back like ``mcap``'s ``StreamReader`` (whose record
 parsers it uses), but checks every length before it allocates, so any file — truncated,
@@ -18,8 +18,8 @@ A file that simply stops — after a record, or inside the last one (a recorder 
 break are returned, and :class:`ReadStatus` says where the tail starts and how many bytes it
 has. Anything else is malformed and raises.
 
-:func:`repair_recording` rewrites an unfinished file into a complete one (summary, indexes,
-footer) that every standard reader opens; rosbag2 calls this reindexing.
+:func:`foresight_ros.recording.repair.repair_recording` rewrites an unfinished file into a
+complete one.
 """
 
 from __future__ import annotations
@@ -27,7 +27,6 @@ from __future__ import annotations
 import io
 import os
 import struct
-import tempfile
 import zlib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -39,7 +38,6 @@ from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.records import Attachment, Channel, Footer, Header, McapRecord, Message, Metadata, Schema
 from mcap.stream_reader import MAGIC_SIZE
-from mcap.writer import CompressionType, Writer
 
 __all__ = [
     "MAGIC",
@@ -49,9 +47,7 @@ __all__ = [
     "MAX_RECORD_BYTES",
     "ReadStatus",
     "RecordingError",
-    "RepairResult",
     "iter_records",
-    "repair_recording",
 ]
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -355,95 +351,3 @@ def iter_records(path: str | os.PathLike[str], status: ReadStatus | None = None)
             status.error = f"truncated: the last record (at offset {t.offset}, {status.tail_bytes} bytes) is incomplete"
         except OSError as e:
             raise RecordingError(f"read error: {e.strerror or e}") from None
-
-
-# --- repair ----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class RepairResult:
-    """What :func:`repair_recording` recovered."""
-
-    source: Path
-    output: Path
-    was_complete: bool
-    messages: int
-    schemas: int
-    channels: int
-    metadata: int
-    attachments: int
-    tail_offset: int | None
-    """Where the dropped incomplete record started (None: nothing dropped)."""
-    tail_bytes: int
-    reason: str
-    """Why the source was unfinished ("" when it was complete)."""
-
-
-def repair_recording(source: str | os.PathLike[str], output: str | os.PathLike[str]) -> RepairResult:
-    """Rewrite ``source`` (typically unfinished) into a complete MCAP file ``output``.
-
-    Keeps the header's profile and library, every schema, every channel with its metadata
-    (``offered_qos_profiles``, ``topic_type_hash``), metadata records, attachments and every
-    complete message (sequence, log and publish time), written in ZSTD chunks followed by a
-    summary with statistics, chunk and message indexes and a footer. An incomplete last record
-    is dropped. ``output`` may equal ``source``: the new file replaces it only once it is
-    complete. Raises :class:`RecordingError` for a file that is malformed, not just unfinished.
-    """
-    source, output = Path(source), Path(output)
-    status = ReadStatus()
-    records = iter_records(source, status)
-    header = next(records, None)
-    if not isinstance(header, Header):
-        raise RecordingError("no header record: nothing to repair")
-    output.parent.mkdir(parents=True, exist_ok=True)
-    fd, temp_name = tempfile.mkstemp(prefix=f".{output.name}.", suffix=".tmp", dir=output.parent)
-    temp = Path(temp_name)
-    counts = {"messages": 0, "metadata": 0, "attachments": 0}
-    schema_ids: dict[int, int] = {}
-    channel_ids: dict[int, int] = {}
-    try:
-        with os.fdopen(fd, "wb") as f:
-            writer = Writer(f, compression=CompressionType.ZSTD)
-            writer.start(profile=header.profile, library=header.library)
-            for record in records:
-                if isinstance(record, Schema):
-                    schema_ids[record.id] = writer.register_schema(record.name, record.encoding, record.data)
-                elif isinstance(record, Channel):
-                    channel_ids[record.id] = writer.register_channel(
-                        topic=record.topic,
-                        message_encoding=record.message_encoding,
-                        schema_id=schema_ids.get(record.schema_id, 0),
-                        metadata=dict(record.metadata),
-                    )
-                elif isinstance(record, Message):
-                    writer.add_message(
-                        channel_id=channel_ids[record.channel_id],
-                        log_time=record.log_time,
-                        data=record.data,
-                        publish_time=record.publish_time,
-                        sequence=record.sequence,
-                    )
-                    counts["messages"] += 1
-                elif isinstance(record, Metadata):
-                    writer.add_metadata(record.name, dict(record.metadata))
-                    counts["metadata"] += 1
-                elif isinstance(record, Attachment):
-                    writer.add_attachment(
-                        record.create_time, record.log_time, record.name, record.media_type, record.data
-                    )
-                    counts["attachments"] += 1
-            writer.finish()
-        os.replace(temp, output)
-    finally:
-        temp.unlink(missing_ok=True)
-    return RepairResult(
-        source=source,
-        output=output,
-        was_complete=status.complete,
-        messages=counts["messages"],
-        schemas=len(schema_ids),
-        channels=len(channel_ids),
-        metadata=counts["metadata"],
-        attachments=counts["attachments"],
-        tail_offset=status.tail_offset,
-        tail_bytes=status.tail_bytes,
-        reason=status.error,
-    )

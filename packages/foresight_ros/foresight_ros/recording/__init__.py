@@ -1,0 +1,71 @@
+"""Task trees in MCAP: rosbag2-compatible files written, read back within limits, and repaired.
+
+- :mod:`~foresight_ros.recording.schema`: what rosbag2 writes about a topic — the ``ros2msg``
+  schema text (:func:`message_definition`, also what a Foxglove channel needs), the type hash,
+  the offered QoS as YAML and back;
+- :mod:`~foresight_ros.recording.writer`: :class:`McapRecorder` (one file) and
+  :class:`QueuedRecorder` (its writer thread, what the ``task_tree_recorder`` node uses);
+- :mod:`~foresight_ros.recording.records`: MCAP records read within limits, :class:`RecordingError`;
+- :mod:`~foresight_ros.recording.reader`: :func:`read_recording` (every event and tree checked),
+  :func:`projection_rows`, :func:`playback_schedule`;
+- :mod:`~foresight_ros.recording.repair`: :func:`repair_recording` (an unfinished file made complete).
+
+Queries over the trees are :mod:`foresight.introspection`'s; renderings are :mod:`foresight.render`'s.
+"""
+
+from __future__ import annotations
+
+from .reader import (
+    EVENT_BYTES,
+    MAX_EVENTS_BASE,
+    MAX_JSON_DEPTH,
+    MAX_TREE_DEPTH,
+    Recording,
+    TopicInfo,
+    build_tree,
+    playback_schedule,
+    projection_rows,
+    read_recording,
+)
+from .records import ReadStatus, RecordingError, iter_records
+from .repair import RepairResult, repair_recording
+from .schema import (
+    EVENT_TYPE,
+    SCHEMA_ENCODING,
+    message_class,
+    message_definition,
+    qos_from_yaml,
+    qos_profiles_yaml,
+    type_hash,
+    type_name_of,
+)
+from .writer import METADATA_NAME, McapRecorder, QueuedRecorder
+
+__all__ = [
+    "EVENT_BYTES",
+    "EVENT_TYPE",
+    "MAX_EVENTS_BASE",
+    "MAX_JSON_DEPTH",
+    "MAX_TREE_DEPTH",
+    "METADATA_NAME",
+    "SCHEMA_ENCODING",
+    "McapRecorder",
+    "QueuedRecorder",
+    "ReadStatus",
+    "Recording",
+    "RecordingError",
+    "RepairResult",
+    "TopicInfo",
+    "build_tree",
+    "iter_records",
+    "message_class",
+    "message_definition",
+    "playback_schedule",
+    "projection_rows",
+    "qos_from_yaml",
+    "qos_profiles_yaml",
+    "read_recording",
+    "repair_recording",
+    "type_hash",
+    "type_name_of",
+]

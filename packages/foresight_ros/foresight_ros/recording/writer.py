@@ -1,0 +1,168 @@
+"""Writing rosbag2-compatible MCAP files, directly or from a queue drained by a writer thread.
+
+:class:`McapRecorder` follows what rosbag2 writes (DESIGN §4): profile ``ros2``, message
+encoding ``cdr``, schemas ``pkg/msg/Type`` with encoding ``ros2msg`` and the full definition
+text (:func:`~foresight_ros.recording.schema.message_definition`), and per channel
+``offered_qos_profiles`` (and ``topic_type_hash``) metadata. Chunks are ZSTD-compressed and
+small, and :meth:`McapRecorder.flush` ends the chunk in progress, so a recorder killed with
+``kill -9`` leaves every flushed message readable.
+
+:class:`QueuedRecorder` is what a recording node needs: its subscription callbacks only
+:meth:`~QueuedRecorder.put` the raw CDR bytes; a thread writes them and ends a chunk every
+``flush_interval`` seconds, so a kill loses at most that much.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import threading
+import time
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import IO
+
+from mcap.writer import CompressionType, Writer
+from rclpy.qos import QoSProfile
+
+from .schema import SCHEMA_ENCODING, message_definition, qos_profiles_yaml, type_hash
+
+__all__ = ["METADATA_NAME", "McapRecorder", "QueuedRecorder"]
+
+METADATA_NAME = "foresight"
+"""Name of the MCAP metadata record with seed, scenario and version."""
+
+
+class McapRecorder:
+    """One rosbag2-compatible MCAP file; not thread-safe (one writer thread owns it).
+
+    Args:
+        path: the file to create (parent folders are made).
+        metadata: written as the ``foresight`` metadata record (seed, scenario, version, ...).
+        chunk_size: bytes after which a chunk is ended anyway.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], metadata: Mapping[str, str], chunk_size: int = 64 * 1024) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file: IO[bytes] = open(self.path, "wb")  # noqa: SIM115 — closed in close()
+        self._writer = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+        self._writer.start(profile="ros2", library="foresight task_tree_recorder")
+        self._writer.add_metadata(METADATA_NAME, {str(k): str(v) for k, v in metadata.items()})
+        self._schemas: dict[str, int] = {}
+        self._channels: dict[str, int] = {}
+        self._sequence: dict[int, int] = {}
+        self.messages = 0
+        self.closed = False
+
+    def add_topic(self, topic: str, type_name: str, qos: QoSProfile) -> int:
+        """Register ``topic`` of ``type_name`` offered with ``qos``; returns the channel id."""
+        if topic in self._channels:
+            return self._channels[topic]
+        if type_name not in self._schemas:
+            self._schemas[type_name] = self._writer.register_schema(
+                name=type_name, encoding=SCHEMA_ENCODING, data=message_definition(type_name).encode()
+            )
+        metadata = {"offered_qos_profiles": qos_profiles_yaml(qos)}
+        digest = type_hash(type_name)
+        if digest:
+            metadata["topic_type_hash"] = digest
+        channel = self._writer.register_channel(
+            topic=topic, message_encoding="cdr", schema_id=self._schemas[type_name], metadata=metadata
+        )
+        self._channels[topic] = channel
+        self._sequence[channel] = 0
+        return channel
+
+    def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
+        """Write CDR bytes received on ``topic`` (registered with :meth:`add_topic`)."""
+        channel = self._channels[topic]
+        self._writer.add_message(
+            channel_id=channel,
+            log_time=log_time_ns,
+            data=data,
+            publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
+            sequence=self._sequence[channel],
+        )
+        self._sequence[channel] += 1
+        self.messages += 1
+
+    def flush(self) -> None:
+        """End the chunk in progress and push it to the OS: it survives a kill -9 from here on."""
+        self._writer.flush()
+
+    def close(self) -> None:
+        """Write the summary and footer and close the file (idempotent)."""
+        if self.closed:
+            return
+        self.closed = True
+        self._writer.finish()
+        self._file.close()
+
+
+_STOP = object()
+
+
+class QueuedRecorder:
+    """A writer thread that drains received messages into a :class:`McapRecorder`.
+
+    Args:
+        recorder: the file, its topics registered (:meth:`McapRecorder.add_topic`).
+        flush_interval: seconds between chunk flushes (what a kill -9 may lose at most).
+        on_error: called once from the writer thread when writing fails (a full disk, a closed
+            file); the thread then stops writing, the process stays up.
+    """
+
+    def __init__(
+        self,
+        recorder: McapRecorder,
+        flush_interval: float,
+        on_error: Callable[[BaseException], None] | None = None,
+    ) -> None:
+        self.recorder = recorder
+        self._flush_interval = flush_interval
+        self._on_error = on_error
+        self._queue: queue.SimpleQueue[tuple[str, bytes, int] | object] = queue.SimpleQueue()
+        self.received = 0
+        self.error: BaseException | None = None
+        recorder.flush()  # the header, schemas and channels are on disk before the first message
+        self._thread = threading.Thread(target=self._write_loop, name="mcap-writer", daemon=True)
+        self._thread.start()
+
+    def put(self, topic: str, data: bytes, log_time_ns: int | None = None) -> None:
+        """Queue CDR bytes received on ``topic`` (default log time: now); safe from any thread."""
+        self._queue.put((topic, data, time.time_ns() if log_time_ns is None else log_time_ns))
+        self.received += 1
+
+    def _write_loop(self) -> None:
+        last_flush = time.monotonic()
+        pending = 0
+        try:
+            while True:
+                timeout = max(0.0, self._flush_interval - (time.monotonic() - last_flush))
+                try:
+                    item = self._queue.get(timeout=timeout)
+                except queue.Empty:
+                    item = None
+                if item is _STOP:
+                    return
+                if isinstance(item, tuple):
+                    topic, data, stamp = item
+                    self.recorder.write(topic, data, stamp)
+                    pending += 1
+                if pending and time.monotonic() - last_flush >= self._flush_interval:
+                    self.recorder.flush()
+                    pending = 0
+                if time.monotonic() - last_flush >= self._flush_interval:
+                    last_flush = time.monotonic()
+        except (OSError, ValueError) as e:  # a full disk or a closed file: say so, keep the process up
+            self.error = e
+            if self._on_error is not None:
+                self._on_error(e)
+
+    def close(self, timeout: float = 30.0) -> None:
+        """Write what is queued, then finish the file with its summary (idempotent)."""
+        self._queue.put(_STOP)
+        self._thread.join(timeout=timeout)
+        if not self.recorder.closed:
+            self.recorder.close()
