@@ -10,9 +10,10 @@ from typing import TYPE_CHECKING
 
 import pytest
 import yaml
-from foresight_ros.benchmark_figures import ObjectRow
-from foresight_ros.cli.benchmark import TUNING, ablation_variants, main, parse_options, scenario_plan
+from foresight_ros.cli.benchmark import ablation_variants, main
+from foresight_ros.cli.benchmark_options import TUNING, parse_options, scenario_plan
 from foresight_ros.cli.benchmark_runs import RunSpec, Variant, run_specs, system_error
+from foresight_ros.results import ObjectRow
 from foresight_world.scenario import SCENARIO_DIR, ScenarioError
 
 if TYPE_CHECKING:
@@ -65,9 +66,9 @@ def test_defaults_are_the_honest_protocol_on_seeds_nobody_tuned_on(tmp_path: Pat
     assert args.ablations_json == tmp_path / "docs" / "ablations.json"
     specs = run_specs(args.runs, args.layouts, args.layout_seed, args.seed)
     assert len({s.layout_seed for s in specs}) == 30
-    tuned = {(ls, s) for ls in TUNING["layout_seeds"] for s in TUNING["seeds"]}
+    tuned = {(ls, s) for ls in TUNING.layout_seeds for s in TUNING.seeds}
     assert not tuned & {(s.layout_seed, s.seed) for s in specs}
-    assert min(s.seed for s in specs) > max(TUNING["seeds"])
+    assert min(s.seed for s in specs) > max(TUNING.seeds)
     ablations = parse_options(["--ablations"], tmp_path)
     assert ablations.runs < 30  # five variants × two modes; see ABLATION_RUNS
     assert parse_options(["--ablations", "--runs", "7"], tmp_path).runs == 7

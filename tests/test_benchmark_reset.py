@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +13,9 @@ from foresight_ros.benchmark_figures import WITH, WITHOUT, ScenarioRun
 from foresight_ros.cli.action_client import send_goal
 from foresight_ros.cli.benchmark_runs import RunSettings, RunSpec, ScenarioPlan, System, Variant, repeated_run
 from foresight_ros.cli.demo import start_system
+from foresight_ros.conversions import object_row_from_msg
 from foresight_ros.launcher import NodeSet
+from foresight_ros.results import ObjectRow
 from system import Client
 
 pytestmark = pytest.mark.system
@@ -25,10 +27,10 @@ PROJECTION_RUNS = 2
 WALL_CLOCK = ("projection_time", "inference_time")
 
 
-def _rows(objects: Any) -> list[dict[str, Any]]:
+def _rows(objects: Iterable[ObjectRow]) -> list[dict[str, Any]]:
     """Object rows without their wall-clock fields; everything else must repeat, the simulated time to
     a µs (its floating-point sums differed in the last digit between a fresh and a reset stand-in)."""
-    rows = [asdict(o) if not isinstance(o, dict) else o for o in objects]
+    rows = [o.to_json() for o in objects]
     return [
         {k: round(v, 6) if k == "execution_time" else v for k, v in row.items() if k not in WALL_CLOCK} for row in rows
     ]
@@ -48,22 +50,7 @@ def _fresh(log_dir: Path, client: Client, mode: str) -> list[dict[str, Any]]:
             timeout=120.0,
             server_timeout=60.0,
         )
-    return _rows(
-        {
-            "object_type": r.object_type,
-            "success": bool(r.success),
-            "failures": int(r.failures),
-            "failure_type": r.failure_type,
-            "failure_types": tuple(r.failure_types),
-            "arm": r.arm,
-            "grasp": r.grasp,
-            "projection_successes": int(r.projection_successes),
-            "projection_runs": int(r.projection_runs),
-            "execution_time": float(r.execution_time),
-            "message": r.message,
-        }
-        for r in result.objects
-    )
+    return _rows(object_row_from_msg(r) for r in result.objects)
 
 
 def _after_resets(system: System, mode: str, spec: RunSpec) -> ScenarioRun:

@@ -1,40 +1,36 @@
 """Benchmark figures (no ROS): scenario-run rows in, every figure of the report and its interval out.
 
 The benchmark CLI (:mod:`foresight_ros.cli.benchmark`) collects one :class:`ScenarioRun` per
-scenario run; :func:`benchmark_document` turns them into the JSON document (every figure, its
-95 % bootstrap interval (:mod:`foresight_ros.benchmark_stats`) and the raw rows). The Markdown
-(:mod:`foresight_ros.benchmark_report`) and the plot (:mod:`foresight_ros.benchmark_plot`) are
-rendered from that document only, so a saved JSON file can be rendered again.
+scenario run; :func:`aggregate` gives one mode's :class:`ModeFigures` (every figure with its 95 %
+bootstrap interval, :mod:`foresight_ros.benchmark_stats`), :mod:`foresight_ros.benchmark_comparison` compares the modes.
+:class:`~foresight_ros.benchmark_document.BenchmarkDocument` holds them with the raw rows; the
+Markdown and the plot are rendered from it. Each type's ``to_json`` is its part of the JSON file.
 """
 
 from __future__ import annotations
 
-import os
-import platform
-from collections import Counter, defaultdict
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import asdict, dataclass
+from collections import Counter
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 from functools import partial
-from pathlib import Path
 from typing import Any
 
-from .benchmark_stats import bootstrap_mean, paired_ratio
+from .benchmark_stats import Interval, bootstrap_mean
+from .results import ObjectRow
 
 __all__ = [
     "MODES",
     "MODE_TITLES",
     "WITH",
     "WITHOUT",
-    "ObjectRow",
+    "Figures",
+    "ModeFigures",
+    "RunNote",
     "ScenarioRun",
+    "TotalFigures",
     "aggregate",
-    "benchmark_document",
-    "compare_modes",
     "is_manipulation",
-    "layout_table",
-    "machine_info",
-    "reaggregate",
-    "runs_from_document",
+    "mean",
 ]
 
 WITHOUT = "without_projection"
@@ -46,25 +42,9 @@ MANIPULATION_PREFIXES = ("manipulation-", "gripper-")
 """Failure types the paper's Fig. 5 counts as manipulation failures (reaching, grasping, placing)."""
 
 
-@dataclass(frozen=True)
-class ObjectRow:
-    """One object of one scenario run (a SetTable ``ObjectResult``); times in seconds."""
-
-    object_type: str
-    success: bool
-    failures: int
-    failure_type: str = ""
-    failure_types: tuple[str, ...] = ()
-    arm: str = ""
-    grasp: str = ""
-    projection_successes: int = 0
-    projection_runs: int = 0
-    projection_time: float = 0.0
-    inference_time: float = 0.0
-    execution_time: float = 0.0
-    """Simulated robot time spent on this object."""
-    message: str = ""
-    """The executive's message for this object (e.g. why it was not delivered)."""
+def is_manipulation(failure_type: str) -> bool:
+    """Whether the paper's Fig. 5 counts ``failure_type`` (reaching, grasping, placing)."""
+    return failure_type.startswith(MANIPULATION_PREFIXES)
 
 
 @dataclass(frozen=True)
@@ -113,18 +93,152 @@ class ScenarioRun:
         """Simulated robot seconds of this run."""
         return sum(o.execution_time for o in self.objects)
 
+    def to_json(self) -> dict[str, Any]:
+        """The run as a document's ``raw`` entry."""
+        return {
+            "mode": self.mode,
+            "index": self.index,
+            "seed": self.seed,
+            "objects": [o.to_json() for o in self.objects],
+            "wall_time": self.wall_time,
+            "message": self.message,
+            "error": self.error,
+            "plan_wall_time": self.plan_wall_time,
+            "retried": list(self.retried),
+            "layout_seed": self.layout_seed,
+            "reset_wall_time": self.reset_wall_time,
+        }
 
-def _mean(values: Sequence[float]) -> float:
+    @classmethod
+    def from_json(cls, raw: Mapping[str, Any]) -> ScenarioRun:
+        """The inverse of :meth:`to_json`."""
+        objects = tuple(ObjectRow.from_json(o) for o in raw.get("objects", []))
+        return cls(**{**raw, "objects": objects, "retried": tuple(raw.get("retried", ()))})
+
+
+def _intervals_json(intervals: Mapping[str, Interval]) -> dict[str, Any]:
+    return {name: interval.to_json() for name, interval in intervals.items()}
+
+
+@dataclass(frozen=True)
+class Figures:
+    """The figures over object rows: one object's over the runs of a mode (the mode's total: :class:`TotalFigures`).
+
+    Per-run figures divide by the runs, times are means per object attempt, ``success_rate``
+    counts the deliveries due; ``intervals`` hold the 95 % bootstrap intervals of per-run figures.
+    """
+
+    failures_per_run: float
+    manipulation_failures_per_run: float
+    success_rate: float
+    projection_time_s: float
+    inference_time_s: float
+    failures: int
+    delivered: int
+    attempted: int
+    due: int
+    projection_successes: int
+    projection_runs: int
+    arms: dict[str, int]
+    grasps: dict[str, int]
+    failure_types: dict[str, int]
+    runtime_s: float
+    """Simulated robot seconds: per scenario run in a total, per attempt for an object."""
+    runtime_min_s: float
+    runtime_max_s: float
+    intervals: dict[str, Interval]
+
+    def _counts_json(self) -> dict[str, Any]:
+        names = (
+            "failures_per_run", "manipulation_failures_per_run", "success_rate", "projection_time_s",
+            "inference_time_s", "failures", "delivered", "attempted", "due", "projection_successes",
+            "projection_runs", "arms", "grasps", "failure_types", "runtime_s", "runtime_min_s", "runtime_max_s",
+        )  # fmt: skip
+        return {name: getattr(self, name) for name in names}
+
+    def to_json(self) -> dict[str, Any]:
+        """The figures as JSON (intervals as ``{"estimate", "low", "high"}``)."""
+        return {**self._counts_json(), "intervals": _intervals_json(self.intervals)}
+
+
+@dataclass(frozen=True)
+class TotalFigures(Figures):
+    """A mode's figures over every object, with the per-object and per-run means and per failure type intervals."""
+
+    failures_per_object: float = 0.0
+    projection_time_per_run_s: float = 0.0
+    inference_time_per_run_s: float = 0.0
+    failure_type_intervals: dict[str, Interval] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        """The figures as JSON."""
+        return {
+            **self._counts_json(),
+            "failures_per_object": self.failures_per_object,
+            "projection_time_per_run_s": self.projection_time_per_run_s,
+            "inference_time_per_run_s": self.inference_time_per_run_s,
+            "intervals": _intervals_json(self.intervals),
+            "failure_type_intervals": _intervals_json(self.failure_type_intervals),
+        }
+
+
+@dataclass(frozen=True)
+class RunNote:
+    """A scenario run that ended in a system error (``errors``), or was repeated after some (``errors`` of the
+    discarded attempts)."""
+
+    run: int
+    """From 1."""
+    seed: int
+    layout_seed: int
+    errors: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class ModeFigures:
+    """The figures of one mode: ``total`` and per object type (in transport order)."""
+
+    runs: int
+    seeds: list[int]
+    layout_seeds: list[int]
+    errors: list[RunNote]
+    """Runs that ended in a system error (one error each)."""
+    repeated: list[RunNote]
+    """Runs repeated on restarted nodes, with the discarded attempts' errors."""
+    wall_time_s: float
+    plan_wall_time_s: float
+    reset_wall_time_s: float
+    total: TotalFigures
+    objects: dict[str, Figures]
+
+    def to_json(self) -> dict[str, Any]:
+        """The mode's part of a document."""
+        return {
+            "runs": self.runs,
+            "seeds": self.seeds,
+            "layout_seeds": self.layout_seeds,
+            "errors": [
+                {"run": e.run, "seed": e.seed, "layout_seed": e.layout_seed, "error": e.errors[0]} for e in self.errors
+            ],
+            "repeated": [
+                {"run": e.run, "seed": e.seed, "layout_seed": e.layout_seed, "errors": list(e.errors)}
+                for e in self.repeated
+            ],
+            "wall_time_s": self.wall_time_s,
+            "plan_wall_time_s": self.plan_wall_time_s,
+            "reset_wall_time_s": self.reset_wall_time_s,
+            "total": self.total.to_json(),
+            "objects": {name: figures.to_json() for name, figures in self.objects.items()},
+        }
+
+
+def mean(values: Sequence[float]) -> float:
+    """The mean of ``values`` (0 for none)."""
     return sum(values) / len(values) if values else 0.0
 
 
-def is_manipulation(failure_type: str) -> bool:
-    """Whether the paper's Fig. 5 counts ``failure_type`` (reaching, grasping, placing)."""
-    return failure_type.startswith(MANIPULATION_PREFIXES)
-
-
-def _figures(rows: Sequence[ObjectRow], runs: int, slots: int) -> dict[str, Any]:
-    """Figures over ``rows``; ``slots`` is how many deliveries were due (runs × objects)."""
+def _counts(rows: Sequence[ObjectRow], runs: int, slots: int) -> dict[str, Any]:
+    """The count figures over ``rows``; ``slots`` is how many deliveries were due (runs × objects)."""
     failures = sum(r.failures for r in rows)
     manipulation = sum(1 for r in rows for t in r.failure_types if is_manipulation(t))
     delivered = sum(1 for r in rows if r.success)
@@ -132,8 +246,8 @@ def _figures(rows: Sequence[ObjectRow], runs: int, slots: int) -> dict[str, Any]
         "failures_per_run": failures / runs,
         "manipulation_failures_per_run": manipulation / runs,
         "success_rate": delivered / slots if slots else 0.0,
-        "projection_time_s": _mean([r.projection_time for r in rows]),
-        "inference_time_s": _mean([r.inference_time for r in rows]),
+        "projection_time_s": mean([r.projection_time for r in rows]),
+        "inference_time_s": mean([r.inference_time for r in rows]),
         "failures": failures,
         "delivered": delivered,
         "attempted": len(rows),
@@ -158,19 +272,18 @@ def _object_success(run: ScenarioRun, object_type: str, due: int) -> float:
     return sum(o.success for o in run.objects if o.object_type == object_type) / max(due, 1)
 
 
-def _intervals(runs: Sequence[ScenarioRun], per_run: Mapping[str, Callable[[ScenarioRun], float]]) -> dict[str, Any]:
+def _intervals(
+    runs: Sequence[ScenarioRun], per_run: Mapping[str, Callable[[ScenarioRun], float]]
+) -> dict[str, Interval]:
     """A bootstrap interval (resampling the scenario runs) of each per-run value."""
-    return {name: bootstrap_mean([value(r) for r in runs]).to_json() for name, value in per_run.items()}
+    return {name: bootstrap_mean([value(r) for r in runs]) for name, value in per_run.items()}
 
 
-def aggregate(runs: Sequence[ScenarioRun], object_order: Sequence[str]) -> dict[str, Any]:
-    """The figures of one mode: ``runs``, ``total`` and ``objects`` (type → same keys as ``total``).
+def aggregate(runs: Sequence[ScenarioRun], object_order: Sequence[str]) -> ModeFigures:
+    """The figures of one mode's ``runs``.
 
     Every run is due to deliver every object of ``object_order`` (a type may repeat); an object a
-    run did not get to (a system error) counts as not delivered. ``runtime_s`` is simulated robot
-    time: per scenario run in ``total``, the mean per attempt in ``objects``; projection and
-    inference times are means per object attempt. ``intervals`` hold the 95 % bootstrap interval
-    of the per-run figures (in ``total``, in each object, and per failure type in ``total``).
+    run did not get to (a system error) counts as not delivered.
     """
     if not runs:
         raise ValueError("no scenario runs to aggregate")
@@ -179,17 +292,18 @@ def aggregate(runs: Sequence[ScenarioRun], object_order: Sequence[str]) -> dict[
     order = list(dict.fromkeys(object_order))
     order += sorted({o.object_type for r in runs for o in r.objects} - set(order))
     rows = [o for r in runs for o in r.objects]
-    total = _figures(rows, n, n * len(object_order))
+    counts = _counts(rows, n, n * len(object_order))
     runtimes = [r.runtime for r in runs]
     slots = len(object_order) or 1
-    total |= {
-        "runtime_s": _mean(runtimes),
-        "runtime_min_s": min(runtimes),
-        "runtime_max_s": max(runtimes),
-        "failures_per_object": total["failures_per_run"] / len(object_order) if object_order else 0.0,
-        "projection_time_per_run_s": sum(r.projection_time for r in rows) / n,
-        "inference_time_per_run_s": sum(r.inference_time for r in rows) / n,
-        "intervals": _intervals(
+    total = TotalFigures(
+        **counts,
+        runtime_s=mean(runtimes),
+        runtime_min_s=min(runtimes),
+        runtime_max_s=max(runtimes),
+        failures_per_object=counts["failures_per_run"] / len(object_order) if object_order else 0.0,
+        projection_time_per_run_s=sum(r.projection_time for r in rows) / n,
+        inference_time_per_run_s=sum(r.inference_time for r in rows) / n,
+        intervals=_intervals(
             runs,
             {
                 "failures_per_run": lambda r: r.failures,
@@ -198,154 +312,36 @@ def aggregate(runs: Sequence[ScenarioRun], object_order: Sequence[str]) -> dict[
                 "runtime_s": lambda r: r.runtime,
             },
         ),
-        "failure_type_intervals": _intervals(
-            runs, {kind: partial(_of_type, kind=kind) for kind in sorted(total["failure_types"])}
+        failure_type_intervals=_intervals(
+            runs, {kind: partial(_of_type, kind=kind) for kind in sorted(counts["failure_types"])}
         ),
-    }
-    objects: dict[str, Any] = {}
+    )
+    objects: dict[str, Figures] = {}
     for object_type in order:
         mine = [o for o in rows if o.object_type == object_type]
         times = [o.execution_time for o in mine]
-        objects[object_type] = _figures(mine, n, n * due[object_type]) | {
-            "runtime_s": _mean(times),
-            "runtime_min_s": min(times, default=0.0),
-            "runtime_max_s": max(times, default=0.0),
-            "intervals": _intervals(
+        objects[object_type] = Figures(
+            **_counts(mine, n, n * due[object_type]),
+            runtime_s=mean(times),
+            runtime_min_s=min(times, default=0.0),
+            runtime_max_s=max(times, default=0.0),
+            intervals=_intervals(
                 runs,
                 {
                     "failures_per_run": partial(_object_failures, object_type=object_type),
                     "success_rate": partial(_object_success, object_type=object_type, due=due[object_type]),
                 },
             ),
-        }
-    return {
-        "runs": n,
-        "seeds": [r.seed for r in runs],
-        "layout_seeds": [r.layout_seed for r in runs],
-        "errors": [
-            {"run": r.index + 1, "seed": r.seed, "layout_seed": r.layout_seed, "error": r.error}
-            for r in runs
-            if r.error
-        ],
-        "repeated": [
-            {"run": r.index + 1, "seed": r.seed, "layout_seed": r.layout_seed, "errors": list(r.retried)}
-            for r in runs
-            if r.retried
-        ],
-        "wall_time_s": sum(r.wall_time for r in runs),
-        "plan_wall_time_s": sum(r.plan_wall_time for r in runs),
-        "reset_wall_time_s": sum(r.reset_wall_time for r in runs),
-        "total": total,
-        "objects": objects,
-    }
-
-
-def _pairs(runs: Sequence[ScenarioRun]) -> tuple[list[tuple[ScenarioRun, ScenarioRun]], int]:
-    """The (without, with) runs of the same (layout, seed) pair, and how many runs had no partner."""
-    by_pair: dict[tuple[int, int], dict[str, list[ScenarioRun]]] = defaultdict(lambda: {WITHOUT: [], WITH: []})
-    for run in runs:
-        if run.mode in MODES:
-            by_pair[run.pair][run.mode].append(run)
-    pairs = [p for modes in by_pair.values() for p in zip(modes[WITHOUT], modes[WITH], strict=False)]
-    return pairs, sum(1 for r in runs if r.mode in MODES) - 2 * len(pairs)
-
-
-def compare_modes(runs: Sequence[ScenarioRun]) -> dict[str, Any]:
-    """The without/with ratios of failures per run and manipulation failures per run, each with a
-    paired bootstrap interval over the (layout, seed) pairs both modes ran (None: no such failure
-    in either mode)."""
-    pairs, unpaired = _pairs(runs)
-    if not pairs:
-        raise ValueError("no (layout, seed) pair was run in both modes")
-
-    def ratio(count: Callable[[ScenarioRun], int]) -> dict[str, Any] | None:
-        top, bottom = [count(a) for a, _ in pairs], [count(b) for _, b in pairs]
-        return paired_ratio(top, bottom).to_json() if sum(top) or sum(bottom) else None
-
-    return {
-        "pairs": len(pairs),
-        "unpaired_runs": unpaired,
-        "failure_ratio": ratio(lambda r: r.failures),
-        "manipulation_failure_ratio": ratio(lambda r: r.manipulation_failures),
-    }
-
-
-def layout_table(runs: Sequence[ScenarioRun], object_order: Sequence[str]) -> list[dict[str, Any]]:
-    """Per layout (in order of first use): runs, failures per run and success rate of each mode."""
-    due = len(object_order) or 1
-    by_layout: dict[int, list[ScenarioRun]] = defaultdict(list)
-    for run in runs:
-        by_layout[run.layout_seed].append(run)
-    table = []
-    for layout_seed, mine in by_layout.items():
-        entry: dict[str, Any] = {"layout_seed": layout_seed}
-        for mode in MODES:
-            these = [r for r in mine if r.mode == mode]
-            if these:
-                entry[mode] = {
-                    "runs": len(these),
-                    "failures_per_run": _mean([r.failures for r in these]),
-                    "success_rate": _mean([r.delivered / due for r in these]),
-                }
-        table.append(entry)
-    return table
-
-
-def benchmark_document(
-    runs: Iterable[ScenarioRun], object_order: Sequence[str], wall_time: float, **info: Any
-) -> dict[str, Any]:
-    """The JSON document: one :func:`aggregate` per mode that has runs, ``comparison`` (when both
-    modes ran a common pair), ``layouts``, ``wall_time_s``, ``info`` (command, machine, protocol,
-    ...) and ``raw`` (every scenario run with its object rows)."""
-    runs = list(runs)
-    doc: dict[str, Any] = {}
-    for mode in MODES:
-        mine = [r for r in runs if r.mode == mode]
-        if mine:
-            doc[mode] = aggregate(mine, object_order)
-    if _pairs(runs)[0]:
-        doc["comparison"] = compare_modes(runs)
-    doc["layouts"] = layout_table(runs, object_order)
-    doc["wall_time_s"] = wall_time
-    doc["object_order"] = list(object_order)
-    doc.update(info)
-    doc["raw"] = [asdict(r) for r in runs]
-    return doc
-
-
-_COMPUTED = (*MODES, "comparison", "layouts", "wall_time_s", "object_order", "raw")
-
-
-def reaggregate(doc: Mapping[str, Any]) -> dict[str, Any]:
-    """The document computed again from its raw rows (e.g. after a figure was added); the rest is kept."""
-    info = {k: v for k, v in doc.items() if k not in _COMPUTED}
-    return benchmark_document(runs_from_document(doc), doc.get("object_order", []), doc.get("wall_time_s", 0.0), **info)
-
-
-def runs_from_document(doc: Mapping[str, Any]) -> list[ScenarioRun]:
-    """The :class:`ScenarioRun` rows stored in a document's ``raw``."""
-    runs = []
-    for raw in doc.get("raw", []):
-        objects = tuple(
-            ObjectRow(**{**o, "failure_types": tuple(o.get("failure_types", ()))}) for o in raw.get("objects", [])
         )
-        runs.append(ScenarioRun(**{**raw, "objects": objects, "retried": tuple(raw.get("retried", ()))}))
-    return runs
-
-
-def machine_info(cpuinfo: Path = Path("/proc/cpuinfo")) -> dict[str, Any]:
-    """CPU count, CPU model (from ``/proc/cpuinfo``), Python version and platform of this machine."""
-    model = platform.processor() or "unknown"
-    try:
-        for line in cpuinfo.read_text().splitlines():
-            if line.lower().startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {
-        "cpu_count": os.cpu_count(),
-        "cpu_model": model,
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-    }
+    return ModeFigures(
+        runs=n,
+        seeds=[r.seed for r in runs],
+        layout_seeds=[r.layout_seed for r in runs],
+        errors=[RunNote(r.index + 1, r.seed, r.layout_seed, (r.error,)) for r in runs if r.error],
+        repeated=[RunNote(r.index + 1, r.seed, r.layout_seed, r.retried) for r in runs if r.retried],
+        wall_time_s=sum(r.wall_time for r in runs),
+        plan_wall_time_s=sum(r.plan_wall_time for r in runs),
+        reset_wall_time_s=sum(r.reset_wall_time for r in runs),
+        total=total,
+        objects=objects,
+    )

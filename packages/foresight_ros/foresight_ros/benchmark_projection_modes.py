@@ -8,42 +8,48 @@ with the headline's by (layout, seed) and renders one table with bootstrap inter
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
-from typing import Any
+from dataclasses import dataclass
 
-from .benchmark_figures import WITH, WITHOUT, ScenarioRun, runs_from_document
+from .benchmark_document import BenchmarkDocument
+from .benchmark_figures import WITH, WITHOUT, ScenarioRun
 from .benchmark_stats import Interval, bootstrap_mean, paired_ratio
-from .benchmark_tables import fmt_interval, num, pct, table
+from .benchmark_tables import fmt_interval, num, pct, table, times_interval
 
-__all__ = ["PROJECTION_MODES", "mode_figures", "projection_modes_table"]
+__all__ = ["PROJECTION_MODES", "ModeComparison", "ProjectionMode", "mode_figures", "projection_modes_table"]
 
-PROJECTION_MODES: dict[str, dict[str, Any]] = {
-    "paper": {"title": "the paper's projection (4 runs, best run)", "rule": "best-run", "samples": 1, "reproj": 0},
-    "robust": {
-        "title": "robust projection with re-projection (4 × 4, 2 re-projections)",
-        "rule": "robust",
-        "samples": 4,
-        "reproj": 2,
-    },
-    "sampling": {
-        "title": "ablation: sampling without re-projection (4 × 4)",
-        "rule": "robust",
-        "samples": 4,
-        "reproj": 0,
-    },
-    "reprojection": {
-        "title": "ablation: re-projection without sampling (4 runs, 2 re-projections)",
-        "rule": "best-run",
-        "samples": 1,
-        "reproj": 2,
-    },
+
+@dataclass(frozen=True)
+class ProjectionMode:
+    """How the runs with projection project: the SetTable goal's ``projection_rule``, ``belief_samples``,
+    ``reprojections``."""
+
+    title: str
+    rule: str
+    samples: int
+    reprojections: int
+
+
+PROJECTION_MODES: dict[str, ProjectionMode] = {
+    "paper": ProjectionMode("the paper's projection (4 runs, best run)", "best-run", 1, 0),
+    "robust": ProjectionMode("robust projection with re-projection (4 × 4, 2 re-projections)", "robust", 4, 2),
+    "sampling": ProjectionMode("ablation: sampling without re-projection (4 × 4)", "robust", 4, 0),
+    "reprojection": ProjectionMode(
+        "ablation: re-projection without sampling (4 runs, 2 re-projections)", "best-run", 1, 2
+    ),
 }
-"""What ``--projection`` selects: the SetTable goal's ``projection_rule``, ``belief_samples``, ``reprojections``."""
+"""What ``--projection`` selects."""
 
 
-def _times(x: float) -> str:
-    return "∞" if math.isinf(x) else f"{x:.1f}×"
+@dataclass(frozen=True)
+class ModeComparison:
+    """A projection mode against the headline, over the (layout, seed) pairs it shares with it."""
+
+    versus_none: Interval
+    """Failures per run without projection / with this mode (paired)."""
+    versus_paper: Interval
+    """Failures per run with the paper's projection / with this mode (paired)."""
+    success: Interval
 
 
 def _by_pair(runs: Sequence[ScenarioRun], mode: str) -> dict[tuple[int, int], ScenarioRun]:
@@ -58,15 +64,15 @@ def _row(
     due: int,
 ) -> list[str]:
     runs = list(mine.values())
-    failures = bootstrap_mean([r.failures for r in runs]).to_json()
-    success = bootstrap_mean([r.delivered / due for r in runs]).to_json()
+    failures = bootstrap_mean([r.failures for r in runs])
+    success = bootstrap_mean([r.delivered / due for r in runs])
 
     def ratio(reference: dict[tuple[int, int], ScenarioRun]) -> str:
         common = [p for p in mine if p in reference]
         if not common or reference is mine:
             return "-"
         r = paired_ratio([reference[p].failures for p in common], [mine[p].failures for p in common])
-        return f"{_times(r.estimate)} [{_times(r.low)}, {_times(r.high)}] ({len(common)} pairs)"
+        return f"{times_interval(r)} ({len(common)} pairs)"
 
     projection_time = [o.projection_time for r in runs for o in r.objects]
     per_object = sum(projection_time) / len(projection_time) if projection_time else 0.0
@@ -81,38 +87,36 @@ def _row(
     ]
 
 
-def mode_figures(headline: Mapping[str, Any], doc: Mapping[str, Any]) -> dict[str, Interval] | None:
-    """A projection mode's success rate and its paired failure ratios against no projection (``none``)
-    and the paper's projection (``paper``), over the pairs it shares with the headline; None without any."""
-    runs = runs_from_document(headline)
-    base, paper = _by_pair(runs, WITHOUT), _by_pair(runs, WITH)
-    mine = _by_pair(runs_from_document(doc), WITH)
+def mode_figures(headline: BenchmarkDocument, doc: BenchmarkDocument) -> ModeComparison | None:
+    """A projection mode's success rate and its paired failure ratios against no projection and the
+    paper's projection, over the pairs it shares with the headline; None without any."""
+    base, paper = _by_pair(headline.runs, WITHOUT), _by_pair(headline.runs, WITH)
+    mine = _by_pair(doc.runs, WITH)
     common = [p for p in mine if p in base and p in paper]
     if not common:
         return None
-    due = len(headline.get("object_order", [])) or 1
-    return {
-        "none": paired_ratio([base[p].failures for p in common], [mine[p].failures for p in common]),
-        "paper": paired_ratio([paper[p].failures for p in common], [mine[p].failures for p in common]),
-        "success": bootstrap_mean([mine[p].delivered / due for p in common]),
-    }
+    due = len(headline.object_order) or 1
+    return ModeComparison(
+        versus_none=paired_ratio([base[p].failures for p in common], [mine[p].failures for p in common]),
+        versus_paper=paired_ratio([paper[p].failures for p in common], [mine[p].failures for p in common]),
+        success=bootstrap_mean([mine[p].delivered / due for p in common]),
+    )
 
 
-def projection_modes_table(headline: Mapping[str, Any], modes: Mapping[str, Mapping[str, Any]]) -> list[str]:
+def projection_modes_table(headline: BenchmarkDocument, modes: Mapping[str, BenchmarkDocument]) -> list[str]:
     """The section's lines: one row per mode, paired ratios against no projection and the paper's."""
-    runs = runs_from_document(headline)
-    base, paper = _by_pair(runs, WITHOUT), _by_pair(runs, WITH)
-    due = len(headline.get("object_order", [])) or 1
+    base, paper = _by_pair(headline.runs, WITHOUT), _by_pair(headline.runs, WITH)
+    due = len(headline.object_order) or 1
     rows = [
         _row("no projection", base, base, paper, due),
-        _row(PROJECTION_MODES["paper"]["title"], paper, base, paper, due),
+        _row(PROJECTION_MODES["paper"].title, paper, base, paper, due),
     ]
     for name, spec in PROJECTION_MODES.items():
         doc = modes.get(name)
         if name == "paper" or doc is None:
             continue
-        rows.append(_row(spec["title"], _by_pair(runs_from_document(doc), WITH), base, paper, due))
-    commits = sorted({str(d.get("commit", "?")) for d in modes.values()})
+        rows.append(_row(spec.title, _by_pair(doc.runs, WITH), base, paper, due))
+    commits = sorted({str(d.info.commit if d.info.commit is not None else "?") for d in modes.values()})
     return [
         "## Projection modes side by side (issue 14)",
         "",

@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
 
-from .benchmark_figures import MODE_TITLES, MODES, WITH, WITHOUT, ScenarioRun, runs_from_document
+from .benchmark_document import BenchmarkDocument
+from .benchmark_figures import MODE_TITLES, WITH, WITHOUT, Figures, ModeFigures, ScenarioRun, TotalFigures
+from .benchmark_stats import Interval
 
 __all__ = [
     "distribution",
@@ -18,6 +19,8 @@ __all__ = [
     "num",
     "pct",
     "table",
+    "times",
+    "times_interval",
 ]
 
 
@@ -45,76 +48,80 @@ def distribution(counts: Mapping[str, int]) -> str:
     return " / ".join(f"{name} {n}" for name, n in items) or "-"
 
 
-def fmt_interval(interval: Mapping[str, Any] | None, form: Callable[[float], str] = num) -> str:
-    """``"3.40 [2.10, 4.90]"`` from an interval's JSON; ``"-"`` without one."""
-    if not interval:
+def fmt_interval(interval: Interval | None, form: Callable[[float], str] = num) -> str:
+    """``"3.40 [2.10, 4.90]"``; ``"-"`` without an interval."""
+    if interval is None:
         return "-"
-    return f"{form(interval['estimate'])} [{form(interval['low'])}, {form(interval['high'])}]"
+    return f"{form(interval.estimate)} [{form(interval.low)}, {form(interval.high)}]"
 
 
-def _times(x: float | None) -> str:
-    if x is None or math.isinf(x):
-        return "∞"
-    return f"{x:.1f}×"
+def times(x: float) -> str:
+    """A ratio, ``"11.8×"``; ``"∞"`` for an infinite one."""
+    return "∞" if math.isinf(x) else f"{x:.1f}×"
 
 
-def fmt_ratio(interval: Mapping[str, Any] | None) -> str:
+def times_interval(r: Interval) -> str:
+    """A ratio with its interval, ``"11.8× [7.5×, 22.0×]"``."""
+    return f"{times(r.estimate)} [{times(r.low)}, {times(r.high)}]"
+
+
+def fmt_ratio(interval: Interval | None) -> str:
     """A ratio with its interval, ``"11.8× [7.5×, 22.0×]"``; an infinite bound is ``∞``; None: no failures."""
-    if not interval:
+    if interval is None:
         return "- (no failures in either mode)"
-    return f"{_times(interval['estimate'])} [{_times(interval['low'])}, {_times(interval['high'])}]"
+    return times_interval(interval)
 
 
 def _k_of_n(k: int, n: int) -> str:
     return f"{k} of {n}" if n else "off"
 
 
-def _averaged_table(figures: Mapping[str, Any], projection: bool) -> list[str]:
+def _averaged_table(figures: ModeFigures, projection: bool) -> list[str]:
     """Table V / VII: figures averaged over the runs of one mode, per object, total and per object."""
-    objects: Mapping[str, Any] = figures["objects"]
-    total = figures["total"]
+    objects = figures.objects
+    total = figures.total
     names = list(objects)
     per_obj = len(names) or 1
 
-    def row(label: str, cell: Callable[[Mapping[str, Any]], str], total_cell: str, per_obj_cell: str) -> list[str]:
+    def row(label: str, cell: Callable[[Figures], str], total_cell: str, per_obj_cell: str) -> list[str]:
         return [label, *(cell(objects[o]) for o in names), total_cell, per_obj_cell]
 
     rows = [
         row(
             "Num. fail. (per run)",
-            lambda f: num(f["failures_per_run"]),
-            num(total["failures_per_run"]),
-            num(total["failures_per_object"]),
+            lambda f: num(f.failures_per_run),
+            num(total.failures_per_run),
+            num(total.failures_per_object),
         ),
-        row("Success rate", lambda f: pct(f["success_rate"]), pct(total["success_rate"]), pct(total["success_rate"])),
+        row("Success rate", lambda f: pct(f.success_rate), pct(total.success_rate), pct(total.success_rate)),
         row(
             "Runtime (s, simulated)",
-            lambda f: num(f["runtime_s"], 1),
-            num(total["runtime_s"], 1),
-            num(total["runtime_s"] / per_obj, 1),
+            lambda f: num(f.runtime_s, 1),
+            num(total.runtime_s, 1),
+            num(total.runtime_s / per_obj, 1),
         ),
-        row("Arm used", lambda f: distribution(f["arms"]), distribution(total["arms"]), ""),
-        row("Grasp used", lambda f: distribution(f["grasps"]), "", ""),
+        row("Arm used", lambda f: distribution(f.arms), distribution(total.arms), ""),
+        row("Grasp used", lambda f: distribution(f.grasps), "", ""),
     ]
     if projection:
         rows += [
             row(
                 "Proj. success",
-                lambda f: _k_of_n(f["projection_successes"], f["projection_runs"]),
-                _k_of_n(total["projection_successes"], total["projection_runs"]),
+                lambda f: _k_of_n(f.projection_successes, f.projection_runs),
+                _k_of_n(total.projection_successes, total.projection_runs),
                 "",
             ),
             row(
                 "Proj. time (s)",
-                lambda f: num(f["projection_time_s"]),
-                num(total["projection_time_per_run_s"]),
-                num(total["projection_time_s"]),
+                lambda f: num(f.projection_time_s),
+                num(total.projection_time_per_run_s),
+                num(total.projection_time_s),
             ),
             row(
                 "Infer. time (s)",
-                lambda f: num(f["inference_time_s"], 4),
-                num(total["inference_time_per_run_s"], 4),
-                num(total["inference_time_s"], 4),
+                lambda f: num(f.inference_time_s, 4),
+                num(total.inference_time_per_run_s, 4),
+                num(total.inference_time_s, 4),
             ),
         ]
     return table(["Object", *names, "Total", "Per obj."], rows)
@@ -152,12 +159,13 @@ def _single_run_table(run: ScenarioRun, object_order: Sequence[str], projection:
     return table(["Object", *names, "Total"], rows)
 
 
-def _comparison(doc: Mapping[str, Any]) -> list[str]:
+def _comparison(doc: BenchmarkDocument) -> list[str]:
     """Fig. 5 in numbers: each figure of both modes with its 95 % interval, and the paired ratios."""
-    off, on = doc[WITHOUT]["total"], doc[WITH]["total"]
+    without, with_ = doc.modes[WITHOUT], doc.modes[WITH]
+    off, on = without.total, with_.total
 
-    def interval(figures: Mapping[str, Any], key: str, form: Callable[[float], str] = num) -> str:
-        return fmt_interval(figures.get("intervals", {}).get(key), form)
+    def interval(figures: TotalFigures, key: str, form: Callable[[float], str] = num) -> str:
+        return fmt_interval(figures.intervals.get(key), form)
 
     rows = [
         ["Failures per run", interval(off, "failures_per_run"), interval(on, "failures_per_run")],
@@ -166,62 +174,55 @@ def _comparison(doc: Mapping[str, Any]) -> list[str]:
             interval(off, "manipulation_failures_per_run"),
             interval(on, "manipulation_failures_per_run"),
         ],
-        ["Failures per object", num(off["failures_per_object"]), num(on["failures_per_object"])],
+        ["Failures per object", num(off.failures_per_object), num(on.failures_per_object)],
         ["Success rate", interval(off, "success_rate", pct), interval(on, "success_rate", pct)],
-        ["Objects delivered", f"{off['delivered']} of {off['due']}", f"{on['delivered']} of {on['due']}"],
+        ["Objects delivered", f"{off.delivered} of {off.due}", f"{on.delivered} of {on.due}"],
         [
             "Runtime per scenario run (s, simulated)",
             interval(off, "runtime_s", lambda x: num(x, 1)),
             interval(on, "runtime_s", lambda x: num(x, 1)),
         ],
-        ["Projection time per object (s, wall)", num(off["projection_time_s"]), num(on["projection_time_s"])],
-        ["Inference time per object (s, wall)", num(off["inference_time_s"], 4), num(on["inference_time_s"], 4)],
-        ["Wall time of the mode (s)", num(doc[WITHOUT]["wall_time_s"], 1), num(doc[WITH]["wall_time_s"], 1)],
-        [
-            "… of it in the executive's goals (s)",
-            num(doc[WITHOUT].get("plan_wall_time_s", 0.0), 1),
-            num(doc[WITH].get("plan_wall_time_s", 0.0), 1),
-        ],
-        [
-            "… of it in the resets (s)",
-            num(doc[WITHOUT].get("reset_wall_time_s", 0.0), 1),
-            num(doc[WITH].get("reset_wall_time_s", 0.0), 1),
-        ],
+        ["Projection time per object (s, wall)", num(off.projection_time_s), num(on.projection_time_s)],
+        ["Inference time per object (s, wall)", num(off.inference_time_s, 4), num(on.inference_time_s, 4)],
+        ["Wall time of the mode (s)", num(without.wall_time_s, 1), num(with_.wall_time_s, 1)],
+        ["… of it in the executive's goals (s)", num(without.plan_wall_time_s, 1), num(with_.plan_wall_time_s, 1)],
+        ["… of it in the resets (s)", num(without.reset_wall_time_s, 1), num(with_.reset_wall_time_s, 1)],
     ]
     lines = table(["", MODE_TITLES[WITHOUT], MODE_TITLES[WITH]], rows)
-    comparison = doc.get("comparison")
-    if comparison:
+    comparison = doc.comparison
+    if comparison is not None:
         lines += [
             "",
-            f"Failures per run, without / with projection: {fmt_ratio(comparison['failure_ratio'])}; manipulation "
-            f"failures only: {fmt_ratio(comparison['manipulation_failure_ratio'])} (paired bootstrap over the "
-            f"{comparison['pairs']} (layout, seed) pairs both modes ran).",
+            f"Failures per run, without / with projection: {fmt_ratio(comparison.failure_ratio)}; manipulation "
+            f"failures only: {fmt_ratio(comparison.manipulation_failure_ratio)} (paired bootstrap over the "
+            f"{comparison.pairs} (layout, seed) pairs both modes ran).",
         ]
     return lines
 
 
-def _failure_types(doc: Mapping[str, Any]) -> list[str]:
-    modes = [m for m in MODES if m in doc]
-    kinds = sorted({k for m in modes for k in doc[m]["total"]["failure_types"]})
+def _failure_types(doc: BenchmarkDocument) -> list[str]:
+    modes = list(doc.modes)
+    kinds = sorted({k for m in modes for k in doc.modes[m].total.failure_types})
     if not kinds:
         return ["No failures in any run."]
 
     def cell(mode: str, kind: str) -> str:
-        interval = doc[mode]["total"].get("failure_type_intervals", {}).get(kind)
+        interval = doc.modes[mode].total.failure_type_intervals.get(kind)
         return fmt_interval(interval) if interval else num(0.0)
 
     rows = [[kind, *(cell(m, kind) for m in modes)] for kind in kinds]
     return table(["failure type (per run, 95 % interval)", *(MODE_TITLES[m] for m in modes)], rows)
 
 
-def _per_object(doc: Mapping[str, Any]) -> list[str]:
-    modes = [m for m in MODES if m in doc]
-    names = list(doc[modes[0]]["objects"])
+def _per_object(doc: BenchmarkDocument) -> list[str]:
+    modes = list(doc.modes)
+    names = list(doc.modes[modes[0]].objects)
     rows = []
     for name in names:
         row = [name]
         for mode in modes:
-            intervals = doc[mode]["objects"].get(name, {}).get("intervals", {})
+            figures = doc.modes[mode].objects.get(name)
+            intervals = figures.intervals if figures is not None else {}
             row += [fmt_interval(intervals.get("failures_per_run")), fmt_interval(intervals.get("success_rate"), pct)]
         rows.append(row)
     header = ["object"]
@@ -239,15 +240,15 @@ def layout_label(seed: int) -> str:
     return "the scenario's own layout" if seed < 0 else f"layout {seed}"
 
 
-def _per_layout(doc: Mapping[str, Any]) -> list[str]:
-    modes = [m for m in MODES if m in doc]
+def _per_layout(doc: BenchmarkDocument) -> list[str]:
+    modes = list(doc.modes)
     rows = []
-    for entry in doc.get("layouts", []):
-        row = [_layout_name(entry["layout_seed"])]
+    for entry in doc.layouts:
+        row = [_layout_name(entry.layout_seed)]
         for mode in modes:
-            figures = entry.get(mode)
+            figures = entry.modes.get(mode)
             row += (
-                [str(figures["runs"]), num(figures["failures_per_run"]), pct(figures["success_rate"])]
+                [str(figures.runs), num(figures.failures_per_run), pct(figures.success_rate)]
                 if figures
                 else ["0", "-", "-"]
             )
@@ -296,27 +297,24 @@ def _run_list(runs: Sequence[ScenarioRun], order_len: int) -> list[str]:
     return table(header, rows)
 
 
-def markdown_tables(doc: Mapping[str, Any]) -> str:
+def markdown_tables(doc: BenchmarkDocument) -> str:
     """The tables of a benchmark document: the comparison, Tables IV–VII, per object, failure
     types, per layout and every scenario run."""
-    order = list(doc.get("object_order", []))
-    runs = runs_from_document(doc)
+    order = doc.object_order
     out: list[str] = []
-    if WITHOUT in doc and WITH in doc:
+    if WITHOUT in doc.modes and WITH in doc.modes:
         out += ["### With vs without projection (Fig. 5), 95 % bootstrap intervals", "", *_comparison(doc), ""]
     numbers = {WITHOUT: ("V", "IV"), WITH: ("VII", "VI")}
-    for mode in MODES:
-        if mode not in doc:
-            continue
+    for mode, figures in doc.modes.items():
         averaged, single = numbers[mode]
-        n = doc[mode]["runs"]
+        n = figures.runs
         out += [
             f"### Averaged over {n} scenario run{'s' if n != 1 else ''} {MODE_TITLES[mode]} (Table {averaged})",
             "",
-            *_averaged_table(doc[mode], mode == WITH),
+            *_averaged_table(figures, mode == WITH),
             "",
         ]
-        first = next((r for r in runs if r.mode == mode), None)
+        first = next((r for r in doc.runs if r.mode == mode), None)
         if first is not None:
             out += [
                 f"### One scenario run {MODE_TITLES[mode]}: run {first.index + 1}, "
@@ -325,10 +323,10 @@ def markdown_tables(doc: Mapping[str, Any]) -> str:
                 *_single_run_table(first, order, mode == WITH),
                 "",
             ]
-    if any(m in doc for m in MODES):
+    if doc.modes:
         out += ["### Per object, 95 % bootstrap intervals", "", *_per_object(doc), ""]
     out += ["### Failure types", "", *_failure_types(doc), ""]
-    if doc.get("layouts"):
+    if doc.layouts:
         out += ["### Per layout", "", *_per_layout(doc), ""]
-    out += ["### Every scenario run", "", *_run_list(runs, len(order))]
+    out += ["### Every scenario run", "", *_run_list(doc.runs, len(order))]
     return "\n".join(out) + "\n"

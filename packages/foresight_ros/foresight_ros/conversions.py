@@ -19,10 +19,12 @@ from foresight.rules import CANDIDATE_ORDERS
 from foresight.segments import Segment
 from foresight.task_tree import TaskTree
 from foresight_interfaces.msg import BeliefState as BeliefStateMsg
-from foresight_interfaces.msg import ObjectState, TaskTreeEvent, TaskTreeSnapshot
+from foresight_interfaces.msg import ObjectResult, ObjectState, TaskTreeEvent, TaskTreeSnapshot
 from foresight_interfaces.srv import Project
 from geometry_msgs.msg import Point, PointStamped, PoseStamped, Quaternion
 from geometry_msgs.msg import Pose as PoseMsg
+
+from .results import ObjectRow
 
 __all__ = [
     "STATUS_CODES",
@@ -39,6 +41,8 @@ __all__ = [
     "job_from_request",
     "job_to_request",
     "key_values",
+    "object_row_from_msg",
+    "object_row_to_msg",
     "pose_from_msg",
     "pose_from_stamped",
     "pose_to_msg",
@@ -312,3 +316,45 @@ def key_values(params: Mapping[str, Any] | Iterable[tuple[str, Any]]) -> list[Ke
         plain = value.to_data() if isinstance(value, Pose) else value
         out.append(KeyValue(key=str(name), value=json.dumps(plain)))
     return out
+
+
+def object_row_to_msg(row: ObjectRow) -> ObjectResult:
+    """An object's result row → foresight_interfaces/ObjectResult."""
+    return ObjectResult(
+        object_type=row.object_type,
+        success=row.success,
+        failure_type=row.failure_type,
+        message=row.message,
+        parameters=key_values(row.parameters),
+        failures=row.failures,
+        failure_types=list(row.failure_types),
+        arm=row.arm,
+        grasp=row.grasp,
+        projection_successes=row.projection_successes,
+        projection_runs=row.projection_runs,
+        reprojections=row.reprojections,
+        projection_time=row.projection_time,
+        inference_time=row.inference_time,
+        execution_time=row.execution_time,
+    )
+
+
+def object_row_from_msg(msg: ObjectResult) -> ObjectRow:
+    """foresight_interfaces/ObjectResult → the row (parameters as the plain data they were sent as)."""
+    return ObjectRow(
+        object_type=msg.object_type,
+        success=bool(msg.success),
+        failures=int(msg.failures),
+        failure_type=msg.failure_type,
+        failure_types=tuple(msg.failure_types),
+        arm=msg.arm,
+        grasp=msg.grasp,
+        projection_successes=int(msg.projection_successes),
+        projection_runs=int(msg.projection_runs),
+        projection_time=float(msg.projection_time),
+        inference_time=float(msg.inference_time),
+        execution_time=float(msg.execution_time),
+        message=str(msg.message),
+        reprojections=int(msg.reprojections),
+        parameters={kv.key: json.loads(kv.value) for kv in msg.parameters},
+    )

@@ -9,22 +9,25 @@ from typing import Any
 
 import numpy as np
 import pytest
-from foresight_ros.benchmark_figures import (
-    MODES,
-    ObjectRow,
-    ScenarioRun,
-    aggregate,
-    benchmark_document,
-    compare_modes,
-    layout_table,
+from foresight_ros.benchmark_comparison import LayoutFigures, compare_modes, layout_table
+from foresight_ros.benchmark_document import (
+    Ablations,
+    AblationVariant,
+    BenchmarkDocument,
+    Machine,
+    Protocol,
+    Restart,
+    RunInfo,
+    Tuning,
     machine_info,
-    reaggregate,
-    runs_from_document,
 )
+from foresight_ros.benchmark_figures import MODES, ScenarioRun, aggregate
 from foresight_ros.benchmark_plot import plot_comparison
-from foresight_ros.benchmark_report import ablation_table, protocol_text, results_markdown, targets_table
+from foresight_ros.benchmark_protocol import protocol_text
+from foresight_ros.benchmark_report import ablation_table, results_markdown, targets_table
 from foresight_ros.benchmark_stats import Interval, bootstrap_mean, paired_ratio
 from foresight_ros.benchmark_tables import distribution, markdown_tables
+from foresight_ros.results import ObjectRow
 
 ORDER = ("milk", "cup")
 FIGURES = {"failures_per_run", "success_rate", "runtime_s", "projection_time_s", "inference_time_s"}
@@ -92,81 +95,86 @@ def _without_projection() -> list[ScenarioRun]:
 
 def test_total_figures_average_per_scenario_run_and_per_object_attempt() -> None:
     figures = aggregate(_with_projection(), ORDER)
-    total = figures["total"]
-    assert figures["runs"] == 3
-    assert figures["seeds"] == [5, 6, 7]
+    total = figures.total
+    assert figures.runs == 3
+    assert figures.seeds == [5, 6, 7]
     # failures 3+5+1+0+2 over 3 runs (not over 5 object rows)
-    assert total["failures_per_run"] == pytest.approx(11 / 3)
-    assert total["failures_per_object"] == pytest.approx(11 / 3 / 2)
+    assert total.failures_per_run == pytest.approx(11 / 3)
+    assert total.failures_per_object == pytest.approx(11 / 3 / 2)
     # 4 delivered of 3 runs × 2 objects due; the cup the third run never attempted counts as not delivered
-    assert total["success_rate"] == pytest.approx(4 / 6)
-    assert (total["delivered"], total["attempted"], total["due"]) == (4, 5, 6)
+    assert total.success_rate == pytest.approx(4 / 6)
+    assert (total.delivered, total.attempted, total.due) == (4, 5, 6)
     # runtime per scenario run: (10+30, 20+40, 60) averaged over the runs
-    assert total["runtime_s"] == pytest.approx((40 + 60 + 60) / 3)
-    assert (total["runtime_min_s"], total["runtime_max_s"]) == (40.0, 60.0)
+    assert total.runtime_s == pytest.approx((40 + 60 + 60) / 3)
+    assert (total.runtime_min_s, total.runtime_max_s) == (40.0, 60.0)
     # projection / inference times: mean per object attempt (5 rows: 3.4), not per run (5.67), not the
     # mean of the object means (3.5)
-    assert total["projection_time_s"] == pytest.approx(17.0 / 5)
-    assert total["inference_time_s"] == pytest.approx(1.7 / 5)
-    assert total["projection_time_per_run_s"] == pytest.approx(17.0 / 3)
-    assert (total["projection_successes"], total["projection_runs"]) == (13, 20)
-    assert total["arms"] == {"left": 3, "right": 1, "none": 1}
-    assert total["failure_types"] == {"a": 3, "b": 8}
-    assert figures["errors"] == [{"run": 3, "seed": 7, "layout_seed": -1, "error": "no answer"}]
-    assert figures["repeated"] == [{"run": 3, "seed": 7, "layout_seed": -1, "errors": ["lost goal"]}]
+    assert total.projection_time_s == pytest.approx(17.0 / 5)
+    assert total.inference_time_s == pytest.approx(1.7 / 5)
+    assert total.projection_time_per_run_s == pytest.approx(17.0 / 3)
+    assert (total.projection_successes, total.projection_runs) == (13, 20)
+    assert total.arms == {"left": 3, "right": 1, "none": 1}
+    assert total.failure_types == {"a": 3, "b": 8}
+    data = figures.to_json()
+    assert data["errors"] == [{"run": 3, "seed": 7, "layout_seed": -1, "error": "no answer"}]
+    assert data["repeated"] == [{"run": 3, "seed": 7, "layout_seed": -1, "errors": ["lost goal"]}]
     # intervals of the per-run figures: the estimates are the figures, the bounds bracket them
-    intervals = total["intervals"]
-    assert intervals["failures_per_run"]["estimate"] == pytest.approx(11 / 3)
-    assert intervals["success_rate"]["estimate"] == pytest.approx(4 / 6)
-    assert intervals["failures_per_run"]["low"] == pytest.approx(1.0)  # resample of run 2 alone: 1 failure
-    assert intervals["failures_per_run"]["high"] == pytest.approx(8.0)  # run 1 alone: 8 failures
-    assert total["failure_type_intervals"]["b"]["estimate"] == pytest.approx(8 / 3)
-    assert figures["wall_time_s"] == pytest.approx(24.0)
+    intervals = total.intervals
+    assert intervals["failures_per_run"].estimate == pytest.approx(11 / 3)
+    assert intervals["success_rate"].estimate == pytest.approx(4 / 6)
+    assert intervals["failures_per_run"].low == pytest.approx(1.0)  # resample of run 2 alone: 1 failure
+    assert intervals["failures_per_run"].high == pytest.approx(8.0)  # run 1 alone: 8 failures
+    assert total.failure_type_intervals["b"].estimate == pytest.approx(8 / 3)
+    assert figures.wall_time_s == pytest.approx(24.0)
 
 
 def test_object_figures_divide_failures_by_runs_and_times_by_attempts() -> None:
-    objects = aggregate(_with_projection(), ORDER)["objects"]
+    objects = aggregate(_with_projection(), ORDER).objects
     assert list(objects) == ["milk", "cup"]
     milk, cup = objects["milk"], objects["cup"]
-    assert milk["failures_per_run"] == pytest.approx(6 / 3)
-    assert milk["success_rate"] == pytest.approx(1.0)
-    assert milk["runtime_s"] == pytest.approx(30.0)
-    assert milk["projection_time_s"] == pytest.approx(3.0)
-    assert milk["inference_time_s"] == pytest.approx(0.3)
-    assert (milk["projection_successes"], milk["projection_runs"]) == (10, 12)
-    assert milk["grasps"] == {"front": 2, "back": 1}
+    assert milk.failures_per_run == pytest.approx(6 / 3)
+    assert milk.success_rate == pytest.approx(1.0)
+    assert milk.runtime_s == pytest.approx(30.0)
+    assert milk.projection_time_s == pytest.approx(3.0)
+    assert milk.inference_time_s == pytest.approx(0.3)
+    assert (milk.projection_successes, milk.projection_runs) == (10, 12)
+    assert milk.grasps == {"front": 2, "back": 1}
     # the cup: 5 failures over 3 runs, 1 of 3 due deliveries, times over its 2 attempts
-    assert cup["failures_per_run"] == pytest.approx(5 / 3)
-    assert cup["success_rate"] == pytest.approx(1 / 3)
-    assert cup["runtime_s"] == pytest.approx(35.0)
-    assert cup["projection_time_s"] == pytest.approx(4.0)
-    assert cup["inference_time_s"] == pytest.approx(0.4)
-    assert cup["arms"] == {"none": 1, "left": 1}
-    assert set(milk) == set(cup)
-    assert set(milk) >= FIGURES
+    assert cup.failures_per_run == pytest.approx(5 / 3)
+    assert cup.success_rate == pytest.approx(1 / 3)
+    assert cup.runtime_s == pytest.approx(35.0)
+    assert cup.projection_time_s == pytest.approx(4.0)
+    assert cup.inference_time_s == pytest.approx(0.4)
+    assert cup.arms == {"none": 1, "left": 1}
+    assert set(milk.to_json()) == set(cup.to_json()) >= FIGURES
 
 
 def test_repeated_object_types_are_due_once_per_occurrence() -> None:
     runs = [ScenarioRun("with_projection", 0, 0, (_row("cup", True, 0, 1.0), _row("cup", False, 2, 1.0)))]
     figures = aggregate(runs, ("cup", "cup"))
-    assert figures["objects"]["cup"]["success_rate"] == pytest.approx(0.5)
-    assert figures["total"]["success_rate"] == pytest.approx(0.5)
-    assert figures["objects"]["cup"]["failures_per_run"] == pytest.approx(2.0)
+    assert figures.objects["cup"].success_rate == pytest.approx(0.5)
+    assert figures.total.success_rate == pytest.approx(0.5)
+    assert figures.objects["cup"].failures_per_run == pytest.approx(2.0)
 
 
 def test_manipulation_failures_are_counted_by_type() -> None:
     types = ("manipulation-pose-unreachable", "perception-object-not-found", "gripper-closed-completely")
     runs = [ScenarioRun("with_projection", i, i, (_row("milk", True, 3, 1.0, failure_types=types),)) for i in range(2)]
-    total = aggregate(runs, ("milk",))["total"]
-    assert total["failures_per_run"] == pytest.approx(3.0)
-    assert total["manipulation_failures_per_run"] == pytest.approx(2.0)
+    total = aggregate(runs, ("milk",)).total
+    assert total.failures_per_run == pytest.approx(3.0)
+    assert total.manipulation_failures_per_run == pytest.approx(2.0)
 
 
-def test_reaggregate_recomputes_figures_from_raw_rows() -> None:
-    doc = json.loads(json.dumps(benchmark_document(_with_projection(), ORDER, 5.0, command="x", machine={"a": 1})))
+def _doc(runs: list[ScenarioRun], order: Any = ORDER, wall: float = 1.0, **info: Any) -> BenchmarkDocument:
+    return BenchmarkDocument.build(runs, order, wall, RunInfo(**info))
+
+
+def test_from_json_recomputes_figures_from_raw_rows() -> None:
+    doc = json.loads(json.dumps(_doc(_with_projection(), ORDER, 5.0, command="x", machine=Machine(2)).to_json()))
     stale = {**doc, "with_projection": {"runs": 99}}
-    again = reaggregate(stale)
-    assert json.loads(json.dumps(again)) == doc
+    again = BenchmarkDocument.from_json(stale)
+    assert json.loads(json.dumps(again.to_json())) == doc
+    assert again.info.machine == Machine(2) and again.info.command == "x"
 
 
 def test_aggregate_needs_runs() -> None:
@@ -176,7 +184,7 @@ def test_aggregate_needs_runs() -> None:
 
 def test_document_layout_is_json_and_round_trips() -> None:
     runs = _without_projection() + _with_projection()
-    doc = benchmark_document(runs, ORDER, 123.4, command="scripts/benchmark --runs 2", machine={"cpu_count": 2})
+    doc = _doc(runs, ORDER, 123.4, command="scripts/benchmark --runs 2", machine=Machine(cpu_count=2)).to_json()
     doc = json.loads(json.dumps(doc))
     assert {"without_projection", "with_projection", "wall_time_s"} <= set(doc)
     assert doc["wall_time_s"] == pytest.approx(123.4)
@@ -192,13 +200,16 @@ def test_document_layout_is_json_and_round_trips() -> None:
     assert doc["without_projection"]["total"]["projection_time_s"] == 0.0
     assert doc["without_projection"]["total"]["inference_time_s"] == 0.0
     assert doc["without_projection"]["total"]["failures_per_run"] == pytest.approx((14 + 24) / 2)
-    assert runs_from_document(doc) == runs
+    assert list(doc["raw"][0]["objects"][0]) == [
+        "object_type", "success", "failures", "failure_type", "failure_types", "arm", "grasp",
+        "projection_successes", "projection_runs", "projection_time", "inference_time", "execution_time", "message",
+    ]  # fmt: skip
+    assert BenchmarkDocument.from_json(doc).runs == tuple(runs)
 
 
 def test_document_with_one_mode_only() -> None:
-    doc = benchmark_document(_with_projection(), ORDER, 1.0)
-    assert "without_projection" not in doc
-    assert "with_projection" in doc
+    doc = _doc(_with_projection(), ORDER, 1.0)
+    assert list(doc.modes) == ["with_projection"]
     text = markdown_tables(doc)
     assert "Table VII" in text
     assert "Table V)" not in text
@@ -211,7 +222,7 @@ def test_distribution_most_used_first() -> None:
 
 
 def test_markdown_has_the_papers_tables_and_rows() -> None:
-    doc = benchmark_document(_without_projection() + _with_projection(), ORDER, 60.0)
+    doc = _doc(_without_projection() + _with_projection(), ORDER, 60.0)
     text = markdown_tables(doc)
     for title in ("(Table IV)", "(Table V)", "(Table VI)", "(Table VII)", "(Fig. 5)"):
         assert title in text
@@ -244,7 +255,7 @@ def test_comparison_without_failures_with_projection() -> None:
         ScenarioRun("with_projection", i, 5 + i, (_row("milk", True, 0, 5.0), _row("cup", True, 0, 5.0)))
         for i in range(2)
     ]
-    doc = benchmark_document(_without_projection() + on, ORDER, 1.0)
+    doc = _doc(_without_projection() + on, ORDER, 1.0)
     targets = "\n".join(targets_table(doc))
     assert "| ≥ 10× fewer failures per run with projection | ∞ [∞, ∞] | met (the whole interval) |" in targets
     assert "| success ≥ 99% with projection | 100% [100%, 100%] | met (the whole interval) |" in targets
@@ -252,20 +263,20 @@ def test_comparison_without_failures_with_projection() -> None:
     assert "not measured (fewer than 30 runs per mode)" in targets
     # an interval that straddles the target is said so
     on[1] = replace(on[1], objects=(_row("milk", True, 3, 5.0), _row("cup", True, 0, 5.0)))
-    doc = benchmark_document(_without_projection() + on, ORDER, 1.0)
+    doc = _doc(_without_projection() + on, ORDER, 1.0)
     assert "12.7× [8.0×, ∞] | met by the estimate; the interval reaches below the target |" in "\n".join(
         targets_table(doc)
     )
 
 
 def test_results_markdown_names_machine_command_and_plot() -> None:
-    doc = benchmark_document(
+    doc = _doc(
         _without_projection() + _with_projection(),
         ORDER,
         61.5,
         command="scripts/benchmark",
         date="2024-01-01T00:00:00+00:00",
-        machine={"cpu_count": 2, "cpu_model": "Test CPU", "python": "3.11.9", "platform": "Linux"},
+        machine=Machine(2, "Test CPU", "3.11.9", "Linux"),
         scenario="breakfast",
         projection_runs=4,
         workers=2,
@@ -283,8 +294,8 @@ def test_results_markdown_names_machine_command_and_plot() -> None:
 
 
 def test_plot_writes_a_png(tmp_path: Path) -> None:
-    doc = benchmark_document(_without_projection() + _with_projection(), ORDER, 1.0)
-    path = plot_comparison(json.loads(json.dumps(doc)), tmp_path / "out" / "results.png")
+    doc = _doc(_without_projection() + _with_projection(), ORDER, 1.0)
+    path = plot_comparison(BenchmarkDocument.from_json(json.loads(json.dumps(doc.to_json()))), tmp_path / "results.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert path.stat().st_size > 10_000
 
@@ -293,10 +304,10 @@ def test_machine_info_reads_the_cpu_model(tmp_path: Path) -> None:
     cpuinfo = tmp_path / "cpuinfo"
     cpuinfo.write_text("processor\t: 0\nmodel name\t: Example CPU @ 2.0GHz\n")
     info = machine_info(cpuinfo)
-    assert info["cpu_model"] == "Example CPU @ 2.0GHz"
-    assert info["python"].startswith("3.")
-    assert isinstance(info["cpu_count"], int)
-    assert machine_info(tmp_path / "missing")["cpu_model"]
+    assert info.cpu_model == "Example CPU @ 2.0GHz"
+    assert info.python.startswith("3.")
+    assert isinstance(info.cpu_count, int)
+    assert machine_info(tmp_path / "missing").cpu_model
 
 
 # --- intervals -------------------------------------------------------------------------------
@@ -367,9 +378,9 @@ def test_compare_modes_pairs_runs_by_layout_and_seed() -> None:
         run("with_projection", 1002, 2, 50),  # another layout: no partner
     ]
     comparison = compare_modes(runs)
-    assert (comparison["pairs"], comparison["unpaired_runs"]) == (2, 1)
-    assert comparison["failure_ratio"] == {"estimate": 10.0, "low": 10.0, "high": 10.0}
-    assert comparison["manipulation_failure_ratio"] is None
+    assert (comparison.pairs, comparison.unpaired_runs) == (2, 1)
+    assert comparison.failure_ratio == Interval(10.0, 10.0, 10.0)
+    assert comparison.manipulation_failure_ratio is None
     with pytest.raises(ValueError, match="no \\(layout, seed\\) pair"):
         compare_modes(runs[-1:])
 
@@ -388,11 +399,11 @@ def test_per_layout_table_groups_runs_by_layout_seed() -> None:
         run("with_projection", 2, 7, 4, True),
     ]
     table = layout_table(runs, ORDER)
-    assert [entry["layout_seed"] for entry in table] == [7, 8]
-    assert table[0]["without_projection"] == {"runs": 2, "failures_per_run": 20.0, "success_rate": 0.75}
-    assert table[0]["with_projection"] == {"runs": 2, "failures_per_run": 3.0, "success_rate": 1.0}
-    assert table[1]["without_projection"] == {"runs": 1, "failures_per_run": 20.0, "success_rate": 0.5}
-    text = markdown_tables(benchmark_document(runs, ORDER, 1.0))
+    assert [entry.layout_seed for entry in table] == [7, 8]
+    assert table[0].modes["without_projection"] == LayoutFigures(2, 20.0, 0.75)
+    assert table[0].modes["with_projection"] == LayoutFigures(2, 3.0, 1.0)
+    assert table[1].to_json()["without_projection"] == {"runs": 1, "failures_per_run": 20.0, "success_rate": 0.5}
+    text = markdown_tables(_doc(runs, ORDER, 1.0))
     assert "| 7 | 2 | 20.00 | 75% | 2 | 3.00 | 100% |" in text
     assert "| 8 | 1 | 20.00 | 50% | 1 | 0.00 | 100% |" in text
 
@@ -400,23 +411,26 @@ def test_per_layout_table_groups_runs_by_layout_seed() -> None:
 def test_rendering_from_the_json_file_gives_the_same_page(tmp_path: Path) -> None:
     """What --from-json does: the stored rows alone render the same document, page and plot."""
     runs = [replace(r, layout_seed=1000 + r.index) for r in _without_projection() + _with_projection()[:2]]
-    doc = benchmark_document(runs, ORDER, 33.0, command="scripts/benchmark", protocol={"reality": "mismatch"})
+    doc = _doc(runs, ORDER, 33.0, command="scripts/benchmark", protocol=Protocol(reality="mismatch"))
     path = tmp_path / "results.json"
-    path.write_text(json.dumps(doc, allow_nan=False))
+    path.write_text(json.dumps(doc.to_json(), allow_nan=False))
     stored = json.loads(path.read_text())
-    again = reaggregate({k: stored[k] for k in ("raw", "object_order", "wall_time_s", "command", "protocol")})
-    assert json.loads(json.dumps(again)) == stored
+    again = BenchmarkDocument.from_json(
+        {k: stored[k] for k in ("raw", "object_order", "wall_time_s", "command", "protocol")}
+    )
+    assert json.loads(json.dumps(again.to_json())) == stored
+    assert again == doc
     assert results_markdown(again, "results.png") == results_markdown(doc, "results.png")
-    assert runs_from_document(again) == runs
+    assert again.runs == tuple(runs)
     assert plot_comparison(again, tmp_path / "a.png").read_bytes()[:4] == b"\x89PNG"
 
 
 # --- protocol and ablations --------------------------------------------------------------------
 
-TUNING = {"scenario": "breakfast", "layout_seeds": [-1], "seeds": list(range(10)), "what": "the costmap σ"}
+TUNING = Tuning("breakfast", [-1], list(range(10)), "the costmap σ")
 
 
-def _protocol_doc(layout_seed: int, seeds: range, **protocol: Any) -> dict[str, Any]:
+def _protocol_doc(layout_seed: int, seeds: range, **protocol: Any) -> BenchmarkDocument:
     runs = [
         ScenarioRun(
             mode, i, s, (_row("milk", True, 2 if mode == "with_projection" else 9, 1.0),), layout_seed=layout_seed
@@ -424,8 +438,8 @@ def _protocol_doc(layout_seed: int, seeds: range, **protocol: Any) -> dict[str, 
         for i, s in enumerate(seeds)
         for mode in MODES
     ]
-    info = {"reality": "mismatch", "candidate_order": "sampled", "tuning": TUNING} | protocol
-    return benchmark_document(runs, ("milk",), 1.0, scenario="breakfast", protocol=info)
+    info = Protocol(**({"reality": "mismatch", "candidate_order": "sampled", "tuning": TUNING} | protocol))
+    return _doc(runs, ("milk",), 1.0, scenario="breakfast", protocol=info)
 
 
 def test_protocol_names_baseline_reality_margin_tuning_and_restarts() -> None:
@@ -435,7 +449,7 @@ def test_protocol_names_baseline_reality_margin_tuning_and_restarts() -> None:
         reach_margin_m=0.015,
         reach_margin_default_m=0.015,
         reality_parameters={"mismatch.furniture_xy_sigma": 0.015, "mismatch.furniture_yaw_sigma": 0.00872664626},
-        restarts=[{"mode": "with_projection", "run": 2, "layout_seed": 1000, "seed": 1001, "reason": "no answer"}],
+        restarts=[Restart("with_projection", 2, 1000, 1001, "no answer")],
     )
     text = "\n".join(protocol_text(doc))
     assert "seeded random order" in text
@@ -459,21 +473,22 @@ def test_protocol_warns_when_the_reported_runs_are_the_tuning_runs() -> None:
 def test_ablation_table_has_a_row_per_variant_and_checks_the_unaffected_mode() -> None:
     reference = _protocol_doc(1000, range(1000, 1004))
     no_margin = _protocol_doc(1000, range(1000, 1004))
-    ablations = {
-        "command": "scripts/benchmark --ablations",
-        "commit": "abc1234",
-        "date": "2026-01-01",
-        "wall_time_s": 12.0,
-        "note": "Fewer pairs than the headline's.",
-        "variants": [
-            {"name": "reference", "title": "reference", "reality": "mismatch", "candidate_order": "sampled",
-             "reach_margin_m": 0.015, "document": reference},
-            {"name": "no-reach-margin", "title": "reach margin off", "reality": "mismatch",
-             "candidate_order": "sampled", "reach_margin_m": 0.0, "document": no_margin},
-            {"name": "reality-ideal", "title": "reality ideal", "reality": "ideal", "candidate_order": "sampled",
-             "reach_margin_m": 0.015, "document": _protocol_doc(1000, range(1000, 1004))},
-        ],
-    }  # fmt: skip
+    variants = [
+        AblationVariant("reference", "reference", "mismatch", "sampled", 0.015, reference),
+        AblationVariant("no-reach-margin", "reach margin off", "mismatch", "sampled", 0.0, no_margin),
+        AblationVariant(
+            "reality-ideal", "reality ideal", "ideal", "sampled", 0.015, _protocol_doc(1000, range(1000, 1004))
+        ),
+    ]
+    ablations = Ablations(
+        variants,
+        command="scripts/benchmark --ablations",
+        commit="abc1234",
+        date="2026-01-01",
+        wall_time_s=12.0,
+        note="Fewer pairs than the headline's.",
+    )
+    assert Ablations.from_json(json.loads(json.dumps(ablations.to_json()))) == ablations
     text = "\n".join(ablation_table(ablations))
     row = "| 9.00 [9.00, 9.00] | 2.00 [2.00, 2.00] | 4.5× [4.5×, 4.5×] | 100% [100%, 100%] | 100% [100%, 100%] | 0 |"
     assert f"| reference | mismatch | 1.5 cm | sampled {row}" in text
@@ -482,20 +497,22 @@ def test_ablation_table_has_a_row_per_variant_and_checks_the_unaffected_mode() -
     assert "rows of *reach margin off* without projection are identical to those of *reference*" in text
     assert "the same 4 (layout, seed) pairs" in text
     assert "95 % bootstrap intervals. Fewer pairs than the headline's." in text
+
+    def with_second(document: BenchmarkDocument) -> Ablations:
+        return replace(ablations, variants=[variants[0], replace(variants[1], document=document), variants[2]])
+
     jitter = [replace(r, objects=(_row("milk", True, 9 if r.mode == "without_projection" else 2, 1.0 + 1e-12),))
-              for r in runs_from_document(no_margin)]  # fmt: skip
-    ablations["variants"][1]["document"] = benchmark_document(jitter, ("milk",), 1.0)
-    assert "are identical to" in "\n".join(ablation_table(ablations))  # the last digits of a float do not count
-    changed = [replace(r, objects=(_row("milk", True, 8, 1.0),)) for r in runs_from_document(no_margin)]
-    ablations["variants"][1]["document"] = benchmark_document(changed, ("milk",), 1.0)
-    assert "are NOT identical to" in "\n".join(ablation_table(ablations))
+              for r in no_margin.runs]  # fmt: skip
+    assert "are identical to" in "\n".join(ablation_table(with_second(_doc(jitter, ("milk",)))))  # last digits
+    changed = [replace(r, objects=(_row("milk", True, 8, 1.0),)) for r in no_margin.runs]
+    assert "are NOT identical to" in "\n".join(ablation_table(with_second(_doc(changed, ("milk",)))))
     page = results_markdown(reference, "results.png", ablations)
     assert "## Ablations" in page and "`scripts/benchmark --ablations` at abc1234" in page
     assert "## Ablations" in results_markdown(None, None, ablations)
     assert "Incomplete" not in page
     assert "*reference* and the headline run above share 8 scenario runs (same layout, seed and mode, on other " in page
     assert "8 of them have identical rows." in page
-    partial = {**ablations, "complete": False, "planned_variants": 5}
+    partial = replace(ablations, complete=False, planned_variants=5)
     assert "**Incomplete:** 3 of 5 variants finished." in "\n".join(ablation_table(partial))
 
 
@@ -514,15 +531,13 @@ def test_projection_modes_are_paired_with_the_headline_by_layout_and_seed() -> N
             for i, f in enumerate(failures)
         ]
 
-    headline = benchmark_document(
-        runs("without_projection", [8, 6, 4]) + runs("with_projection", [4, 3, 2]), ["milk", "cup"], 1.0
-    )
+    headline = _doc(runs("without_projection", [8, 6, 4]) + runs("with_projection", [4, 3, 2]), ["milk", "cup"])
     # The robust mode ran two of the three pairs, with a quarter of the paper's failures.
-    robust = benchmark_document(runs("with_projection", [1, 0]), ["milk", "cup"], 1.0, commit="abc")
-    lines = projection_modes_table(json.loads(json.dumps(headline)), {"robust": json.loads(json.dumps(robust))})
+    robust = _doc(runs("with_projection", [1, 0]), ["milk", "cup"], commit="abc")
+    lines = projection_modes_table(headline, {"robust": BenchmarkDocument.from_json(robust.to_json())})
     rows = {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
-    robust_row = rows[PROJECTION_MODES["robust"]["title"]]
+    robust_row = rows[PROJECTION_MODES["robust"].title]
     assert "14.0× [8.0×, ∞] (2 pairs)" in robust_row  # (8 + 6) / (1 + 0), resampled pairs
     assert "7.0× [4.0×, ∞] (2 pairs)" in robust_row  # paper (4 + 3) / robust (1 + 0)
     assert " 2 |" in robust_row and any("Modes run at abc" in line for line in lines)
-    assert PROJECTION_MODES["sampling"]["title"] not in rows  # not run: no row
+    assert PROJECTION_MODES["sampling"].title not in rows  # not run: no row

@@ -19,15 +19,17 @@ from typing import Any
 from foresight_interfaces.action import SetTable
 from foresight_interfaces.srv import Reset
 
-from ..benchmark_figures import WITH, ObjectRow, ScenarioRun
+from ..benchmark_document import Restart
+from ..benchmark_figures import WITH, ScenarioRun
 from ..benchmark_projection_modes import PROJECTION_MODES
+from ..conversions import object_row_from_msg
 from ..launcher import NodeSet
+from ..results import ObjectRow
 from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
 from .demo import start_system
 
 __all__ = [
     "NodeSetError",
-    "Restart",
     "RunSettings",
     "RunSpec",
     "ScenarioPlan",
@@ -98,25 +100,6 @@ class Variant:
     """The projection mode of the runs with projection (a key of ``PROJECTION_MODES``)."""
 
 
-def object_row(result: Any) -> ObjectRow:
-    """A SetTable ``ObjectResult`` as a report row."""
-    return ObjectRow(
-        object_type=result.object_type,
-        success=bool(result.success),
-        failures=int(result.failures),
-        failure_type=result.failure_type,
-        failure_types=tuple(result.failure_types),
-        arm=result.arm,
-        grasp=result.grasp,
-        projection_successes=int(result.projection_successes),
-        projection_runs=int(result.projection_runs),
-        projection_time=float(result.projection_time),
-        inference_time=float(result.inference_time),
-        execution_time=float(result.execution_time),
-        message=str(result.message),
-    )
-
-
 def system_error(rows: Sequence[ObjectRow], order: Sequence[str], message: str) -> str:
     """Why a completed goal does not measure the robot ("" when it does)."""
     for row in rows:
@@ -142,15 +125,6 @@ class RunSettings:
     timeout: float
     record: bool
     variant: Variant
-
-
-@dataclass
-class Restart:
-    mode: str
-    run: int
-    layout_seed: int
-    seed: int
-    reason: str
 
 
 @dataclass
@@ -286,7 +260,7 @@ def _set_table(
         server_timeout=60.0,
         feedback=progress,
     )
-    rows.extend(object_row(r) for r in result.objects)
+    rows.extend(object_row_from_msg(r) for r in result.objects)
     return str(result.message), float(result.wall_time)
 
 
@@ -295,9 +269,9 @@ def _goal(plan: ScenarioPlan, runs: int, projection: str) -> SetTable.Goal:
     goal = SetTable.Goal(object_types=list(plan.order), projection_runs=runs)
     if runs > 0:
         mode = PROJECTION_MODES[projection]
-        goal.projection_rule = mode["rule"]
-        goal.belief_samples = mode["samples"]
-        goal.reprojections = mode["reproj"]
+        goal.projection_rule = mode.rule
+        goal.belief_samples = mode.samples
+        goal.reprojections = mode.reprojections
     return goal
 
 

@@ -19,7 +19,9 @@ from pathlib import Path
 
 from foresight_interfaces.action import SetTable
 
+from ..conversions import object_row_from_msg
 from ..launcher import NodeSet
+from ..results import ObjectRow
 from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
 
 __all__ = ["main", "results_table", "start_system"]
@@ -128,25 +130,25 @@ def start_system(
     )
 
 
-def results_table(result: SetTable.Result) -> str:
-    """The per-object results as a Markdown table (the paper's Table VI)."""
+def results_table(rows: Sequence[ObjectRow], execution_time: float) -> str:
+    """The per-object results as a Markdown table (the paper's Table VI); ``execution_time``: the goal's robot time."""
     lines = [
         "| object | success | failures | arm | grasp | projection success "
         "| proj. time (s) | infer. time (s) | robot time (s) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    for row in result.objects:
+    for row in rows:
         proj = f"{row.projection_successes} of {row.projection_runs}" if row.projection_runs else "off"
         lines.append(
             f"| {row.object_type} | {'yes' if row.success else 'NO: ' + row.failure_type} | {row.failures} "
             f"| {row.arm or '-'} | {row.grasp or '-'} | {proj} | {row.projection_time:.2f} "
             f"| {row.inference_time:.4f} | {row.execution_time:.1f} |"
         )
-    total_failures = sum(r.failures for r in result.objects)
+    total_failures = sum(r.failures for r in rows)
     lines.append(
-        f"| **total** | {sum(r.success for r in result.objects)} of {len(result.objects)} | {total_failures} | | | "
-        f"| {sum(r.projection_time for r in result.objects):.2f} | {sum(r.inference_time for r in result.objects):.4f} "
-        f"| {result.execution_time:.1f} |"
+        f"| **total** | {sum(r.success for r in rows)} of {len(rows)} | {total_failures} | | | "
+        f"| {sum(r.projection_time for r in rows):.2f} | {sum(r.inference_time for r in rows):.4f} "
+        f"| {execution_time:.1f} |"
     )
     return "\n".join(lines)
 
@@ -197,33 +199,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"demo: {error}" + (f" (nodes that died: {dead}; see {nodes.log_dir})" if dead else ""), file=sys.stderr
             )
             return 2
+    rows = [object_row_from_msg(r) for r in result.objects]
     print()
-    print(results_table(result))
+    print(results_table(rows, result.execution_time))
     print()
     print(f"{result.message}; wall time {time.monotonic() - started:.1f} s; logs in {nodes.log_dir}")
     print(f"task trees: {result.recording} (task_tree projections {result.recording} --object milk)")
-    (run_dir / "results.json").write_text(
-        json.dumps(
-            [
-                {
-                    "object": r.object_type,
-                    "success": r.success,
-                    "failure_type": r.failure_type,
-                    "failures": r.failures,
-                    "failure_types": list(r.failure_types),
-                    "arm": r.arm,
-                    "grasp": r.grasp,
-                    "projection_successes": r.projection_successes,
-                    "projection_runs": r.projection_runs,
-                    "projection_time": r.projection_time,
-                    "inference_time": r.inference_time,
-                    "execution_time": r.execution_time,
-                }
-                for r in result.objects
-            ],
-            indent=2,
-        )
-    )
+    (run_dir / "results.json").write_text(json.dumps([r.to_json() for r in rows], indent=2) + "\n")
     return 0 if result.success else 1
 
 
