@@ -26,6 +26,8 @@ from rclpy.node import Node
 from rclpy.qos import qos_profile_system_default
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from visualization_msgs.msg import MarkerArray
 
 
 class Client:
@@ -67,6 +69,8 @@ REAL_TOPICS = {
     "/pr2/base_pose": PoseStamped,
     "/clock": Clock,
     "/reality/ground_truth": BeliefState,
+    "/reality/scene": MarkerArray,
+    "/pr2/robot_description": String,
 }
 
 

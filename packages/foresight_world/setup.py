@@ -13,6 +13,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/scenarios", glob("foresight_world/data/scenarios/*.yaml")),
+        ("share/" + package_name + "/urdf", ["foresight_world/data/pr2.urdf"]),
     ],
     install_requires=["setuptools"],
     zip_safe=False,

@@ -3,8 +3,11 @@
 Real motions are served under ``/pr2``, real perception under ``/perception``. Projection
 lives under ``/projection``: worker ``w`` serves whole projected runs on
 ``/projection/<w>/project`` and every worker publishes its runs' trees on
-``/projection/task_tree``. The executive's real process modules are the only client of the real
-channels, and no projection worker has a client of any: projecting cannot move the robot.
+``/projection/task_tree`` and its runs' ghost scenes on ``/projection/<w>/scene``. The real
+robot's scene is ``/reality/scene`` (the stand-in's truth), the executive's belief
+``/executive/belief_scene``; neither ever shows a projected run. The executive's real process
+modules are the only client of the real channels, and no projection worker has a client of any:
+projecting cannot move the robot.
 """
 
 from __future__ import annotations
@@ -12,17 +15,27 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "BELIEF_SCENE_TOPIC",
     "PROJECTION_PREFIX",
+    "PROJECTION_SCENE_PATTERN",
     "PROJECTION_TASK_TREE_TOPIC",
     "REAL",
+    "REALITY_SCENE_TOPIC",
+    "ROBOT_DESCRIPTION_TOPIC",
     "TASK_TREE_TOPIC",
     "Channels",
     "project_service",
+    "projection_scene_topic",
 ]
 
 PROJECTION_PREFIX = "/projection"
 TASK_TREE_TOPIC = "/executive/task_tree"
 PROJECTION_TASK_TREE_TOPIC = "/projection/task_tree"
+REALITY_SCENE_TOPIC = "/reality/scene"
+BELIEF_SCENE_TOPIC = "/executive/belief_scene"
+ROBOT_DESCRIPTION_TOPIC = "/pr2/robot_description"
+PROJECTION_SCENE_PATTERN = f"{PROJECTION_PREFIX}/*/scene"
+"""Every worker's scene topic (``*`` one worker name), e.g. for a recorder that finds them as they appear."""
 
 
 @dataclass(frozen=True)
@@ -47,3 +60,8 @@ REAL = Channels(motion="/pr2", perception="/perception")
 def project_service(worker: str) -> str:
     """The projection service of worker ``worker``, e.g. ``/projection/w0/project``."""
     return f"{PROJECTION_PREFIX}/{worker}/project"
+
+
+def projection_scene_topic(worker: str) -> str:
+    """The ghost scene topic of worker ``worker``, e.g. ``/projection/w0/scene``."""
+    return f"{PROJECTION_PREFIX}/{worker}/scene"

@@ -27,6 +27,7 @@ from foresight.task_tree import TaskTree, leaf_failures
 from foresight_interfaces.action import SetTable, Transport
 from foresight_interfaces.msg import ObjectResult, ProjectionRun
 from foresight_interfaces.srv import Reset
+from foresight_world import pr2
 from foresight_world.mismatch import Mismatch
 from foresight_world.scenario import Location
 from geometry_msgs.msg import PoseStamped
@@ -167,7 +168,10 @@ class Executive:
 
     def _on_joints(self, msg: JointState) -> None:
         with self._joints_changed:
-            self._joints = dict(zip(msg.name, (float(p) for p in msg.position), strict=False))
+            # The URDF's names on the topic (finger joints), the model's in the belief (gripper gaps).
+            self._joints = pr2.model_joint_positions(
+                dict(zip(msg.name, (float(p) for p in msg.position), strict=False))
+            )
             self._joints_stamp = stamp_to_seconds(msg.header.stamp)
             self._joints_changed.notify_all()
 

@@ -8,6 +8,7 @@ in ``data/pr2.urdf`` is :func:`generate_urdf`'s output (a test keeps them equal)
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,9 +35,12 @@ __all__ = [
     "JointLimit",
     "arm_joint_names",
     "arm_prefix",
+    "finger_joints",
     "generate_urdf",
     "gripper_joint",
+    "model_joint_positions",
     "tool_link",
+    "urdf_joint_positions",
 ]
 
 URDF_PATH = Path(__file__).parent / "data" / "pr2.urdf"
@@ -104,6 +108,48 @@ def tool_link(arm: str) -> str:
 def gripper_joint(arm: str) -> str:
     """pr2_description's gripper gap joint name, used in joint-state dicts (metres)."""
     return f"{arm_prefix(arm)}_gripper_joint"
+
+
+def finger_joints(arm: str) -> tuple[str, str]:
+    """The URDF's two prismatic finger joints of ``arm`` (each moves half the gap)."""
+    p = arm_prefix(arm)
+    return (f"{p}_gripper_l_finger_joint", f"{p}_gripper_r_finger_joint")
+
+
+def urdf_joint_positions(joints: Mapping[str, float]) -> dict[str, float]:
+    """A joint-state dict in the URDF's names: each gripper gap becomes its two finger joints.
+
+    What ``/pr2/joint_states`` carries, so that a robot_state_publisher, RViz or Foxglove given
+    the URDF moves every joint; :func:`model_joint_positions` is the inverse.
+    """
+    out: dict[str, float] = {}
+    for name, value in joints.items():
+        arm = _gap_arm(name)
+        if arm is None:
+            out[name] = float(value)
+        else:
+            for finger in finger_joints(arm):
+                out[finger] = float(value) / 2.0
+    return out
+
+
+def model_joint_positions(joints: Mapping[str, float]) -> dict[str, float]:
+    """A joint-state dict in the URDF's names back in the model's: finger joints become the gap."""
+    out: dict[str, float] = {}
+    for name, value in joints.items():
+        if "_gripper_" in name and name.endswith("_finger_joint"):
+            arm = "right" if name[0] == "r" else "left"
+            out[gripper_joint(arm)] = out.get(gripper_joint(arm), 0.0) + float(value)
+        else:
+            out[name] = float(value)
+    return out
+
+
+def _gap_arm(name: str) -> str | None:
+    for arm in ("left", "right"):
+        if name == gripper_joint(arm):
+            return arm
+    return None
 
 
 def _arm_limits(p: str) -> dict[str, JointLimit]:

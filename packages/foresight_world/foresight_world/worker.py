@@ -20,9 +20,11 @@ from foresight.failures import PlanFailure
 from foresight.projection import ProjectionJob, run_projection_job
 from foresight.task_tree import TaskTree
 
+from .key_frames import KeyFrameRecorder
 from .knowledge import GeometricKnowledge
 from .projection import REACH_MARGIN, ProjectionEngine
 from .scenario import Scenario
+from .scene import SceneFrame
 from .world import World
 
 __all__ = ["MAX_BODIES", "ProjectionWorker"]
@@ -34,9 +36,14 @@ MAX_BODIES = 64
 class ProjectionWorker:
     """A projection world for one run at a time."""
 
-    def __init__(self, scenario: Scenario | str | Path, reach_margin: float = REACH_MARGIN) -> None:
+    def __init__(
+        self, scenario: Scenario | str | Path, reach_margin: float = REACH_MARGIN, *, key_frames: bool = False
+    ) -> None:
         self._scenario = scenario
         self._reach_margin = reach_margin
+        self.key_frames = key_frames
+        self.frames: list[SceneFrame] = []
+        """The last run's key frames when ``key_frames`` is on (:mod:`foresight_world.key_frames`)."""
         self.rebuilds = 0
         """How often the world was built anew (see :meth:`reset`)."""
         self._build()
@@ -73,7 +80,12 @@ class ProjectionWorker:
         """Reset the world to ``job.belief`` and run the job; ``KeyError``/``ValueError`` for a bad job."""
         belief = job.run_belief()
         self.reset(belief)
-        return run_projection_job(job, self.engine, self.knowledge, belief=belief)
+        if not self.key_frames:
+            return run_projection_job(job, self.engine, self.knowledge, belief=belief)
+        recorder = KeyFrameRecorder(self.engine, self.world)
+        result = run_projection_job(job, recorder, self.knowledge, belief=belief)
+        self.frames = recorder.finish()
+        return result
 
     def close(self) -> None:
         """Release the world."""

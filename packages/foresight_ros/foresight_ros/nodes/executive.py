@@ -15,6 +15,7 @@ from ..executive import Executive, ExecutiveConfig
 from ..goals import MAX_BELIEF_SAMPLES, MAX_REPROJECTIONS
 from ..parameters import declare
 from ..runtime import run_node
+from ..scenes import BeliefScene
 
 __all__ = ["ExecutiveNode", "main"]
 
@@ -109,6 +110,8 @@ class ExecutiveNode(Node):
         belief = BeliefHolder()
         knowledge = GeometricKnowledge(self._world, belief=belief)
         self._executive = Executive(self, config, knowledge, belief)
+        shown = declare(self, "belief_scene", True, "Publish the believed robot and objects (with uncertainty)")
+        self._belief_scene = BeliefScene(self, spec, belief, enabled=shown)
         self.get_logger().info(
             f"executive ready: scenario {scenario}, {runs} projection runs on workers {', '.join(workers)}"
         )

@@ -5,11 +5,13 @@ Serves /pr2/{navigate,move_torso,look_at,move_arm,gripper} and publishes /pr2/jo
 truth, which it shares only with the perception stub: on /reality/get_ground_truth (asked at
 every detection, so perception never sees a stale state; with the localization estimate and
 the true furniture poses) and, for recorders and tests, on the latched topic
-/reality/ground_truth after every motion. /pr2/base_pose and Navigate's reached pose are the
-localization estimate, never the truth. /reality/reset starts a new scenario run without a
-restart: the true world of (scenario, layout seed, seed, reality), the clock back to 0.
-Swapping in a real PR2 means another node serving the same /pr2 interfaces; the executive
-does not change.
+/reality/ground_truth after every motion, and as a scene (``/reality/scene``, parameter
+``reality_scene``) with the robot model latched on ``/pr2/robot_description``. The joint names
+on /pr2/joint_states are the URDF's (each gripper gap as its two finger joints). /pr2/base_pose
+and Navigate's reached pose are the localization estimate, never the truth. /reality/reset
+starts a new scenario run without a restart: the true world of (scenario, layout seed, seed,
+reality), the clock back to 0. Swapping in a real PR2 means another node serving the same /pr2
+interfaces; the executive does not change.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import time
 
 from foresight_interfaces.msg import BeliefState as BeliefStateMsg
 from foresight_interfaces.srv import GroundTruth, Reset
+from foresight_world import pr2
 from foresight_world.mismatch import DEFAULT_REALITY, REALITY_MODES
 from foresight_world.reality import RealityModel, build_reality, build_world, reality_model
 from geometry_msgs.msg import PoseStamped
@@ -34,6 +37,7 @@ from ..conversions import belief_to_msg, furniture_to_msgs, pose_to_msg, pose_to
 from ..parameters import declare
 from ..process_module_server import ProcessModuleServer
 from ..runtime import run_node
+from ..scenes import RealityScene
 
 __all__ = [
     "GROUND_TRUTH_SERVICE",
@@ -79,6 +83,9 @@ class Pr2MotionNode(Node):
         self._base = self.create_publisher(PoseStamped, f"{REAL.motion}/base_pose", LATCHED)
         self._truth = self.create_publisher(BeliefStateMsg, GROUND_TRUTH_TOPIC, LATCHED)
         self._clock_publisher = self.create_publisher(Clock, "/clock", 10)
+        self._scene = RealityScene(
+            self, enabled=declare(self, "reality_scene", True, "Publish the true robot, furniture and objects")
+        )
         group = MutuallyExclusiveCallbackGroup()
         self._server = ProcessModuleServer(
             self,
@@ -138,7 +145,7 @@ class Pr2MotionNode(Node):
         now = self._reality.clock.now()
         truth = self._reality.world.ground_truth()
         stamp = seconds_to_stamp(now)
-        joints = sorted(truth.joint_positions.items())
+        joints = sorted(pr2.urdf_joint_positions(truth.joint_positions).items())
         self._joints.publish(
             JointState(
                 name=[n for n, _ in joints],
@@ -151,6 +158,8 @@ class Pr2MotionNode(Node):
         self._base.publish(base)
         self._truth.publish(belief_to_msg(truth, now))
         self._clock_publisher.publish(Clock(clock=stamp))
+        world = self._reality.world
+        self._scene.publish(world.scenario, truth, world.furniture_poses(), now)
 
     def destroy_node(self) -> None:
         """Release the world."""

@@ -28,6 +28,7 @@ from ..conversions import job_from_request, tree_to_snapshot
 from ..parameters import declare
 from ..request_checks import checked_belief
 from ..runtime import run_node
+from ..scenes import ProjectionScene
 from ..task_tree_publisher import TaskTreePublisher
 
 __all__ = ["ProjectionWorldNode", "main"]
@@ -47,7 +48,11 @@ class ProjectionWorldNode(Node):
             "Metres the base may be off (away from a waypoint) while projection still counts it reachable; 0 = off",
             float_range=(0.0, 0.2),
         )
-        self._worker = ProjectionWorker(scenario, reach_margin=margin)
+        scene = declare(
+            self, "projection_scene", True, "Publish each run's key frames as ghosts on /projection/<worker>/scene"
+        )
+        self._worker = ProjectionWorker(scenario, reach_margin=margin, key_frames=scene)
+        self._scene = ProjectionScene(self, self.worker, self._worker.world.scenario, enabled=scene)
         self._events = TaskTreePublisher(self, PROJECTION_TASK_TREE_TOPIC)
         self.runs = 0
         # One world, one run at a time.
@@ -79,6 +84,7 @@ class ProjectionWorldNode(Node):
         response.tree = tree_to_snapshot(tree)
         for task in response.tree.tasks:
             self._events.publish(task)
+        self._scene.publish(job, tree, failure, self._worker.frames)
         response.wall_time = time.perf_counter() - started
         return response
 

@@ -1,0 +1,75 @@
+"""Scene topics: plain scene shapes (:mod:`foresight_world.scene`) as ``visualization_msgs/MarkerArray``.
+
+:class:`ScenePublisher` publishes a scene on a latched (transient-local) topic, only when it
+changed, so a viewer or recorder that joins late sees the current scene and nothing is sent
+in a loop. Each array starts with a ``DELETEALL`` of the namespaces it fills (or of everything),
+so shapes that went away (an object taken out of the belief) vanish. Frame ``map``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from builtin_interfaces.msg import Time
+from foresight_world.scene import Shape
+from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import ColorRGBA, Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+__all__ = ["SCENE_QOS", "ScenePublisher", "marker_array"]
+
+SCENE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""Latched: the last scene for a viewer that joins late."""
+
+_KINDS = {"box": Marker.CUBE, "cylinder": Marker.CYLINDER, "sphere": Marker.SPHERE, "text": Marker.TEXT_VIEW_FACING}
+
+
+def _marker(shape: Shape, header: Header) -> Marker:
+    p, q = shape.pose.position, shape.pose.orientation
+    m = Marker(
+        header=header,
+        ns=shape.ns,
+        id=shape.id,
+        type=_KINDS[shape.kind],
+        action=Marker.ADD,
+        pose=Pose(position=Point(x=p[0], y=p[1], z=p[2]), orientation=Quaternion(x=q[0], y=q[1], z=q[2], w=q[3])),
+        scale=Vector3(x=shape.scale[0], y=shape.scale[1], z=shape.scale[2]),
+        color=ColorRGBA(r=shape.color[0], g=shape.color[1], b=shape.color[2], a=shape.color[3]),
+        frame_locked=False,
+    )
+    if shape.text:
+        m.text = shape.text
+    return m
+
+
+def marker_array(shapes: Sequence[Shape], stamp: Time, *, clear: Sequence[str] | None = None) -> MarkerArray:
+    """The shapes as markers in ``map``; first a DELETEALL of each namespace in ``clear`` (None: of all)."""
+    header = Header(stamp=stamp, frame_id="map")
+    deletes = [Marker(header=header, action=Marker.DELETEALL, ns=ns) for ns in (clear if clear is not None else [""])]
+    return MarkerArray(markers=[*deletes, *(_marker(s, header) for s in shapes)])
+
+
+class ScenePublisher:
+    """One scene topic: publishes a scene when it differs from the last one (``enabled`` False: never)."""
+
+    def __init__(self, node: Node, topic: str, *, enabled: bool = True, depth: int = 1) -> None:
+        self.topic = topic
+        self.enabled = enabled
+        qos = QoSProfile(depth=depth, reliability=SCENE_QOS.reliability, durability=SCENE_QOS.durability)
+        self._publisher = node.create_publisher(MarkerArray, topic, qos) if enabled else None
+        self._last: list[Shape] | None = None
+        self.published = 0
+
+    def publish(self, shapes: Sequence[Shape], stamp: Time, *, clear: Sequence[str] | None = None) -> bool:
+        """Publish ``shapes`` unless they equal the last ones; whether it published."""
+        if self._publisher is None:
+            return False
+        current = list(shapes)
+        if current == self._last:
+            return False
+        self._publisher.publish(marker_array(current, stamp, clear=clear))
+        self._last = current
+        self.published += 1
+        return True

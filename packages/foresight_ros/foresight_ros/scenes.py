@@ -1,0 +1,157 @@
+"""The three scene topics' ROS glue: reality (pr2_motion), belief (executive), ghosts (projection_world).
+
+Each node owns one of these, made with its ``*_scene`` parameter (off: no publisher at all).
+The content comes from :mod:`foresight_world.scene`; this only decides when to publish:
+
+- :class:`RealityScene`: after every motion and reset of the stand-in (where the robot state
+  changes), with the robot description latched once on ``/pr2/robot_description``;
+- :class:`BeliefScene`: when the executive's belief or its latest joint state changed (a
+  quarter-second check of two references, no work while nothing changes);
+- :class:`ProjectionScene`: after each projected run, that run's key frames as ghosts in the
+  namespace ``run-<index>`` (only on ``/projection/<worker>/scene``).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Mapping
+
+from foresight.belief import BeliefState
+from foresight.context import BeliefHolder
+from foresight.failures import PlanFailure
+from foresight.geometry import Pose
+from foresight.introspection import fetch_and_deliver_parameters
+from foresight.projection import ProjectionJob
+from foresight.task_tree import TaskTree
+from foresight_world import pr2
+from foresight_world.scenario import Scenario
+from foresight_world.scene import SceneFrame, belief_scene, ghost_scene, reality_scene
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from .channels import BELIEF_SCENE_TOPIC, REAL, REALITY_SCENE_TOPIC, ROBOT_DESCRIPTION_TOPIC, projection_scene_topic
+from .conversions import seconds_to_stamp
+from .scene_markers import ScenePublisher
+
+__all__ = ["BELIEF_CHECK_PERIOD", "BeliefScene", "ProjectionScene", "RealityScene", "run_label"]
+
+BELIEF_CHECK_PERIOD = 0.25
+"""Seconds between the belief scene's checks for a changed belief."""
+_LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class RealityScene:
+    """``/reality/scene`` and ``/pr2/robot_description`` of the node that owns the stand-in."""
+
+    def __init__(self, node: Node, *, enabled: bool = True) -> None:
+        self._scene = ScenePublisher(node, REALITY_SCENE_TOPIC, enabled=enabled)
+        self._description = node.create_publisher(String, ROBOT_DESCRIPTION_TOPIC, _LATCHED)
+        self._description.publish(String(data=pr2.URDF_PATH.read_text()))
+
+    def publish(self, scenario: Scenario, truth: BeliefState, furniture: Mapping[str, Pose], now: float) -> bool:
+        """The true state after a motion (published only if it changed)."""
+        if not self._scene.enabled:
+            return False
+        return self._scene.publish(reality_scene(scenario, truth, furniture), seconds_to_stamp(now))
+
+
+class BeliefScene:
+    """``/executive/belief_scene``: the belief, with the joints of the latest ``/pr2/joint_states``."""
+
+    def __init__(self, node: Node, scenario: Scenario, belief: BeliefHolder, *, enabled: bool = True) -> None:
+        self._scenario = scenario
+        self._belief = belief
+        self._clock = node.get_clock()
+        self._scene = ScenePublisher(node, BELIEF_SCENE_TOPIC, enabled=enabled)
+        self._joints: dict[str, float] = {}
+        self._seen: tuple[object, object] | None = None
+        if enabled:
+            group = MutuallyExclusiveCallbackGroup()
+            node.create_subscription(
+                JointState, f"{REAL.motion}/joint_states", self._on_joints, 10, callback_group=group
+            )
+            node.create_timer(BELIEF_CHECK_PERIOD, self.update, callback_group=group)
+
+    def _on_joints(self, msg: JointState) -> None:
+        self._joints = pr2.model_joint_positions(dict(zip(msg.name, msg.position, strict=False)))
+
+    def update(self) -> bool:
+        """Publish the belief scene if the belief or the joints changed since the last check."""
+        state, joints = self._belief.state, self._joints
+        if self._seen is not None and self._seen[0] is state and self._seen[1] is joints:
+            return False
+        self._seen = (state, joints)
+        shown = BeliefState(state.robot_pose, {**state.joint_positions, **joints}, state.objects, state.held)
+        return self._scene.publish(belief_scene(self._scenario, shown), self._clock.now().to_msg())
+
+
+def run_label(job: ProjectionJob, tree: TaskTree, failure: PlanFailure | None) -> str:
+    """``run 2: succeeded`` (or ``failed: <failure>``) and the run's arm, grasp and base poses."""
+    lines = [f"run {job.run_index}" + (" (belief sample)" if job.sample_seed is not None else "")]
+    lines[0] += ": succeeded" if failure is None else f": failed: {failure.name}"
+    params = fetch_and_deliver_parameters(tree, None)
+    if params is not None:
+        lines.append(f"arm {params['arm']}, grasp {params['grasp']}")
+        for key, what in (("fetch-robot-location", "pick from"), ("deliver-robot-location", "place from")):
+            pose = params.get(key)
+            if isinstance(pose, Pose):
+                lines.append(f"{what} ({pose.position[0]:.2f}, {pose.position[1]:.2f})")
+    elif job.bindings:
+        lines.append(", ".join(f"{k} {v}" for k, v in job.bindings.items() if isinstance(v, str)))
+    return "\n".join(lines)
+
+
+class ProjectionScene:
+    """``/projection/<worker>/scene``: one MarkerArray of ghosts per projected run.
+
+    Building and sending a run's ghosts costs about as much as a tenth of the run, so it is not
+    done while projecting: :meth:`publish` only queues the run, and a timer sends the queue once
+    no run has ended for :attr:`IDLE` seconds (runs of one projection come back to back; the
+    ghosts follow a moment after the projection, while the robot acts).
+    """
+
+    HISTORY = 16
+    """Runs a viewer that joins late still gets (the latched depth)."""
+    IDLE = 0.1
+    """Seconds without a run ending before the queued runs' ghosts are sent."""
+
+    def __init__(self, node: Node, worker: str, scenario: Scenario, *, enabled: bool = True) -> None:
+        self._scenario = scenario
+        self._clock = node.get_clock()
+        self._scene = ScenePublisher(node, projection_scene_topic(worker), enabled=enabled, depth=self.HISTORY)
+        self._queue: list[tuple[ProjectionJob, TaskTree, PlanFailure | None, list[SceneFrame]]] = []
+        self._lock = threading.Lock()
+        self._last_run = 0.0
+        if enabled:
+            node.create_timer(self.IDLE, self.flush, callback_group=MutuallyExclusiveCallbackGroup())
+
+    @property
+    def enabled(self) -> bool:
+        """Whether runs are published (the worker records key frames only then)."""
+        return self._scene.enabled
+
+    def publish(
+        self, job: ProjectionJob, tree: TaskTree, failure: PlanFailure | None, frames: list[SceneFrame]
+    ) -> None:
+        """Queue the run's ghosts (they replace an earlier run with the same index when sent)."""
+        if self._scene.enabled:
+            with self._lock:
+                self._queue.append((job, tree, failure, frames))
+                self._last_run = time.monotonic()
+
+    def flush(self, *, force: bool = False) -> int:
+        """Send the queued runs if no run ended for :attr:`IDLE` s (``force``: now); how many were sent."""
+        with self._lock:
+            if not self._queue or (not force and time.monotonic() - self._last_run < self.IDLE):
+                return 0
+            runs, self._queue = self._queue, []
+        for job, tree, failure, frames in runs:
+            ns = f"run-{job.run_index}"
+            label = run_label(job, tree, failure)
+            shapes = ghost_scene(frames, self._scenario.object_types, ns, success=failure is None, label=label)
+            self._scene.publish(shapes, self._clock.now().to_msg(), clear=[ns])
+        return len(runs)
