@@ -8,7 +8,10 @@ import random
 import pytest
 from foresight.belief import BeliefState, ObjectBelief
 from foresight.belief_sampling import diagonal_covariance
+from foresight.designators import a_location, an_action, an_object
 from foresight.geometry import Pose
+from foresight.projection import ProjectionJob
+from foresight.segments import Segment
 from foresight_world import pr2
 from foresight_world.key_frames import capture_frame
 from foresight_world.robot_model import load_robot_model
@@ -23,7 +26,18 @@ from foresight_world.scene import (
 )
 from foresight_world.worker import ProjectionWorker
 from foresight_world.world import World
-from test_worker import _cereal_job
+
+
+def _cereal_job(seed: int) -> ProjectionJob:
+    """Fetch and deliver the breakfast cereal, believed where it stands."""
+    truth = World("breakfast")
+    pose = truth.object_pose("cereal-1")
+    belief = BeliefState(robot_pose=truth.base_pose(), objects={"cereal-1": ObjectBelief("cereal-1", "cereal", pose)})
+    truth.close()
+    found = an_object(type="cereal", name="cereal-1", location=pose)
+    action = an_action(type="transporting", object=an_object(type="cereal"), target=a_location(on="table"))
+    segment = Segment("fetch-and-deliver", {"object": found.to_data(), "action": action.to_data()})
+    return ProjectionJob(0, "projection/test/0", seed, belief, segment, "transporting", action)
 
 
 def _random_joints(rng: random.Random) -> dict[str, float]:
