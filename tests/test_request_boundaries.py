@@ -114,7 +114,7 @@ def test_a_projection_worker_refuses_a_nonsense_belief_and_serves_on(real_side) 
     from foresight.belief import BeliefState, ObjectBelief
     from foresight.designators import a_location, an_action, an_object
     from foresight.geometry import Pose as DomainPose
-    from foresight.projection import ProjectionJob
+    from foresight.projection_contract import ProjectionJob
     from foresight.segments import Segment
     from foresight_interfaces.srv import Project
     from foresight_ros.conversions import job_to_request

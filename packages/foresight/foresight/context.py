@@ -1,8 +1,10 @@
 """The plan-execution context: everything a running plan may use, passed explicitly.
 
-A :class:`PlanContext` selects the backend (real, projection or fake process modules), the
-world knowledge the rules ask, the belief, the random source, the task tree, the clock and the
-cancellation check. Projection runs get their own copy (:meth:`PlanContext.for_projection_run`).
+A :class:`PlanContext` is three things: its :class:`PlanDependencies` (the process modules it
+moves the robot with, the world knowledge the rules ask, the plan library, the clock), its run
+state (belief, task tree, seed and random source, cancellation check) and its
+:class:`ProjectionSettings` (backend, runs, rule, samples, re-projections, cost function).
+A projection worker makes a fresh context per run (:func:`foresight.projection_run.run_projection_job`).
 """
 
 from __future__ import annotations
@@ -10,22 +12,24 @@ from __future__ import annotations
 import random
 import threading
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any
 
 from .belief import BeliefState, ObjectBelief
+from .candidates import BEST_RUN, PROJECTION_RULES
 from .geometry import Pose
+from .introspection import pick_best_parameters_by_distance
 from .knowledge import WorldKnowledge
+from .library import PlanLibrary
 from .process_modules import ProcessModules
-from .rules import CANDIDATE_ORDERS, Reasoning, RuleRegistry, default_rules
+from .projection_contract import ProjectionBackend
+from .rules import CANDIDATE_ORDERS, Reasoning
 from .task_tree import TaskTree
 
-if TYPE_CHECKING:
-    from .language import Plan
-    from .projection import ProjectionContext, ProjectionOutcome, RemoteProjectionContext
+__all__ = ["DEFAULT_COST", "BeliefHolder", "CancelCheck", "PlanContext", "PlanDependencies", "ProjectionSettings"]
 
-__all__ = ["BeliefHolder", "CancelCheck", "PlanContext"]
+DEFAULT_COST = pick_best_parameters_by_distance.__name__
+"""The paper's cost function (DESIGN §5), by its name in the plan library."""
 
 CancelCheck = threading.Event | Callable[[], bool] | None
 """An event that is set, or a callable that returns True, when the plan must stop."""
@@ -92,53 +96,68 @@ class BeliefHolder:
             return other
 
 
-@dataclass
-class PlanContext:
-    """What plans run with. Create one per real execution; projection runs derive their own."""
+@dataclass(frozen=True)
+class PlanDependencies:
+    """What plans run against: the robot, the world knowledge, the plan library, the clock."""
 
     process_modules: ProcessModules
     knowledge: WorldKnowledge
-    belief: BeliefHolder = field(default_factory=BeliefHolder)
-    tree: TaskTree = field(default_factory=TaskTree)
-    seed: int = 0
-    rng: random.Random | None = None
+    library: PlanLibrary
+    """The plans, their rules and segments, the cost functions (:func:`foresight.plans.default_library`)."""
     clock: Callable[[], float] = time.time
-    cancel: CancelCheck = None
-    rules: RuleRegistry = field(default_factory=default_rules)
-    plans: Mapping[str, Plan] | None = None
-    """Action type → plan; None means :func:`foresight.plans.default_plans`."""
-    projection: ProjectionContext | RemoteProjectionContext | None = None
-    projection_runs: int = 3
-    projection_rule: str = "best-run"
-    """How a projection chooses: ``best-run`` (the paper) or ``robust`` (see :mod:`foresight.candidates`)."""
-    belief_samples: int = 1
-    """Belief samples per candidate (M, the nominal belief included); 1 = the paper's projection."""
-    reprojections: int = 0
-    """Re-projections per projected segment after a chosen parameterization failed in reality."""
-    projection_tree_prefix: str = "projection"
-    """Projection run trees get ``tree_id`` ``<prefix>/<run index>``."""
-    on_projection_tree: Callable[[TaskTree], None] | None = None
-    """Called with each in-process projection run's fresh tree before the run starts (to attach listeners)."""
-    on_projection_done: Callable[[TaskTree], None] | None = None
-    """Called with each projection run's finished tree (in-process and remote runs)."""
-    torso_height: float = 0.3
     robot: str = "pr2"
+    torso_height: float = 0.3
     candidate_order: str = "sampled"
     """How the rules order arms and grasps: one of :data:`foresight.rules.CANDIDATE_ORDERS`."""
-    is_projection: bool = False
-    projection_log: list[ProjectionOutcome] = field(default_factory=list)
-    extras: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.candidate_order not in CANDIDATE_ORDERS:
             known = ", ".join(CANDIDATE_ORDERS)
             raise ValueError(f"candidate_order must be one of {known}, not {self.candidate_order!r}")
+
+
+@dataclass(frozen=True)
+class ProjectionSettings:
+    """How ``with_projected_task_tree`` projects: where, how often, how it chooses."""
+
+    backend: ProjectionBackend | None = None
+    """Where projection runs are made; None: no projection (online reasoning)."""
+    runs: int = 3
+    rule: str = BEST_RUN
+    """How a projection chooses: ``best-run`` (the paper) or ``robust`` (see :mod:`foresight.candidates`)."""
+    belief_samples: int = 1
+    """Belief samples per candidate (M, the nominal belief included); 1 = the paper's projection."""
+    reprojections: int = 0
+    """Re-projections per projected segment after a chosen parameterization failed in reality."""
+    cost_function: str = DEFAULT_COST
+    """The plan library's name of the cost function that rates the runs."""
+    tree_prefix: str = "projection"
+    """Projection run trees get ``tree_id`` ``<prefix>/<run index>`` (:func:`foresight.ids.projection_tree_id`)."""
+    on_run_done: Callable[[TaskTree], None] | None = None
+    """Called with each projection run's finished tree."""
+
+    def __post_init__(self) -> None:
+        if self.rule not in PROJECTION_RULES:
+            raise ValueError(f"projection rule must be one of {', '.join(PROJECTION_RULES)}, not {self.rule!r}")
+
+
+@dataclass
+class PlanContext:
+    """What plans run with: dependencies, run state and projection settings. One per real execution."""
+
+    deps: PlanDependencies
+    belief: BeliefHolder = field(default_factory=BeliefHolder)
+    tree: TaskTree = field(default_factory=TaskTree)
+    seed: int = 0
+    rng: random.Random | None = None
+    cancel: CancelCheck = None
+    projection: ProjectionSettings = field(default_factory=ProjectionSettings)
+    is_projection: bool = False
+    """True in a projection run: a plan must not do what only the robot's sake asks (e.g. put an object back)."""
+
+    def __post_init__(self) -> None:
         if self.rng is None:
             self.rng = random.Random(self.seed)
-        if self.plans is None:
-            from .plans import default_plans
-
-            self.plans = default_plans()
 
     @property
     def random(self) -> random.Random:
@@ -156,22 +175,5 @@ class PlanContext:
 
     def reasoning(self) -> Reasoning:
         """The explicit world-knowledge interface the rules get."""
-        return Reasoning(self.knowledge, self.belief, self.random, self.robot, self.candidate_order)
-
-    def for_projection_run(
-        self, run_index: int, process_modules: ProcessModules, knowledge: WorldKnowledge | None, seed: int
-    ) -> PlanContext:
-        """A context for one projection run: own belief copy, tree, rng; no nested projection."""
-        return replace(
-            self,
-            process_modules=process_modules,
-            knowledge=knowledge or self.knowledge,
-            belief=self.belief.copy(),
-            tree=TaskTree(f"{self.projection_tree_prefix}/{run_index}", self.clock),
-            seed=seed,
-            rng=random.Random(seed),
-            projection=None,
-            is_projection=True,
-            projection_log=[],
-            extras=dict(self.extras),
-        )
+        d = self.deps
+        return Reasoning(d.knowledge, self.belief, self.random, d.robot, d.candidate_order)

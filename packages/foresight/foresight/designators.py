@@ -109,7 +109,7 @@ class Designator:
     @classmethod
     def from_data(cls, data: Mapping[str, Any]) -> Designator:
         """Inverse of :meth:`to_data`."""
-        props = {str(k): from_plain(v) for k, v in dict(data["properties"]).items()}
+        props = {str(k): from_plain(v, cls.from_data) for k, v in dict(data["properties"]).items()}
         return cls(str(data["kind"]), props)
 
     def __eq__(self, other: object) -> bool:

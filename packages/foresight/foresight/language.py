@@ -1,4 +1,4 @@
-"""The plan language: ``@plan``, ``perform``, tasks, grounding and retry helpers.
+"""The plan language: ``@plan``, ``perform``, tasks, grounding and retry counters.
 
 The active :class:`~foresight.context.PlanContext` and the current task live in
 ``contextvars`` (never module globals), so concurrent projection runs in threads each have
@@ -15,7 +15,7 @@ from typing import Any, TypeVar
 
 from .context import PlanContext
 from .designators import Designator
-from .failures import DesignatorGroundingFailed, PlanFailure
+from .library import UnknownActionType
 from .rules import Groundings, RelaxingGroundings, action_grounding, relaxation_levels
 from .task_tree import TaskNode
 
@@ -29,7 +29,6 @@ __all__ = [
     "current_context",
     "current_task",
     "groundings",
-    "next_solution",
     "perform",
     "plan",
     "relaxed_groundings",
@@ -38,7 +37,6 @@ __all__ = [
     "run_task",
     "task",
     "use_context",
-    "with_retries",
 ]
 
 T = TypeVar("T")
@@ -53,10 +51,6 @@ _REPLAN: ContextVar[tuple[Callable[[Designator | None], Designator | None], Call
 
 class TaskCanceled(Exception):
     """The plan was canceled; not a PlanFailure, so no failure handler catches it."""
-
-
-class UnknownActionType(LookupError):
-    """``perform`` got an action type with no plan in the context's plan library."""
 
 
 def current_context() -> PlanContext:
@@ -196,11 +190,7 @@ def perform(action: Designator, ctx: PlanContext | None = None) -> Any:
         with use_context(ctx, parent=None):
             return perform(action)
     active = current_context()
-    plans = active.plans or {}
-    chosen = plans.get(action.type or "")
-    if chosen is None:
-        raise UnknownActionType(f"no plan for action type {action.type!r}")
-    return chosen(action)
+    return active.deps.library.plan(action.type or "")(action)
 
 
 def groundings(action: Designator) -> Groundings:
@@ -213,7 +203,7 @@ def groundings(action: Designator) -> Groundings:
         if node is not None:
             tree.set_grounded(node, grounded)
 
-    return action_grounding(action, ctx.reasoning(), ctx.rules, on_take=record)
+    return action_grounding(action, ctx.reasoning(), ctx.deps.library.rules, on_take=record)
 
 
 def relaxed_groundings(action: Designator, relaxation: Sequence[Sequence[str]]) -> RelaxingGroundings:
@@ -222,11 +212,6 @@ def relaxed_groundings(action: Designator, relaxation: Sequence[Sequence[str]]) 
     See :func:`foresight.rules.relaxation_levels`; every grounding taken is recorded on the current task.
     """
     return RelaxingGroundings([groundings(level) for level in relaxation_levels(action, relaxation)])
-
-
-def next_solution(solutions: Groundings, different: str | None = None) -> Designator:
-    """The next grounding (``different``: skip to a new value of that property)."""
-    return solutions.next() if different is None else solutions.next_different(different)
 
 
 class RetryCounter:
@@ -252,28 +237,3 @@ class RetryCounter:
     def reset(self) -> None:
         """Give the full budget back."""
         self.used = 0
-
-
-def with_retries(
-    retries: int,
-    on: tuple[type[PlanFailure], ...],
-    attempt: Callable[[], T],
-    recover: Callable[[PlanFailure], None] | None = None,
-) -> T:
-    """Call ``attempt``; on a failure of the types ``on`` call ``recover`` and retry, up to ``retries`` times.
-
-    ``recover`` may raise (e.g. :class:`DesignatorGroundingFailed` when no next solution is left),
-    which ends the retries with that failure.
-    """
-    counter = RetryCounter("retries", retries)
-    while True:
-        try:
-            return attempt()
-        except on as failure:
-            if not counter.consume():
-                raise
-            if recover is not None:
-                try:
-                    recover(failure)
-                except DesignatorGroundingFailed as e:
-                    raise failure from e

@@ -8,7 +8,7 @@ dict with string keys.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from .geometry import Pose
@@ -38,16 +38,15 @@ def to_plain(value: object) -> PlainData:
     raise TypeError(f"cannot convert {type(value).__name__} to plain data")
 
 
-def from_plain(data: PlainData) -> Any:
-    """Inverse of :func:`to_plain` (lists come back as lists)."""
+def from_plain(data: PlainData, designator: Callable[[Mapping[str, Any]], Any]) -> Any:
+    """Inverse of :func:`to_plain` (lists come back as lists); ``designator`` decodes a designator's
+    data (``Designator.from_data``: passed in, so this module needs no designators)."""
     if isinstance(data, list):
-        return [from_plain(v) for v in data]
+        return [from_plain(v, designator) for v in data]
     if isinstance(data, dict):
         if len(data) == 1 and _POSE in data:
             return Pose.from_data(data[_POSE])
         if len(data) == 1 and _DESIGNATOR in data:
-            from .designators import Designator
-
-            return Designator.from_data(data[_DESIGNATOR])
-        return {k: from_plain(v) for k, v in data.items()}
+            return designator(data[_DESIGNATOR])
+        return {k: from_plain(v, designator) for k, v in data.items()}
     return data

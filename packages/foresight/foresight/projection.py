@@ -1,80 +1,72 @@
 """``with_projected_task_tree``: think ahead, then act.
 
-The body runs ``runs`` times in projection (each run: a projection world reset to the current
-belief, its own process modules, task tree ``<prefix>/<run>``, belief copy and random source),
-the cost function rates every run's tree, and the body runs once more in the real context with
-the cheapest successful run's parameters bound. When every run fails, the real run gets no
-bindings (online reasoning). With ``projection.workers > 1`` runs execute concurrently.
-The whole projection is recorded in the real tree as a ``projecting`` task whose parameters
-list every run with its outcome, failures and cost, and the chosen run. Robust projection
-(K candidates × M belief samples, :mod:`foresight.candidates`) and re-projection
-(:class:`ProjectedBindings`) are options of the same call. The contract (contexts, jobs,
-records) lives in :mod:`foresight.projection_contract` and is re-exported here.
+The segment runs ``runs`` times in projection: each run is a :class:`ProjectionJob` that the
+backend makes in a world reset to the current belief (task tree ``<prefix>/<run>``, own belief
+copy and random source) and answers with a :class:`ProjectionRunResult`. The cost function rates
+every run's tree, and the segment's body (built from the very same segment, so projected and
+real code cannot diverge) runs once more in the real context with the cheapest successful run's
+parameters bound. When every run fails, the real run gets no bindings (online reasoning). With
+``backend.workers > 1`` runs execute concurrently. The whole projection is recorded in the real
+tree as a ``projecting`` task whose parameters list every run with its outcome, failures and
+cost, and the chosen run; the outcomes come back on the return path (:class:`ProjectedRun`).
+Robust projection (K candidates × M belief samples, :mod:`foresight.candidates`) and
+re-projection (:class:`ProjectedBindings`) are options of the same call.
 """
 
 from __future__ import annotations
 
 import contextvars
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
-from dataclasses import dataclass
-from typing import Any, TypeVar
+from dataclasses import dataclass, field
+from typing import Any
 
 from .belief import BeliefState
-from .belief_sampling import sample_belief
 from .candidates import BEST_RUN, PROJECTION_RULES, Candidate, SampleResult, choose_candidate
 from .context import PlanContext
 from .designators import Designator
 from .failures import PlanFailure
 from .geometry import Pose
-from .introspection import (
-    FETCH_AND_DELIVER_PARAMETERS,
-    fetch_and_deliver_parameters,
-    pick_best_parameters_by_distance,
-)
+from .ids import projection_tree_id, run_seed, sample_seed
 from .language import current_context, current_task, task
 from .projection_contract import (
     UNAVAILABLE,
     CostFunction,
-    HardBindings,
     ParameterExtractor,
-    ProjectionContext,
+    ProjectionBackend,
     ProjectionJob,
     ProjectionOutcome,
     ProjectionRecord,
+    ProjectionRunResult,
     ProjectionUnavailable,
-    ProjectionWorld,
-    RemoteProjectionContext,
-    run_projection_job,
-    run_root,
 )
 from .segments import Segment
 from .task_tree import TaskTree, leaf_failures
 
-__all__ = [
-    "FETCH_AND_DELIVER_PARAMETERS",
-    "PROJECTION_RULES",
-    "UNAVAILABLE",
-    "CostFunction",
-    "HardBindings",
-    "ParameterExtractor",
-    "ProjectedBindings",
-    "ProjectionContext",
-    "ProjectionJob",
-    "ProjectionOutcome",
-    "ProjectionRecord",
-    "ProjectionUnavailable",
-    "ProjectionWorld",
-    "RemoteProjectionContext",
-    "fetch_and_deliver_parameters",
-    "pick_best_parameters_by_distance",
-    "run_projection_job",
-    "sample_seed",
-    "with_projected_task_tree",
-]
+__all__ = ["ProjectedBindings", "ProjectedRun", "with_projected_task_tree"]
 
-T = TypeVar("T")
+
+@dataclass
+class ProjectedRun:
+    """What one ``with_projected_task_tree`` did: its projections and the real run's value or failure."""
+
+    projections: list[ProjectionOutcome] = field(default_factory=list)
+    """The first projection, then every re-projection (empty when nothing was projected)."""
+    value: Any = None
+    failure: PlanFailure | None = None
+    """The real run's failure (None when it succeeded)."""
+
+    @property
+    def outcome(self) -> ProjectionOutcome | None:
+        """The first projection's outcome."""
+        return self.projections[0] if self.projections else None
+
+    def result(self) -> Any:
+        """The real run's value; raises its failure."""
+        if self.failure is not None:
+            raise self.failure
+        return self.value
 
 
 class ProjectedBindings(dict[str, Any]):
@@ -90,16 +82,14 @@ class ProjectedBindings(dict[str, Any]):
         self.remaining = budget if projector is not None else 0
         self.reprojections = 0
 
-    def reproject(self, body: Callable[[Mapping[str, Any]], Any] | None = None, segment: Segment | None = None) -> bool:
+    def reproject(self, segment: Segment | None = None) -> bool:
         """Project again from the current belief; True (and these bindings replaced) when a run succeeded.
 
-        ``body``/``segment`` replace the projected ones from now on (e.g. built around the object
-        as it was just perceived again).
+        ``segment`` replaces the projected one from now on (e.g. built around the object as it
+        was just perceived again).
         """
         if self._projector is None or self.remaining <= 0:
             return False
-        if body is not None:
-            self._projector.body = body
         if segment is not None:
             self._projector.segment = segment
         self.remaining -= 1
@@ -112,8 +102,8 @@ class ProjectedBindings(dict[str, Any]):
         return True
 
 
-_RunResult = tuple[TaskTree, str, "PlanFailure | None", float, str]
-"""One run's tree, root path, failure, wall time, and why it could not be made."""
+_RunResult = tuple[ProjectionRunResult, float, str]
+"""One run's result, wall time, and why it could not be made ("" if it was)."""
 
 
 @dataclass(frozen=True)
@@ -126,85 +116,16 @@ class _RunSpec:
     bindings: dict[str, Any] | None = None
 
 
-def _project_once(
-    ctx: PlanContext,
-    *,
-    projection: ProjectionContext | RemoteProjectionContext,
-    spec: _RunSpec,
-    belief: BeliefState,
-    body: Callable[[Mapping[str, Any]], Any],
-    segment: Segment | None,
-    root_name: str,
-    root_description: Designator | None,
-) -> tuple[TaskTree, str, PlanFailure | None, float, str]:
-    """One run: its tree, root path, failure, wall time, and why it could not be made ("" if it was)."""
-    started = time.perf_counter()
-    run_index, seed = spec.run_index, spec.seed
-    tree_id = f"{ctx.projection_tree_prefix}/{run_index}"
-    failure: PlanFailure | None = None
-    tree: TaskTree | None = None
-    try:
-        if isinstance(projection, RemoteProjectionContext):
-            if segment is None:
-                raise TypeError("a remote projection context needs the body as a registered segment")
-            job = ProjectionJob(
-                run_index,
-                tree_id,
-                seed,
-                belief,
-                segment,
-                root_name,
-                root_description,
-                ctx.candidate_order,
-                spec.sample_seed,
-                spec.bindings,
-            )
-            tree, failure = projection.project(job)
-        else:
-            sampled = belief if spec.sample_seed is None else sample_belief(belief, spec.sample_seed)
-            with projection.projection_run(run_index, sampled) as world:
-                if isinstance(world, ProjectionWorld):
-                    run_ctx = ctx.for_projection_run(run_index, world.process_modules, world.knowledge, seed)
-                else:
-                    run_ctx = ctx.for_projection_run(run_index, world, None, seed)
-                if spec.sample_seed is not None:
-                    run_ctx.belief.set(sampled)
-                tree = run_ctx.tree
-                if ctx.on_projection_tree is not None:
-                    ctx.on_projection_tree(tree)
-                bound = None if spec.bindings is None else HardBindings(spec.bindings)
-                failure = run_root(run_ctx, run_index, root_name, root_description, body, bound=bound)
-    except PlanFailure as f:  # e.g. the world could not be reset: a failed run, not a fault
-        failure = f
-    except ProjectionUnavailable as e:  # no worker could make the run: it is missing, not failed
-        return TaskTree(tree_id, ctx.clock), "", None, time.perf_counter() - started, str(e)
-    if tree is None:
-        return TaskTree(tree_id, ctx.clock), "", failure, 0.0, ""
-    if ctx.on_projection_done is not None:
-        ctx.on_projection_done(tree)
-    root_path = tree.roots[0].path if tree.roots else ""
-    return tree, root_path, failure, time.perf_counter() - started, ""
-
-
-def sample_seed(base_seed: int, sample: int) -> int:
-    """The seed of belief sample ``sample`` (≥ 1) of a projection whose runs start at ``base_seed``.
-
-    The same for every candidate of that projection, so candidates are compared on the same worlds.
-    """
-    return (base_seed * 1_000_003 + 7_919 * sample) & 0xFFFFFFFF
-
-
 @dataclass
 class _Projector:
-    """Everything one ``with_projected_task_tree`` needs to project its body (again)."""
+    """Everything one ``with_projected_task_tree`` needs to project its segment (again)."""
 
     ctx: PlanContext
+    backend: ProjectionBackend
     parameters: list[str]
     runs: int
     cost: CostFunction
-    body: Callable[[Mapping[str, Any]], Any]
-    projection: ProjectionContext | RemoteProjectionContext
-    segment: Segment | None
+    segment: Segment
     extract: ParameterExtractor
     rule: str
     samples: int
@@ -212,20 +133,34 @@ class _Projector:
     root_description: Designator | None
     next_index: int = 0
     """Run indices continue over re-projections, so every run of the segment has its own tree id."""
+    outcomes: list[ProjectionOutcome] = field(default_factory=list)
 
     def _run_one(self, spec: _RunSpec, belief: BeliefState) -> _RunResult:
-        # A fresh contextvars.Context per run: runs never see each other's task or context.
-        return contextvars.Context().run(
-            _project_once,
-            self.ctx,
-            projection=self.projection,
-            spec=spec,
-            belief=belief,
-            body=self.body,
-            segment=self.segment,
-            root_name=self.root_name,
-            root_description=self.root_description,
+        started = time.perf_counter()
+        tree_id = projection_tree_id(self.ctx.projection.tree_prefix, spec.run_index)
+        job = ProjectionJob(
+            spec.run_index,
+            tree_id,
+            spec.seed,
+            belief,
+            self.segment,
+            self.root_name,
+            self.root_description,
+            self.ctx.deps.candidate_order,
+            spec.sample_seed,
+            spec.bindings,
         )
+        try:
+            # A fresh contextvars.Context per run: runs never see each other's task or context.
+            result = contextvars.Context().run(self.backend.project, job)
+        except PlanFailure as f:  # e.g. the world could not be reset: a failed run, not a fault
+            return ProjectionRunResult(TaskTree(tree_id, self.ctx.deps.clock), f), 0.0, ""
+        except ProjectionUnavailable as e:  # no worker could make the run: it is missing, not failed
+            empty = TaskTree(tree_id, self.ctx.deps.clock)
+            return ProjectionRunResult(empty, None), time.perf_counter() - started, str(e)
+        if self.ctx.projection.on_run_done is not None:
+            self.ctx.projection.on_run_done(result.tree)
+        return result, time.perf_counter() - started, ""
 
     def _run_pipelined(
         self, nominal: Sequence[_RunSpec], belief: BeliefState, start: Pose, number: int, base_seed: int
@@ -245,12 +180,13 @@ class _Projector:
             specs = []
             for j in range(1, self.samples):
                 index = first + len(nominal) + k * drawn + j - 1
-                specs.append((k, j, _RunSpec(index, base_seed + index - first, sample_seed(base_seed, j), params)))
+                seed = run_seed(base_seed, index - first)
+                specs.append((k, j, _RunSpec(index, seed, sample_seed(base_seed, j), params)))
             return specs
 
         records: dict[int, ProjectionRecord] = {}
         sampled: dict[tuple[int, int], ProjectionRecord] = {}
-        workers = max(1, min(int(self.projection.workers), len(nominal) * self.samples))
+        workers = max(1, min(int(self.backend.workers), len(nominal) * self.samples))
         if workers == 1:
             for k, spec in enumerate(nominal):
                 records[k] = self._record(self._run_one(spec, belief), spec, start, number)
@@ -275,12 +211,14 @@ class _Projector:
                         pending[pool.submit(self._run_one, item[2], belief)] = item
         return [records[k] for k in range(len(nominal))], sampled
 
-    def _record(self, result: _RunResult, spec: _RunSpec, start: Pose, number: int) -> ProjectionRecord:
-        tree, root_path, failure, duration, unavailable = result
+    def _record(self, run: _RunResult, spec: _RunSpec, start: Pose, number: int) -> ProjectionRecord:
+        result, duration, unavailable = run
+        tree, failure = result.tree, result.failure
         if unavailable:
             return ProjectionRecord(
                 spec.run_index, UNAVAILABLE, UNAVAILABLE, [], None, {}, tree, duration, unavailable, number
             )
+        root_path = tree.roots[0].path if tree.roots else ""
         params = self.extract(tree, root_path) if failure is None else None
         return ProjectionRecord(
             run_index=spec.run_index,
@@ -292,10 +230,12 @@ class _Projector:
             tree=tree,
             duration=duration,
             projection=number,
+            worker=result.worker,
+            worker_time=result.worker_time,
         )
 
     def project(self, number: int) -> ProjectionOutcome:
-        """Project from the belief of this moment; record a ``projecting`` task; the outcome (also logged)."""
+        """Project from the belief of this moment; record a ``projecting`` task; the outcome."""
         ctx = self.ctx
         belief = ctx.belief.state
         start = belief.robot_pose
@@ -313,7 +253,7 @@ class _Projector:
         with task("projecting", task_parameters) as node:
             t0 = time.perf_counter()
             first = self.next_index
-            nominal = [_RunSpec(first + i, base_seed + i) for i in range(self.runs)]
+            nominal = [_RunSpec(first + i, run_seed(base_seed, i)) for i in range(self.runs)]
             self.next_index += self.runs * self.samples
             outcome.records, sampled = self._run_pipelined(nominal, belief, start, number, base_seed)
             best: float | None = None
@@ -331,7 +271,7 @@ class _Projector:
             outcome.projection_time = t1 - t0
             outcome.inference_time = time.perf_counter() - t1
             ctx.tree.update_parameters(node, outcome.to_data())
-        ctx.projection_log.append(outcome)
+        self.outcomes.append(outcome)
         return outcome
 
     def _choose_candidate(
@@ -368,22 +308,22 @@ def with_projected_task_tree(
     parameters: Sequence[str],
     runs: int,
     cost: CostFunction,
-    body: Callable[[Mapping[str, Any]], T],
-    projection: ProjectionContext | RemoteProjectionContext | None = None,
+    segment: Segment,
+    backend: ProjectionBackend | None = None,
     *,
-    segment: Segment | None = None,
-    extract: ParameterExtractor = fetch_and_deliver_parameters,
+    extract: ParameterExtractor,
     ctx: PlanContext | None = None,
     rule: str = BEST_RUN,
     samples: int = 1,
     reprojections: int = 0,
-) -> T:
-    """Project ``body`` ``runs`` times, bind the chosen ``parameters``, run ``body`` for real.
+) -> ProjectedRun:
+    """Project ``segment`` ``runs`` times on ``backend``, bind the chosen ``parameters``, run it for real.
 
-    ``body(bindings)`` gets ``{}`` in projection and the chosen parameters (names from
-    ``parameters``) in the real run; without ``projection`` or with ``runs < 1`` it just runs.
-    ``segment`` names the same body for remote projection contexts (required by them).
-    Failed runs are recorded, not fatal; faults and cancellation propagate.
+    The body is the plan library's for ``segment``: ``body(bindings)`` gets ``{}`` in projection
+    and the chosen parameters (names from ``parameters``, read from a run's tree by ``extract``)
+    in the real run; without ``backend`` or with ``runs < 1`` it just runs. Failed runs are
+    recorded, not fatal; the real run's PlanFailure is in the result (:meth:`ProjectedRun.result`
+    raises it); faults and cancellation propagate.
 
     Robust projection (issue 14): with ``samples`` M > 1 every successful run's parameters (a
     candidate, K ≤ ``runs``) are projected as :class:`HardBindings` on M − 1 beliefs drawn from
@@ -392,26 +332,31 @@ def with_projected_task_tree(
     whose ``reproject()`` projects again from the belief of that moment, up to that many times.
     """
     ctx = ctx or current_context()
-    if projection is None or runs < 1:
-        return body({})
+    body = ctx.deps.library.segment_body(segment)
     if rule not in PROJECTION_RULES:
         raise ValueError(f"projection rule must be one of {', '.join(PROJECTION_RULES)}, not {rule!r}")
-    parent = current_task()
-    projector = _Projector(
-        ctx,
-        list(parameters),
-        runs,
-        cost,
-        body,
-        projection,
-        segment,
-        extract,
-        rule,
-        max(1, samples),
-        parent.name if parent is not None else "projected",
-        parent.description if parent is not None else None,
-    )
-    outcome = projector.project(0)
-    if reprojections > 0:
-        return body(ProjectedBindings(outcome.chosen_parameters, projector, reprojections))
-    return body(dict(outcome.chosen_parameters))
+    bindings: dict[str, Any] = {}
+    projector: _Projector | None = None
+    if backend is not None and runs >= 1:
+        parent = current_task()
+        projector = _Projector(
+            ctx,
+            backend,
+            list(parameters),
+            runs,
+            cost,
+            segment,
+            extract,
+            rule,
+            max(1, samples),
+            parent.name if parent is not None else "projected",
+            parent.description if parent is not None else None,
+        )
+        chosen = projector.project(0).chosen_parameters
+        bindings = ProjectedBindings(chosen, projector, reprojections) if reprojections > 0 else dict(chosen)
+    run = ProjectedRun(projector.outcomes if projector is not None else [])
+    try:
+        run.value = body(bindings)
+    except PlanFailure as failure:
+        run.failure = failure
+    return run

@@ -1,32 +1,29 @@
-"""The projection contract: contexts, jobs, run records and outcomes of ``with_projected_task_tree``.
+"""The projection contract: a :class:`ProjectionBackend` runs one :class:`ProjectionJob` and
+returns its :class:`ProjectionRunResult`; ``with_projected_task_tree`` rates the runs
+(:class:`ProjectionRecord`) and returns a :class:`ProjectionOutcome` per projection.
 
-Two kinds of projection context: a :class:`ProjectionContext` lends process modules and the
-body runs in this process; a :class:`RemoteProjectionContext` sends a :class:`ProjectionJob`
-(the body as a named :class:`~foresight.segments.Segment`, optionally a belief sample and hard
-bindings) to a worker that runs it with :func:`run_projection_job` and returns the run's tree.
-:mod:`foresight.projection` re-exports everything here.
+The job is data (the body as a named :class:`~foresight.segments.Segment`, the belief,
+seeds, optionally a belief sample and hard bindings), so the same contract is served in this
+process (``foresight_world.worker.ProjectionWorker``, ``foresight.testing.FakeProjection``) and
+over ROS (``projection_world`` nodes behind ``foresight_ros.projection_client.RosProjection``).
+The worker's side is :func:`foresight.projection_run.run_projection_job`.
 """
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable, Mapping
-from contextlib import AbstractContextManager
+import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
 from .belief import BeliefState
 from .belief_sampling import sample_belief
 from .candidates import BEST_RUN, Candidate
-from .context import BeliefHolder, PlanContext
 from .designators import Designator
 from .failures import PlanFailure
 from .geometry import Pose
-from .knowledge import WorldKnowledge
-from .language import run_task, use_context
 from .plain import PlainData, to_plain
-from .process_modules import ProcessModules
-from .segments import Segment, segment_body
+from .segments import Segment
 from .task_tree import TaskTree
 
 __all__ = [
@@ -34,15 +31,12 @@ __all__ = [
     "CostFunction",
     "HardBindings",
     "ParameterExtractor",
-    "ProjectionContext",
+    "ProjectionBackend",
     "ProjectionJob",
     "ProjectionOutcome",
     "ProjectionRecord",
+    "ProjectionRunResult",
     "ProjectionUnavailable",
-    "ProjectionWorld",
-    "RemoteProjectionContext",
-    "run_projection_job",
-    "run_root",
 ]
 
 CostFunction = Callable[[TaskTree, str, Pose], float | None]
@@ -53,32 +47,8 @@ ParameterExtractor = Callable[[TaskTree, str], dict[str, Any] | None]
 
 
 @dataclass(frozen=True)
-class ProjectionWorld:
-    """What a projection run gets: process modules, and knowledge if the run needs its own."""
-
-    process_modules: ProcessModules
-    knowledge: WorldKnowledge | None = None
-
-
-@runtime_checkable
-class ProjectionContext(Protocol):
-    """Supplies projection worlds; implemented by the projection engine and the ROS layer."""
-
-    @property
-    def workers(self) -> int:
-        """How many runs may execute at the same time (≥ 1)."""
-        ...
-
-    def projection_run(
-        self, run_index: int, belief: BeliefState
-    ) -> AbstractContextManager[ProcessModules | ProjectionWorld]:
-        """Reset a projection world to ``belief`` and give its process modules for one run."""
-        ...
-
-
-@dataclass(frozen=True)
 class ProjectionJob:
-    """One projection run as data, for a worker in another process."""
+    """One projection run as data, for a worker in this or another process."""
 
     run_index: int
     tree_id: str
@@ -99,6 +69,33 @@ class ProjectionJob:
         return self.belief if self.sample_seed is None else sample_belief(self.belief, self.sample_seed)
 
 
+@dataclass(frozen=True)
+class ProjectionRunResult:
+    """What a backend returns for one job: the run's finished tree, its failure, who made it and how long it took."""
+
+    tree: TaskTree
+    failure: PlanFailure | None
+    """None when the run succeeded."""
+    worker: str = ""
+    """The worker that made the run ("" when the backend does not name its workers)."""
+    worker_time: float = math.nan
+    """Seconds the worker spent on the run (NaN when unknown)."""
+
+
+@runtime_checkable
+class ProjectionBackend(Protocol):
+    """Runs projection jobs in a world reset to the job's belief: in this process or on worker nodes."""
+
+    @property
+    def workers(self) -> int:
+        """How many runs may execute at the same time (≥ 1)."""
+        ...
+
+    def project(self, job: ProjectionJob) -> ProjectionRunResult:
+        """Run ``job``; raises :class:`ProjectionUnavailable` when it cannot be made."""
+        ...
+
+
 class HardBindings(dict[str, Any]):
     """Bindings a body must use as they are (a candidate projected on a belief sample), not prefer."""
 
@@ -108,76 +105,11 @@ UNAVAILABLE = "unavailable"
 
 
 class ProjectionUnavailable(RuntimeError):
-    """Raised by a projection context that cannot make a run (no healthy worker).
+    """Raised by a projection backend that cannot make a run (no healthy worker).
 
     Not a plan failure and not fatal: the run is recorded as :data:`UNAVAILABLE`, and when no run
     could be made the real run proceeds without projection (online reasoning).
     """
-
-
-@runtime_checkable
-class RemoteProjectionContext(Protocol):
-    """Runs projection jobs elsewhere (e.g. ``projection_world`` nodes) and returns their trees."""
-
-    @property
-    def workers(self) -> int:
-        """How many runs may execute at the same time (≥ 1)."""
-        ...
-
-    def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
-        """Run ``job`` in a world reset to ``job.belief``: its finished tree and failure (None if it succeeded)."""
-        ...
-
-
-def run_projection_job(
-    job: ProjectionJob,
-    process_modules: ProcessModules,
-    knowledge: WorldKnowledge,
-    *,
-    clock: Callable[[], float] = time.time,
-    belief: BeliefState | None = None,
-) -> tuple[TaskTree, PlanFailure | None]:
-    """The worker's side of a remote run: ``job``'s segment against these process modules.
-
-    The world behind ``process_modules`` must already be reset to ``job.run_belief()`` (pass it
-    as ``belief`` to spare drawing it again). The tree keeps no event log (its nodes hold the
-    final states). Raises ``KeyError``/``ValueError`` for an unknown segment or bad arguments.
-    """
-    body = segment_body(job.segment)
-    tree = TaskTree(job.tree_id, clock, record_events=False)
-    run_ctx = PlanContext(
-        process_modules=process_modules,
-        knowledge=knowledge,
-        belief=BeliefHolder(belief if belief is not None else job.run_belief()),
-        tree=tree,
-        seed=job.seed,
-        clock=clock,
-        projection=None,
-        is_projection=True,
-        candidate_order=job.candidate_order,
-    )
-    bound = None if job.bindings is None else HardBindings(job.bindings)
-    return tree, run_root(run_ctx, job.run_index, job.root_name, job.root_description, body, bound=bound)
-
-
-def run_root(
-    run_ctx: PlanContext,
-    run_index: int,
-    root_name: str,
-    root_description: Designator | None,
-    body: Callable[[Mapping[str, Any]], Any],
-    *,
-    bound: HardBindings | None = None,
-) -> PlanFailure | None:
-    """Run ``body({})`` (or ``body(bound)``) as the root task of ``run_ctx.tree``; its PlanFailure, if any."""
-    with use_context(run_ctx):
-        try:
-            run_task(
-                root_name, lambda: body({} if bound is None else bound), root_description, {"projection-run": run_index}
-            )
-        except PlanFailure as f:
-            return f
-    return None
 
 
 @dataclass
@@ -200,6 +132,10 @@ class ProjectionRecord:
     """The candidate the run projected on a belief sample; -1 for a nominal run (it proposes one)."""
     sample: int = -1
     """The belief sample (≥ 1, drawn) the run projected its candidate on; -1 for a nominal run."""
+    worker: str = ""
+    """The worker that made the run (see :class:`ProjectionRunResult`)."""
+    worker_time: float = math.nan
+    """Seconds the worker spent on the run (NaN when unknown)."""
 
     def to_data(self) -> dict[str, PlainData]:
         """Plain data (the tree by its id); the robust-projection fields only when they are set."""

@@ -15,7 +15,7 @@ from typing import Any
 from .belief import ARMS
 from .designators import Designator
 from .geometry import Pose
-from .rules import Reasoning, RuleRegistry
+from .rules import Reasoning
 
 __all__ = [
     "arm",
@@ -31,7 +31,6 @@ __all__ = [
     "object_pose",
     "putting_trajectory",
     "reaching_trajectory",
-    "register_default_rules",
     "retracting_trajectory",
     "robot_base_location",
     "search_location",
@@ -246,39 +245,3 @@ def look_target(action: Designator, b: Mapping[str, Any], r: Reasoning) -> Itera
         pose = object_pose(target, r)
     if pose is not None:
         yield pose
-
-
-def register_default_rules(registry: RuleRegistry) -> None:
-    """Register the rules of every action type of the fetch-and-deliver plans."""
-    fetching = [
-        ("robot-location", robot_base_location),
-        ("arm", arm),
-        ("grasp", grasp_pose),
-        ("gripper-opening", gripper_opening),
-        ("reach-trajectory", reaching_trajectory),
-        ("grasp-force", grasping_force),
-        ("lift-trajectory", lifting_trajectory),
-    ]
-    for prop, rule in fetching:
-        registry.register("fetching", prop, rule)
-    for prop, rule in fetching[1:]:
-        registry.register("picking-up", prop, rule)
-    for prop, rule in (
-        ("target", target_location),
-        ("robot-location", target_robot_location),
-        ("arm", delivering_arm),
-        ("grasp", held_grasp),
-    ):
-        registry.register("delivering", prop, rule)
-    for prop, rule in (
-        ("arm", delivering_arm),
-        ("grasp", held_grasp),
-        ("target", target_location),
-        ("put-trajectory", putting_trajectory),
-        ("retract-trajectory", retracting_trajectory),
-    ):
-        registry.register("placing", prop, rule)
-    registry.register("searching", "search-location", search_location)
-    registry.register("searching", "robot-location", search_robot_location)
-    registry.register("navigating", "location", navigation_location)
-    registry.register("looking", "target", look_target)

@@ -33,7 +33,6 @@ __all__ = [
     "Rule",
     "RuleRegistry",
     "action_grounding",
-    "default_rules",
     "relaxation_levels",
 ]
 
@@ -281,12 +280,3 @@ def action_grounding(
 ) -> Groundings:
     """All groundings of ``action`` by the rules registered for its type, lazily."""
     return Groundings(action, registry.rules_for(action.type or ""), reasoning, on_take)
-
-
-def default_rules() -> RuleRegistry:
-    """A fresh registry with the rules of every action type of the fetch-and-deliver plans."""
-    from .rule_library import register_default_rules
-
-    registry = RuleRegistry()
-    register_default_rules(registry)
-    return registry

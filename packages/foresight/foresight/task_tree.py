@@ -331,7 +331,7 @@ def _apply_state(node: TaskNode, event: Mapping[str, Any]) -> None:
     desc, grounded = event.get("description"), event.get("grounded_description")
     node.description = None if desc is None else Designator.from_data(desc)
     node.grounded_description = None if grounded is None else Designator.from_data(grounded)
-    node.parameters = dict(from_plain(event.get("parameters") or {}))
+    node.parameters = dict(from_plain(event.get("parameters") or {}, Designator.from_data))
     node.failure_type = str(event.get("failure_type") or "")
     node.failure_message = str(event.get("failure_message") or "")
     node.failure = failure_from_name(node.failure_type, node.failure_message) if node.failure_type else None

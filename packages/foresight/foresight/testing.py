@@ -1,5 +1,5 @@
 """Fast fakes for tests and examples: a tiny geometric kitchen, process modules over it,
-world knowledge for it and a projection context. Public so other packages' tests reuse them.
+world knowledge for it and projection backends. Public so other packages' tests reuse them.
 
 The model: two surfaces (``counter`` at +x, ``table`` at −x) that the base (radius
 :data:`ROBOT_RADIUS`) must not overlap; an arm reaches a tool pose iff it is within
@@ -16,24 +16,27 @@ import json
 import math
 import random
 import threading
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 
 from .belief import ARMS, BeliefState
 from .belief_sampling import diagonal_covariance
-from .context import BeliefHolder, PlanContext
+from .context import BeliefHolder, PlanContext, PlanDependencies, ProjectionSettings
 from .failures import (
     GripperClosedCompletely,
     ManipulationPoseUnreachable,
     NavigationPoseInCollision,
     PerceptionObjectNotFound,
-    PlanFailure,
 )
-from .geometry import Pose, Quaternion, quaternion_multiply, rotate_vector
+from .fake_kitchen import GRASPS, ROBOT_RADIUS, SURFACES, FakeKnowledge, Surface
+from .geometry import Pose, rotate_vector
+from .library import PlanLibrary
 from .plain import to_plain
+from .plans import default_library
 from .process_modules import Detection
-from .projection import ProjectionJob, ProjectionWorld, run_projection_job
+from .projection_contract import ProjectionBackend, ProjectionJob, ProjectionRunResult
+from .projection_run import run_projection_job
 from .segments import Segment
 from .task_tree import TaskTree
 
@@ -51,44 +54,6 @@ __all__ = [
     "default_world",
     "make_fake_context",
 ]
-
-ROBOT_RADIUS = 0.35
-
-
-@dataclass(frozen=True)
-class Surface:
-    """An axis-aligned furniture top: x/y extent and height."""
-
-    x: tuple[float, float]
-    y: tuple[float, float]
-    z: float
-
-    def contains(self, px: float, py: float, margin: float = 0.0) -> bool:
-        """True if (px, py) is within the extent grown by ``margin``."""
-        return self.x[0] - margin <= px <= self.x[1] + margin and self.y[0] - margin <= py <= self.y[1] + margin
-
-
-SURFACES: dict[str, Surface] = {
-    "counter": Surface((1.4, 2.0), (-0.8, 0.8), 0.9),
-    "table": Surface((-2.0, -1.2), (-0.6, 0.6), 0.75),
-}
-
-GRASPS: dict[str, tuple[tuple[str, ...], float, float]] = {
-    "cup": (("back", "front", "left-side", "right-side"), 50.0, 0.10),
-    "milk": (("back", "front", "left-side", "right-side"), 15.0, 0.10),
-    "cereal": (("back", "front"), 20.0, 0.10),
-    "bowl": (("top",), 100.0, 0.10),
-    "spoon": (("top",), 100.0, 0.04),
-}
-"""CRAM's grasp table (DESIGN §5): grasps, effort N, opening m."""
-
-_GRASP_ROTATION: dict[str, Quaternion] = {
-    "back": (0.0, 0.0, 0.0, 1.0),
-    "front": (0.0, 0.0, 1.0, 0.0),
-    "left-side": (0.0, 0.0, -math.sqrt(0.5), math.sqrt(0.5)),
-    "right-side": (0.0, 0.0, math.sqrt(0.5), math.sqrt(0.5)),
-    "top": (0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5)),
-}
 
 
 class SimClock:
@@ -266,155 +231,84 @@ class FakeProcessModules:
         raise GripperClosedCompletely(f"{arm} gripper closed on nothing")
 
 
-class FakeKnowledge:
-    """:class:`~foresight.knowledge.WorldKnowledge` for the fake kitchen."""
+class FakeProjection:
+    """A :class:`~foresight.projection_contract.ProjectionBackend` over fresh fake worlds, in this process.
 
-    def __init__(self, targets: dict[str, Pose] | None = None, max_base_samples: int = 60) -> None:
-        self.targets = targets if targets is not None else self.default_targets()
-        self.max_base_samples = max_base_samples
-
-    @staticmethod
-    def default_targets() -> dict[str, Pose]:
-        """Breakfast places on the table, facing +x."""
-        spots = {"milk": 0.45, "cup": 0.15, "cereal": -0.15, "bowl": -0.35, "spoon": -0.5}
-        return {t: Pose.from_xy_yaw(-1.35, y, 0.0, z=0.8) for t, y in spots.items()}
-
-    def object_types(self) -> Sequence[str]:
-        return list(GRASPS)
-
-    def location_names(self) -> Sequence[str]:
-        return list(SURFACES)
-
-    def grasps(self, object_type: str) -> Sequence[str]:
-        return GRASPS.get(object_type, ((), 35.0, 0.10))[0]
-
-    def gripper_opening(self, object_type: str) -> float:
-        return GRASPS.get(object_type, ((), 35.0, 0.10))[2]
-
-    def grasping_force(self, object_type: str) -> float:
-        return GRASPS.get(object_type, ((), 35.0, 0.10))[1]
-
-    @staticmethod
-    def _tool(at: Pose, grasp: str) -> Pose:
-        return Pose(at.position, quaternion_multiply(at.orientation, _GRASP_ROTATION[grasp]), at.frame)
-
-    def reaching_trajectory(self, object_type: str, arm: str, grasp: str, object_pose: Pose) -> list[Pose]:
-        tool = self._tool(object_pose, grasp)
-        ax, ay, az = rotate_vector(tool.orientation, (1.0, 0.0, 0.0))
-        back = 0.2 if object_type == "bowl" else 0.15
-        return [tool.translated(-ax * back, -ay * back, -az * back), tool]
-
-    def lifting_trajectory(self, object_type: str, arm: str, grasp: str, reach: Sequence[Pose]) -> list[Pose]:
-        return [reach[-1].translated(dz=0.15)]
-
-    def putting_trajectory(self, object_type: str, arm: str, grasp: str, target_pose: Pose) -> list[Pose]:
-        tool = self._tool(target_pose, grasp)
-        return [tool.translated(dz=0.1), tool]
-
-    def retracting_trajectory(self, object_type: str, arm: str, grasp: str, put: Sequence[Pose]) -> list[Pose]:
-        ax, ay, az = rotate_vector(put[-1].orientation, (1.0, 0.0, 0.0))
-        return [put[-1].translated(-ax * 0.15, -ay * 0.15, -az * 0.15)]
-
-    def robot_base_locations(self, target: Pose, purpose: str, rng: random.Random) -> Iterator[Pose]:
-        """Collision-free poses on a ring around the target, facing it (at most ``max_base_samples``)."""
-        low, high = (0.5, 0.8) if purpose == "reach" else (0.9, 1.4)
-        tx, ty, _ = target.position
-        yielded = 0
-        for _ in range(20 * self.max_base_samples):
-            r, a = rng.uniform(low, high), rng.uniform(-math.pi, math.pi)
-            x, y = tx + r * math.cos(a), ty + r * math.sin(a)
-            if not any(s.contains(x, y, ROBOT_RADIUS) for s in SURFACES.values()):
-                yield Pose.from_xy_yaw(x, y, math.atan2(ty - y, tx - x))
-                yielded += 1
-                if yielded >= self.max_base_samples:
-                    return
-
-    def search_locations(self, object_type: str, location: str | None) -> Iterator[Pose]:
-        """Points along the surface's long axis, centre first."""
-        for name in [location] if location else list(SURFACES):
-            s = SURFACES.get(name)
-            if s is None:
-                continue
-            cx, cy = (s.x[0] + s.x[1]) / 2, (s.y[0] + s.y[1]) / 2
-            for k in (0, 1, -1, 2, -2):
-                y = cy + 0.4 * k
-                if s.y[0] <= y <= s.y[1]:
-                    yield Pose((cx, y, s.z))
-
-    def target_locations(self, object_type: str, location: str, rng: random.Random) -> Iterator[Pose]:
-        """The scenario's target for the type first, then random poses on the surface."""
-        s = SURFACES.get(location)
-        if s is None:
-            return
-        own = self.targets.get(object_type)
-        if own is not None and s.contains(own.position[0], own.position[1]):
-            yield own
-        for _ in range(20):
-            x, y = rng.uniform(s.x[0] + 0.1, s.x[1] - 0.1), rng.uniform(s.y[0] + 0.1, s.y[1] - 0.1)
-            yield Pose.from_xy_yaw(x, y, 0.0, z=s.z + 0.05)
-
-
-class FakeRemoteProjection:
-    """A :class:`~foresight.projection.RemoteProjectionContext` that runs each job as a worker would.
-
-    The job and the returned tree cross a JSON round trip, as they cross a process boundary in
-    ``projection_world``; each run gets a fresh fake world built from the job's belief.
+    Each job runs as a worker would: in a new fake world built from the job's belief (a belief
+    sample when the job asks for one), with its own process modules and knowledge. ``on_tree``
+    sees each run's tree before the run starts (e.g. to attach event listeners).
     """
 
-    def __init__(self, workers: int = 1, arm_reach: float = 0.8) -> None:
+    wire = False
+    """Whether jobs and trees cross a JSON round trip (as over ROS): see :class:`FakeRemoteProjection`."""
+
+    def __init__(
+        self,
+        workers: int = 1,
+        arm_reach: float = 0.8,
+        library: PlanLibrary | None = None,
+        *,
+        on_tree: Callable[[TaskTree], None] | None = None,
+        clock: Callable[[], float] | None = None,
+    ) -> None:
         self._workers = workers
         self.arm_reach = arm_reach
+        self.library = library or default_library()
+        self.on_tree = on_tree
+        self.clock = clock
         self.jobs: list[ProjectionJob] = []
+        self.runs: list[tuple[int, FakeProcessModules]] = []
         self._lock = threading.Lock()
 
     @property
     def workers(self) -> int:
         return self._workers
 
-    def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
-        """Run ``job`` in a fresh fake world; the tree comes back through JSON."""
-        wire = json.loads(json.dumps(to_plain(job.segment.arguments)))
-        job = replace(
-            job,
-            belief=BeliefState.from_data(json.loads(json.dumps(job.belief.to_data()))),
-            segment=Segment(job.segment.name, wire),
-        )
+    def project(self, job: ProjectionJob) -> ProjectionRunResult:
+        """Run ``job`` in a fresh fake world built from its belief."""
+        if self.wire:
+            wire = json.loads(json.dumps(to_plain(job.segment.arguments)))
+            job = replace(
+                job,
+                belief=BeliefState.from_data(json.loads(json.dumps(job.belief.to_data()))),
+                segment=Segment(job.segment.name, wire),
+            )
+        belief = job.run_belief()
+        pm = FakeProcessModules(FakeWorld.from_belief(belief), arm_reach=self.arm_reach, grip_tolerance=0.05)
         with self._lock:
             self.jobs.append(job)
-        belief = job.run_belief()  # a belief sample when the job asks for one
-        pm = FakeProcessModules(FakeWorld.from_belief(belief), arm_reach=self.arm_reach, grip_tolerance=0.05)
-        tree, failure = run_projection_job(job, pm, FakeKnowledge(), belief=belief)
-        return TaskTree.from_data(json.loads(json.dumps(tree.to_data()))), failure
+            self.runs.append((job.run_index, pm))
+        result = run_projection_job(
+            job,
+            self.library,
+            pm,
+            FakeKnowledge(),
+            belief=belief,
+            clock=self.clock or time.time,
+            on_tree=self.on_tree,
+            record_events=not self.wire,
+        )
+        if not self.wire:
+            return result
+        return replace(result, tree=TaskTree.from_data(json.loads(json.dumps(result.tree.to_data()))))
 
 
-class FakeProjection:
-    """A :class:`~foresight.projection.ProjectionContext` over fresh fake worlds built from the belief."""
+class FakeRemoteProjection(FakeProjection):
+    """A :class:`FakeProjection` whose jobs and trees cross a JSON round trip, as over ROS."""
 
-    def __init__(self, workers: int = 1, arm_reach: float = 0.8) -> None:
-        self._workers = workers
-        self.arm_reach = arm_reach
-        self.runs: list[tuple[int, FakeProcessModules]] = []
-
-    @property
-    def workers(self) -> int:
-        return self._workers
-
-    @contextmanager
-    def projection_run(self, run_index: int, belief: BeliefState) -> Iterator[ProjectionWorld]:
-        pm = FakeProcessModules(FakeWorld.from_belief(belief), arm_reach=self.arm_reach, grip_tolerance=0.05)
-        self.runs.append((run_index, pm))
-        yield ProjectionWorld(pm)
+    wire = True
 
 
 def make_fake_context(
     seed: int = 0,
     *,
     world: FakeWorld | None = None,
-    projection: FakeProjection | None = None,
+    projection: ProjectionBackend | None = None,
     runs: int = 3,
     perception_noise: float = 0.0,
     arm_reach: float = 0.8,
     candidate_order: str = "sampled",
+    library: PlanLibrary | None = None,
 ) -> tuple[PlanContext, FakeProcessModules]:
     """A context over the fake kitchen with a simulated clock; returns it and the process modules.
 
@@ -424,15 +318,14 @@ def make_fake_context(
     clock = SimClock(1000.0)
     world = world or default_world(seed=seed)
     pm = FakeProcessModules(world, arm_reach=arm_reach, perception_noise=perception_noise, clock=clock, seed=seed)
+    deps = PlanDependencies(
+        pm, FakeKnowledge(), library or default_library(), clock.now, candidate_order=candidate_order
+    )
     ctx = PlanContext(
-        process_modules=pm,
-        knowledge=FakeKnowledge(),
+        deps,
         belief=BeliefHolder(BeliefState(robot_pose=world.robot_pose)),
         tree=TaskTree("real", clock.now),
         seed=seed,
-        clock=clock.now,
-        projection=projection,
-        projection_runs=runs,
-        candidate_order=candidate_order,
+        projection=ProjectionSettings(projection, runs),
     )
     return ctx, pm

@@ -1,5 +1,6 @@
 import math
 from collections.abc import Iterator
+from dataclasses import replace
 
 import pytest
 from foresight.designators import an_action, an_object
@@ -61,7 +62,7 @@ class ManySearchPoints(FakeKnowledge):
 
 def test_searching_retries_nine_times_then_nowhere_to_be_found() -> None:
     ctx, pm = make_fake_context(seed=1)
-    ctx.knowledge = ManySearchPoints()
+    ctx.deps = replace(ctx.deps, knowledge=ManySearchPoints())
     result = transport(ctx, "plate", search_location="counter", target_location="table")
     assert isinstance(result.failure, ObjectNowhereToBeFound)
     assert pm.count("detect") == 10
@@ -80,7 +81,7 @@ class UnreachablePlacing(FakeKnowledge):
 
 def test_delivering_relocates_five_times_per_target_and_tries_two_more_targets() -> None:
     ctx, _ = make_fake_context(seed=1)
-    ctx.knowledge = UnreachablePlacing()
+    ctx.deps = replace(ctx.deps, knowledge=UnreachablePlacing())
     result = transport(ctx, "cup", search_location="counter", target_location="table")
     assert result.failure is not None and result.failure.name == "object-undeliverable"
     placings = [a for _, a in action_subtask(ctx.tree, "transporting/delivering", "placing")]
@@ -118,7 +119,7 @@ class UnreachableRetract(FakeKnowledge):
 
 def test_retract_failure_after_release_does_not_fail_placing() -> None:
     ctx, _ = make_fake_context(seed=4)
-    ctx.knowledge = UnreachableRetract()
+    ctx.deps = replace(ctx.deps, knowledge=UnreachableRetract())
     result = transport(ctx, "bowl", search_location="counter", target_location="table")
     assert result.success
     retract = ctx.tree.get("transporting/delivering/placing/retracting")

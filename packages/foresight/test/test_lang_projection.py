@@ -1,19 +1,28 @@
 import threading
-from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Mapping
 from typing import Any
 
 import pytest
-from foresight.belief import BeliefState
 from foresight.geometry import Pose
 from foresight.introspection import action_subtask
 from foresight.language import current_context, run_task, use_context
+from foresight.library import UnknownName
+from foresight.plans import default_library
 from foresight.plans.fetching import RELOCATION_RETRIES
 from foresight.plans.transporting import transport
-from foresight.projection import ProjectionContext, ProjectionWorld, with_projected_task_tree
-from foresight.segments import Segment, segment_body
+from foresight.projection import with_projected_task_tree
+from foresight.projection_contract import ProjectionBackend, ProjectionJob, ProjectionRunResult
+from foresight.projection_run import run_projection_job
+from foresight.segments import Segment
 from foresight.task_tree import TaskTree
-from foresight.testing import FakeProcessModules, FakeProjection, FakeRemoteProjection, FakeWorld, make_fake_context
+from foresight.testing import (
+    FakeKnowledge,
+    FakeProcessModules,
+    FakeProjection,
+    FakeRemoteProjection,
+    FakeWorld,
+    make_fake_context,
+)
 
 
 def _choice_body(bound: Mapping[str, Any]) -> float:
@@ -28,16 +37,27 @@ def _extract_x(tree: TaskTree, parent_path: str) -> dict[str, Any] | None:
     return {"x": tree.get(f"{parent_path}/choosing").parameters["x"]}
 
 
+CHOOSE_X = Segment("choose-x")
+LIBRARY = default_library().with_segment(CHOOSE_X.name, lambda arguments: _choice_body)
+"""The default library with one more segment: what a user adds to project a new body."""
+
+
 def test_picks_the_cheapest_successful_run() -> None:
-    ctx, _ = make_fake_context(seed=7)
+    ctx, _ = make_fake_context(seed=7, library=LIBRARY)
     with use_context(ctx):
-        chosen = run_task(
+        run = run_task(
             "outer",
             lambda: with_projected_task_tree(
-                ["x"], 5, lambda t, p, s: _extract_x(t, p)["x"], _choice_body, FakeProjection(), extract=_extract_x
+                ["x"],
+                5,
+                lambda t, p, s: _extract_x(t, p)["x"],
+                CHOOSE_X,
+                FakeProjection(library=LIBRARY),
+                extract=_extract_x,
             ),
         )
-    outcome = ctx.projection_log[-1]
+    outcome, chosen = run.outcome, run.result()
+    assert outcome is not None and run.projections == [outcome]
     costs = [r.cost for r in outcome.records]
     assert len(set(costs)) == 5  # every run sampled differently
     assert chosen == min(costs) and outcome.chosen_run == costs.index(min(costs))
@@ -48,10 +68,12 @@ def test_picks_the_cheapest_successful_run() -> None:
 
 
 def test_ties_go_to_the_first_run() -> None:
-    ctx, _ = make_fake_context(seed=7)
+    ctx, _ = make_fake_context(seed=7, library=LIBRARY)
     with use_context(ctx):
-        with_projected_task_tree(["x"], 3, lambda t, p, s: 1.0, _choice_body, FakeProjection(), extract=_extract_x)
-    assert ctx.projection_log[-1].chosen_run == 0
+        run = with_projected_task_tree(
+            ["x"], 3, lambda t, p, s: 1.0, CHOOSE_X, FakeProjection(library=LIBRARY), extract=_extract_x
+        )
+    assert run.outcome is not None and run.outcome.chosen_run == 0
 
 
 def test_transport_binds_the_chosen_parameters_in_the_real_run() -> None:
@@ -127,25 +149,24 @@ class BarrierProjection:
         self.barrier = threading.Barrier(workers, timeout=5)
         self.pms: dict[int, FakeProcessModules] = {}
 
-    @contextmanager
-    def projection_run(self, run_index: int, belief: BeliefState) -> Iterator[ProjectionWorld]:
+    def project(self, job: ProjectionJob) -> ProjectionRunResult:
         barrier = self.barrier
-        pm = FakeProcessModules(FakeWorld.from_belief(belief), grip_tolerance=0.05)
+        pm = FakeProcessModules(FakeWorld.from_belief(job.belief), grip_tolerance=0.05)
         navigate = pm.navigate
 
-        def waiting_navigate(pose: Pose) -> None:
+        def waiting_navigate(pose: Pose) -> Pose:
             if pm.count("navigate") == 0:
                 barrier.wait()
-            navigate(pose)
+            return navigate(pose)
 
         pm.navigate = waiting_navigate  # type: ignore[method-assign]
-        self.pms[run_index] = pm
-        yield ProjectionWorld(pm)
+        self.pms[job.run_index] = pm
+        return run_projection_job(job, default_library(), pm, FakeKnowledge(), record_events=True)
 
 
 def test_concurrent_projected_runs_keep_separate_trees() -> None:
     projection = BarrierProjection(workers=3)
-    assert isinstance(projection, ProjectionContext)
+    assert isinstance(projection, ProjectionBackend)
     ctx, _ = make_fake_context(seed=5, projection=projection, runs=3)
     result = transport(ctx, "milk", search_location="counter", target_location="table")
     assert not projection.barrier.broken
@@ -189,15 +210,20 @@ def test_remote_jobs_carry_the_segment_belief_and_tree_ids() -> None:
     assert all(j.root_name == "transporting" for j in jobs)
 
 
-def test_remote_projection_needs_a_segment() -> None:
-    ctx, _ = make_fake_context(seed=1)
-    with use_context(ctx), pytest.raises(TypeError, match="segment"):
-        remote = FakeRemoteProjection()
-        with_projected_task_tree(["x"], 2, lambda t, p, s: 1.0, _choice_body, remote, extract=_extract_x)
+def test_the_real_run_is_built_from_the_projected_segment() -> None:
+    """Without a backend the segment still runs, once, for real: the body comes from the library."""
+    ctx, _ = make_fake_context(seed=7, library=LIBRARY)
+    with use_context(ctx):
+        run = with_projected_task_tree(["x"], 3, lambda t, p, s: 1.0, CHOOSE_X, None, extract=_extract_x)
+    assert run.projections == [] and run.failure is None
+    assert ctx.tree.get("choosing").parameters["x"] == run.value
+    plain, _ = make_fake_context(seed=7)  # the default library has no such segment
+    with use_context(plain), pytest.raises(UnknownName, match="unknown plan segment 'choose-x'; known: fetch-and"):
+        with_projected_task_tree(["x"], 3, lambda t, p, s: 1.0, CHOOSE_X, None, extract=_extract_x)
 
 
 def test_unknown_segments_are_refused() -> None:
-    with pytest.raises(KeyError, match="unknown plan segment 'juggling'"):
-        segment_body(Segment("juggling"))
+    with pytest.raises(ValueError, match="unknown plan segment 'juggling'"):
+        default_library().segment_body(Segment("juggling"))
     with pytest.raises(ValueError, match="needs designators"):
-        segment_body(Segment("fetch-and-deliver", {"object": 3}))
+        default_library().segment_body(Segment("fetch-and-deliver", {"object": 3}))

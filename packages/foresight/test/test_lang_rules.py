@@ -8,7 +8,7 @@ from foresight.testing import make_fake_context
 
 def test_fetching_grounding_order_and_next_grounding(fake, cup) -> None:
     ctx, pm = fake
-    g = action_grounding(an_action(type="fetching", object=cup(pm)), ctx.reasoning(), ctx.rules)
+    g = action_grounding(an_action(type="fetching", object=cup(pm)), ctx.reasoning(), ctx.deps.library.rules)
     first = g.next()
     assert set(first.properties) >= {
         "robot-location",
@@ -32,7 +32,7 @@ def test_fetching_grounding_order_and_next_grounding(fake, cup) -> None:
 
 def test_next_different_skips_to_next_base(fake, cup) -> None:
     ctx, pm = fake
-    g = action_grounding(an_action(type="fetching", object=cup(pm)), ctx.reasoning(), ctx.rules)
+    g = action_grounding(an_action(type="fetching", object=cup(pm)), ctx.reasoning(), ctx.deps.library.rules)
     a = g.next()
     b = g.next_different("robot_location")
     assert b["robot-location"] != a["robot-location"] and b["arm"] == "left" and b["grasp"] == "back"
@@ -42,23 +42,28 @@ def test_constraints_restrict_candidates(fake, cup) -> None:
     ctx, pm = fake
     base = Pose.from_xy_yaw(0.9, 0.1, 0.0)
     action = an_action(type="fetching", object=cup(pm), arm="right", grasp="front", robot_location=base)
-    g = action_grounding(action, ctx.reasoning(), ctx.rules)
+    g = action_grounding(action, ctx.reasoning(), ctx.deps.library.rules)
     only = g.next()
     assert (only["arm"], only["grasp"], only["robot-location"]) == ("right", "front", base)
     with pytest.raises(DesignatorGroundingFailed):
         g.next()
     bad = an_action(type="fetching", object=cup(pm), grasp="top")  # cups have no top grasp
     with pytest.raises(DesignatorGroundingFailed):
-        action_grounding(bad, ctx.reasoning(), ctx.rules).next()
+        action_grounding(bad, ctx.reasoning(), ctx.deps.library.rules).next()
 
 
 def test_held_arm_is_not_a_candidate(fake, cup) -> None:
     ctx, pm = fake
     ctx.belief.set_held("left", "milk-1", "front")
-    g = action_grounding(an_action(type="fetching", object=cup(pm)), ctx.reasoning(), ctx.rules)
+    g = action_grounding(an_action(type="fetching", object=cup(pm)), ctx.reasoning(), ctx.deps.library.rules)
     assert {g.next()["arm"] for _ in range(4)} == {"right"}
     assert (
-        list(action_grounding(an_action(type="fetching", object=cup(pm), arm="left"), ctx.reasoning(), ctx.rules)) == []
+        list(
+            action_grounding(
+                an_action(type="fetching", object=cup(pm), arm="left"), ctx.reasoning(), ctx.deps.library.rules
+            )
+        )
+        == []
     )
 
 
@@ -76,12 +81,12 @@ def test_rules_are_lazy_and_registry_is_explicit(fake, cup) -> None:
     g = action_grounding(an_action(type="counting"), ctx.reasoning(), reg)
     assert [g.next()["n"] for _ in range(3)] == [0, 1, 2]
     assert len(calls) == 3
-    assert reg.rules_for("fetching") == [] and "fetching" in ctx.rules.action_types()
+    assert reg.rules_for("fetching") == [] and "fetching" in ctx.deps.library.rules.action_types()
 
 
 def _arm_grasp_order(seed: int, order: str, cup_of) -> list[tuple[str, str]]:
     ctx, pm = make_fake_context(seed=seed, candidate_order=order)
-    g = action_grounding(an_action(type="fetching", object=cup_of(pm)), ctx.reasoning(), ctx.rules)
+    g = action_grounding(an_action(type="fetching", object=cup_of(pm)), ctx.reasoning(), ctx.deps.library.rules)
     return [(d["arm"], d["grasp"]) for d in (g.next() for _ in range(8))]
 
 
@@ -107,7 +112,7 @@ def test_relaxing_groundings_drop_soft_constraints_in_order(fake, cup) -> None:
         ["arm", "grasp"],
         [],
     ]
-    g = RelaxingGroundings([action_grounding(d, ctx.reasoning(), ctx.rules) for d in levels])
+    g = RelaxingGroundings([action_grounding(d, ctx.reasoning(), ctx.deps.library.rules) for d in levels])
     first = g.next()
     assert (first["arm"], first["grasp"], first["robot-location"]) == ("right", "front", base) and g.level == 0
     second = g.next()  # level 0 has one grounding: the next comes from level 1, a new base

@@ -13,9 +13,12 @@ from foresight.failures import ManipulationPoseUnreachable
 from foresight.geometry import Pose, yaw_of
 from foresight.introspection import action_subtask
 from foresight.language import current_context, run_task, use_context
+from foresight.plans import default_library
 from foresight.plans.fetching import RELOCATION_RETRIES
 from foresight.plans.transporting import transport
-from foresight.projection import HardBindings, with_projected_task_tree
+from foresight.projection import with_projected_task_tree
+from foresight.projection_contract import HardBindings, ProjectionJob, ProjectionRunResult
+from foresight.segments import Segment
 from foresight.task_tree import TaskTree
 from foresight.testing import FakeProjection, FakeRemoteProjection, make_fake_context
 
@@ -45,56 +48,60 @@ def _grasp_cost(tree: TaskTree, parent_path: str, start: Pose) -> float:
     return COSTS[tree.get(f"{parent_path}/grasping").parameters["grasp"]]
 
 
+GRASP = Segment("grasp")
+LIBRARY = default_library().with_segment(GRASP.name, lambda arguments: _grasp_body)
+
+
 class RecordingProjection(FakeProjection):
     """Remembers the belief each run's world was built from."""
 
     def __init__(self) -> None:
-        super().__init__()
+        super().__init__(library=LIBRARY)
         self.beliefs: dict[int, BeliefState] = {}
 
-    def projection_run(self, run_index: int, belief: BeliefState) -> Any:
-        self.beliefs[run_index] = belief
-        return super().projection_run(run_index, belief)
+    def project(self, job: ProjectionJob) -> ProjectionRunResult:
+        self.beliefs[job.run_index] = job.run_belief()
+        return super().project(job)
 
 
 def _flipped(belief: BeliefState) -> bool:
     return abs(yaw_of(belief.objects["box-1"].pose.orientation)) > 1.0
 
 
-def _project_grasps(rule: str, samples: int, seed: int = 2) -> tuple[str, Any]:
-    ctx, _ = make_fake_context(seed=seed)
+def _project_grasps(rule: str, samples: int, seed: int = 2) -> tuple[str, Any, RecordingProjection, Any]:
+    ctx, _ = make_fake_context(seed=seed, library=LIBRARY)
     ctx.belief.set(BeliefState(objects={"box-1": FLIPPED_BOX}))
-    ctx.extras["projection"] = projection = RecordingProjection()
+    projection = RecordingProjection()
     with use_context(ctx):
-        chosen = run_task(
+        run = run_task(
             "outer",
             lambda: with_projected_task_tree(
                 ["grasp"],
                 4,
                 _grasp_cost,
-                _grasp_body,
+                GRASP,
                 projection,
                 extract=_extract_grasp,
                 rule=rule,
                 samples=samples,
             ),
         )
-    return chosen, ctx
+    return run.result(), run, projection, ctx
 
 
 def test_robust_picks_the_grasp_that_survives_the_belief_and_best_run_the_cheapest() -> None:
     samples = 9
-    robust, rctx = _project_grasps("robust", samples)
-    best, bctx = _project_grasps("best-run", samples)
+    robust, rrun, rprojection, rctx = _project_grasps("robust", samples)
+    best, brun, bprojection, bctx = _project_grasps("best-run", samples)
     assert (robust, best) == ("B", "A")
-    for ctx in (rctx, bctx):
-        outcome = ctx.projection_log[-1]
+    for run, projection, ctx in ((rrun, rprojection, rctx), (brun, bprojection, bctx)):
+        outcome = run.outcome
         by_grasp = {c.parameters["grasp"]: c for c in outcome.candidates}
         assert set(by_grasp) == {"A", "B"}
         a, b = by_grasp["A"], by_grasp["B"]
         # B succeeds on every sample; A fails on the drawn samples that flip the box — half of them.
         assert b.success_rate == 1.0 and len(b.samples) == samples
-        beliefs = ctx.extras["projection"].beliefs
+        beliefs = projection.beliefs
         failed_a = [s.run_index for s in a.samples if not s.succeeded]
         assert failed_a == [s.run_index for s in a.samples if _flipped(beliefs[s.run_index])]
         assert len(failed_a) == (samples - 1) // 2  # this seed flips exactly half of the drawn samples
@@ -110,18 +117,15 @@ def test_robust_picks_the_grasp_that_survives_the_belief_and_best_run_the_cheape
         a_runs = [c for c in outcome.candidates if c.parameters["grasp"] == "A"]
         assert len(a_runs) == 2 and len({tuple(s.succeeded for s in c.samples) for c in a_runs}) == 1
     # The same seed gives the same samples: both rules saw the same outcomes, sample by sample.
-    outcomes = [
-        [[(s.sample, s.succeeded) for s in c.samples] for c in ctx.projection_log[-1].candidates]
-        for ctx in (rctx, bctx)
-    ]
+    outcomes = [[[(s.sample, s.succeeded) for s in c.samples] for c in run.outcome.candidates] for run in (rrun, brun)]
     assert outcomes[0] == outcomes[1]
 
 
 def test_one_sample_per_candidate_is_the_papers_projection() -> None:
-    robust, rctx = _project_grasps("robust", 1)
-    best, bctx = _project_grasps("best-run", 1)
+    robust, rrun, _, _ = _project_grasps("robust", 1)
+    best, _, _, bctx = _project_grasps("best-run", 1)
     assert robust == best == "A"
-    assert len(rctx.projection_log[-1].records) == 4 and not rctx.projection_log[-1].candidates
+    assert len(rrun.outcome.records) == 4 and not rrun.outcome.candidates
     assert "candidates" not in bctx.tree.get("outer/projecting").parameters
 
 
@@ -151,7 +155,7 @@ def test_remote_runs_get_the_same_sampled_beliefs_for_the_same_seed() -> None:
     for _ in range(2):
         remote = FakeRemoteProjection(workers=2)
         ctx, _ = make_fake_context(seed=21, projection=remote, runs=2)
-        ctx.projection_rule, ctx.belief_samples = "robust", 3
+        ctx.projection = replace(ctx.projection, rule="robust", belief_samples=3)
         ctx.belief.set(replace(ctx.belief.state, robot_covariance=diagonal_covariance(x=0.01, y=0.01, yaw=0.01)))
         result = transport(ctx, "cup", search_location="counter", target_location="table")
         assert result.success
@@ -186,7 +190,7 @@ def test_choose_candidate_rule() -> None:
 
 def test_reprojection_after_a_failed_prediction_is_recorded_and_used() -> None:
     ctx, pm = make_fake_context(seed=11, projection=FakeProjection(), runs=2)
-    ctx.reprojections = 2
+    ctx.projection = replace(ctx.projection, reprojections=2)
     pm.fail_grips = 2  # reality: the projected grasp closes on nothing twice (one regrasp allowed)
     result = transport(ctx, "cup", search_location="counter", target_location="table")
     assert result.success and len(result.reprojections) == 1
@@ -217,7 +221,7 @@ def test_no_reprojection_by_default_and_none_when_the_prediction_holds() -> None
     result = transport(ctx, "cup", search_location="counter", target_location="table")
     assert result.success and not result.reprojections and "transporting/fetching/projecting" not in ctx.tree
     ctx, _ = make_fake_context(seed=11, projection=FakeProjection(), runs=2)
-    ctx.reprojections = 2
+    ctx.projection = replace(ctx.projection, reprojections=2)
     result = transport(ctx, "cup", search_location="counter", target_location="table")
     assert result.success and not result.reprojections
 
@@ -232,7 +236,7 @@ def test_equal_budgets_with_reprojection(seed: int) -> None:
     counts = {}
     for runs in (0, 4):
         ctx, _ = make_fake_context(seed=seed, projection=FakeProjection(arm_reach=0.8), runs=runs, arm_reach=0.05)
-        ctx.reprojections, ctx.projection_rule, ctx.belief_samples = 2, "robust", 2
+        ctx.projection = replace(ctx.projection, reprojections=2, rule="robust", belief_samples=2)
         result = transport(ctx, "cup", search_location="counter", target_location="table")
         assert result.failure is not None and result.failure.name == "object-unfetchable"
         counts[runs] = (_count(ctx, "navigating"), _count(ctx, "picking-up"), len(result.reprojections))
@@ -246,7 +250,7 @@ def test_equal_budgets_with_reprojection(seed: int) -> None:
 def test_a_reprojection_thinks_about_the_object_as_just_perceived() -> None:
     """With perception noise every detection differs: the re-projection plans on the newest one."""
     ctx, pm = make_fake_context(seed=11, projection=FakeProjection(), runs=2, perception_noise=0.01)
-    ctx.reprojections = 2
+    ctx.projection = replace(ctx.projection, reprojections=2)
     pm.fail_grips = 2
     result = transport(ctx, "cup", search_location="counter", target_location="table")
     assert result.reprojections

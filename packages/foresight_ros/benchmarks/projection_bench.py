@@ -27,11 +27,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from foresight.belief import BeliefState
-from foresight.context import BeliefHolder, PlanContext
-from foresight.failures import PlanFailure
+from foresight.context import BeliefHolder, PlanContext, PlanDependencies, ProjectionSettings
+from foresight.plans import default_library
 from foresight.plans.transporting import transport
-from foresight.projection import ProjectionJob
-from foresight.task_tree import TaskTree
+from foresight.projection_contract import ProjectionJob, ProjectionRunResult
 from foresight_interfaces.action import Transport
 from foresight_ros.cli.action_client import send_goal, spinning_node
 from foresight_ros.cli.demo import start_system
@@ -67,7 +66,7 @@ class _TimedWorker(ProjectionWorker):
         super().__init__(scenario)
         self.times: list[float] = []
 
-    def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
+    def project(self, job: ProjectionJob) -> ProjectionRunResult:
         started = time.perf_counter()
         result = super().project(job)
         self.times.append(time.perf_counter() - started)
@@ -82,14 +81,10 @@ def in_process(scenario: str, runs: int, rounds: int, seed: int, *, rule: str = 
         reality = RealityEngine(real, rng=seed + r)
         projection = _TimedWorker(scenario)
         ctx = PlanContext(
-            process_modules=reality,
-            knowledge=GeometricKnowledge(World(scenario, objects=False)),
+            PlanDependencies(reality, GeometricKnowledge(World(scenario, objects=False)), default_library()),
             belief=BeliefHolder(BeliefState(robot_pose=real.base_pose(), joint_positions=real.joint_positions())),
             seed=seed + r,
-            projection=projection,
-            projection_runs=runs,
-            projection_rule=rule,
-            belief_samples=samples,
+            projection=ProjectionSettings(projection, runs, rule, samples),
         )
         for obj in OBJECTS:
             result = transport(ctx, obj, target_location="table")

@@ -14,7 +14,7 @@ from foresight.designators import Designator
 from foresight.geometry import Pose
 from foresight.plain import from_plain, to_plain
 from foresight.process_modules import Detection
-from foresight.projection import ProjectionJob
+from foresight.projection_contract import ProjectionJob
 from foresight.rules import CANDIDATE_ORDERS
 from foresight.segments import Segment
 from foresight.task_tree import TaskTree
@@ -282,7 +282,9 @@ def job_from_request(request: Project.Request) -> ProjectionJob:
         description = json.loads(request.root_description_json) if request.root_description_json else None
         root = None if description is None else Designator.from_data(description)
         belief = belief_from_msg(request.belief)
-        bindings = from_plain(json.loads(request.bindings_json)) if request.bindings_json else None
+        bindings = (
+            from_plain(json.loads(request.bindings_json), Designator.from_data) if request.bindings_json else None
+        )
     except (json.JSONDecodeError, KeyError, TypeError) as error:
         raise ValueError(f"malformed projection request: {error}") from None
     if not isinstance(arguments, dict):

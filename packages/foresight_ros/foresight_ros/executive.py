@@ -18,10 +18,13 @@ from typing import Any
 
 from foresight.belief import NO_COVARIANCE, BeliefState, Covariance
 from foresight.belief_sampling import diagonal_covariance
-from foresight.context import BeliefHolder, PlanContext
+from foresight.context import DEFAULT_COST, BeliefHolder, PlanContext, PlanDependencies, ProjectionSettings
 from foresight.failures import PlanFailure
+from foresight.ids import goal_seed, projection_prefix, real_tree_id
 from foresight.knowledge import WorldKnowledge
 from foresight.language import TaskCanceled
+from foresight.library import PlanLibrary
+from foresight.plans import default_library
 from foresight.plans.transporting import TransportResult, transport
 from foresight.task_tree import TaskTree, leaf_failures
 from foresight_interfaces.action import SetTable, Transport
@@ -70,6 +73,8 @@ class ExecutiveConfig:
     target_location: str = "table"
     """Where SetTable delivers an object type that ``targets`` does not name."""
     targets: Mapping[str, str] = field(default_factory=dict)
+    cost_function: str = DEFAULT_COST
+    """The plan library's name of the cost function that rates projection runs."""
     """Object type → SetTable's target location (from the scenario's targets)."""
     recording: str = ""
     surfaces: Mapping[str, Location] | None = None
@@ -101,11 +106,18 @@ class Executive:
     """Owns the belief, the backends and the two action servers of one executive node."""
 
     def __init__(
-        self, node: Node, config: ExecutiveConfig, knowledge: WorldKnowledge, belief: BeliefHolder | None = None
+        self,
+        node: Node,
+        config: ExecutiveConfig,
+        knowledge: WorldKnowledge,
+        belief: BeliefHolder | None = None,
+        library: PlanLibrary | None = None,
     ) -> None:
         self._node = node
         self._config = config
         self._knowledge = knowledge
+        self._library = library or default_library()
+        self._library.cost(config.cost_function)  # UnknownName (a ValueError) lists the known ones
         self._belief = belief or BeliefHolder()
         self._belief.set(replace(self._belief.state, robot_covariance=config.robot_covariance()))
         self._joints: dict[str, float] = {}
@@ -314,7 +326,7 @@ class Executive:
 
     def _new_tree(self) -> TaskTree:
         self._goals += 1
-        tree = TaskTree(f"real/{self._goals}")
+        tree = TaskTree(real_tree_id(self._goals))
         tree.add_listener(self._real_events)
         return tree
 
@@ -338,20 +350,21 @@ class Executive:
         remove = tree.add_listener(progress.on_real_event)
         robot_time = self._real.robot_time
         ctx = PlanContext(
-            process_modules=self._real,
-            knowledge=self._knowledge,
+            PlanDependencies(self._real, self._knowledge, self._library, candidate_order=self._config.candidate_order),
             belief=self._belief,
             tree=tree,
-            seed=self._config.seed + self._goals * 1000 + len(tree.roots),
+            seed=goal_seed(self._config.seed, self._goals, len(tree.roots)),
             cancel=lambda: bool(handle.is_cancel_requested),
-            projection=self._projection if runs > 0 else None,
-            projection_runs=runs,
-            projection_tree_prefix=f"projection/{tree.tree_id.split('/', 1)[1]}-{len(tree.roots)}",
-            on_projection_done=progress.on_projection_done,
-            candidate_order=self._config.candidate_order,
-            projection_rule=request.projection_rule or self._config.projection_rule,
-            belief_samples=samples,
-            reprojections=self._config.reprojections if request.reprojections is None else request.reprojections,
+            projection=ProjectionSettings(
+                backend=self._projection if runs > 0 else None,
+                runs=runs,
+                rule=request.projection_rule or self._config.projection_rule,
+                belief_samples=samples,
+                reprojections=self._config.reprojections if request.reprojections is None else request.reprojections,
+                cost_function=self._config.cost_function,
+                tree_prefix=projection_prefix(tree.tree_id, len(tree.roots)),
+                on_run_done=progress.on_projection_done,
+            ),
         )
         # A call waiting for a hung backend or worker ends within CANCEL_POLL of a cancel.
         self._real.cancel = self._projection.cancel = ctx.canceled
@@ -364,7 +377,6 @@ class Executive:
                 target_pose=request.target_pose,
                 arm=request.arm,
                 grasp=request.grasp,
-                runs=runs,
             )
         except TaskCanceled:
             return Transport.Result(success=False, failure_type=CANCELED, message="canceled", tree_id=tree.tree_id)
@@ -386,7 +398,7 @@ class Executive:
             failure_type="" if failure is None else failure.name,
             message=("delivered" if failure is None else failure.message) + _projection_note(result),
             parameters=key_values(result.parameters or result.chosen_parameters),
-            projection=_projection_runs(result, self._projection.assignments, self._projection.worker_times),
+            projection=_projection_runs(result),
             projection_time=result.projection_time,
             inference_time=result.inference_time,
             execution_time=robot_time,
@@ -428,14 +440,12 @@ class _Progress:
         )
 
 
-def _projection_runs(
-    result: TransportResult, workers: Mapping[int, str], worker_times: Mapping[int, float]
-) -> list[ProjectionRun]:
+def _projection_runs(result: TransportResult) -> list[ProjectionRun]:
     chosen = {p.records[p.chosen_run].run_index for p in result.projections if p.chosen_run is not None}
     return [
         ProjectionRun(
             run=record.run_index,
-            worker=workers.get(record.run_index, ""),
+            worker=record.worker,
             tree_id=record.tree.tree_id,
             success=record.outcome == "succeeded",
             failures=list(record.failures),
@@ -443,7 +453,7 @@ def _projection_runs(
             chosen=record.run_index in chosen,
             parameters=key_values(record.parameters),
             wall_time=record.duration,
-            worker_time=worker_times.get(record.run_index, math.nan),
+            worker_time=record.worker_time,
             projection=record.projection,
             candidate=record.candidate,
             sample=record.sample,

@@ -1,10 +1,11 @@
 """The executive's projection context: projection runs on ``projection_world`` worker nodes.
 
-Implements :class:`foresight.projection.RemoteProjectionContext` over ROS: each run takes a
+Implements :class:`foresight.projection_contract.ProjectionBackend` over ROS: each run takes a
 free worker and sends it the whole run as one ``/projection/<w>/project`` request (belief,
-segment, seed); the worker answers with the run's task tree. One round trip per run keeps the
-cost of a run in the worker's geometry, and runs on different workers execute in parallel
-processes. Workers are ordinary nodes on the same ROS domain: they may run on other hosts.
+segment, seed); the worker answers with the run's task tree, which comes back as a
+:class:`~foresight.projection_contract.ProjectionRunResult` naming the worker and its time.
+One round trip per run keeps the cost of a run in the worker's geometry, and runs on different
+workers execute in parallel processes. Workers are ordinary nodes on the same ROS domain: they may run on other hosts.
 """
 
 from __future__ import annotations
@@ -15,10 +16,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 from foresight.belief import BeliefState
-from foresight.failures import PlanFailure, failure_from_name
+from foresight.failures import failure_from_name
 from foresight.language import TaskCanceled
-from foresight.projection import ProjectionJob, ProjectionUnavailable
-from foresight.task_tree import TaskTree
+from foresight.projection_contract import ProjectionJob, ProjectionRunResult, ProjectionUnavailable
 from foresight_interfaces.srv import Project
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
@@ -39,7 +39,7 @@ class RosProjection:
 
     A worker that does not answer within ``timeout`` (dead, hung, or gone from the network) is
     taken out of the pool for :data:`SUSPENSION` seconds and its run goes to another worker; with
-    no healthy worker left a run raises :class:`~foresight.projection.ProjectionUnavailable`, and
+    no healthy worker left a run raises :class:`~foresight.projection_contract.ProjectionUnavailable`, and
     the real run proceeds without projection.
     """
 
@@ -70,10 +70,6 @@ class RosProjection:
         self._changed = threading.Condition()
         self.cancel: Callable[[], bool] | None = None
         """The running goal's cancellation check (a waiting run ends with TaskCanceled)."""
-        self.assignments: dict[int, str] = {}
-        """Run index → worker of the latest projection."""
-        self.worker_times: dict[int, float] = {}
-        """Run index → seconds the worker spent on the latest projection's run."""
         self._logger = node.get_logger()
 
     @property
@@ -118,8 +114,8 @@ class RosProjection:
                 self._suspended.pop(worker, None)
             self._changed.notify_all()
 
-    def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
-        """Run ``job`` on a free healthy worker, on another one if it misses its deadline; its tree and failure.
+    def project(self, job: ProjectionJob) -> ProjectionRunResult:
+        """Run ``job`` on a free healthy worker, on another one if it misses its deadline; its result.
 
         Raises ProjectionUnavailable when no healthy worker is left, TaskCanceled on cancellation.
         """
@@ -146,8 +142,5 @@ class RosProjection:
             break
         if response.error:
             raise BackendUnavailable(f"projection worker {worker} could not project {job.tree_id}: {response.error}")
-        with self._changed:
-            self.assignments[job.run_index] = worker
-            self.worker_times[job.run_index] = float(response.wall_time)
         failure = None if response.success else failure_from_name(response.failure_type, response.failure_message)
-        return tree_from_snapshot(response.tree), failure
+        return ProjectionRunResult(tree_from_snapshot(response.tree), failure, worker, float(response.wall_time))

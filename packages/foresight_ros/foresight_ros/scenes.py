@@ -22,7 +22,7 @@ from foresight.context import BeliefHolder
 from foresight.failures import PlanFailure
 from foresight.geometry import Pose
 from foresight.introspection import fetch_and_deliver_parameters
-from foresight.projection import ProjectionJob
+from foresight.projection_contract import ProjectionJob
 from foresight.task_tree import TaskTree
 from foresight_world import pr2
 from foresight_world.scenario import Scenario

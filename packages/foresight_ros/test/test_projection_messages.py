@@ -7,7 +7,7 @@ from foresight.belief import BeliefState, ObjectBelief
 from foresight.designators import an_action, an_object
 from foresight.geometry import Pose
 from foresight.plans.transporting import transport
-from foresight.projection import ProjectionJob
+from foresight.projection_contract import ProjectionJob
 from foresight.segments import Segment
 from foresight.testing import FakeProjection, make_fake_context
 from foresight_interfaces.srv import Project

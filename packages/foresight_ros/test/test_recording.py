@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import shutil
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -38,21 +39,23 @@ META = {"seed": "3", "scenario": "fake-kitchen", "version": "test"}
 
 def _run_scenario(seed: int = 3, runs: int = 4, objects: tuple[str, ...] = ("milk",)) -> tuple[list, dict, list]:
     """Transport with projection; returns (events as (topic, event)), live trees by id, projection log."""
-    ctx, _ = make_fake_context(seed=seed, projection=FakeProjection(workers=2), runs=runs, perception_noise=0.005)
-    ctx.tree.tree_id = "real/1"
-    ctx.projection_tree_prefix = "projection/1-1"
     events: list[tuple[str, dict[str, Any]]] = []
-    trees: dict[str, TaskTree] = {"real/1": ctx.tree}
+    trees: dict[str, TaskTree] = {}
 
     def attach(tree: TaskTree) -> None:
         trees[tree.tree_id] = tree
         tree.add_listener(lambda e: events.append((PROJECTION_TASK_TREE_TOPIC, e)))
 
+    projection = FakeProjection(workers=2, on_tree=attach)
+    ctx, _ = make_fake_context(seed=seed, projection=projection, runs=runs, perception_noise=0.005)
+    ctx.tree.tree_id = "real/1"
+    trees["real/1"] = ctx.tree
+    ctx.projection = replace(ctx.projection, tree_prefix="projection/1-1")
     ctx.tree.add_listener(lambda e: events.append((TASK_TREE_TOPIC, e)))
-    ctx.on_projection_tree = attach
+    outcomes = []
     for obj in objects:
-        transport(ctx, obj, search_location="counter", target_location="table")
-    return events, trees, ctx.projection_log
+        outcomes += transport(ctx, obj, search_location="counter", target_location="table").projections
+    return events, trees, outcomes
 
 
 def _write(path: Path, events: list, *, close: bool = True, flush_every: int = 0) -> McapRecorder:

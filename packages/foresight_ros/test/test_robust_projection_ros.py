@@ -16,7 +16,7 @@ from foresight.belief_sampling import diagonal_covariance
 from foresight.designators import an_object
 from foresight.geometry import Pose
 from foresight.plans.transporting import transport
-from foresight.projection import ProjectionJob
+from foresight.projection_contract import ProjectionJob
 from foresight.segments import Segment
 from foresight.testing import FakeProjection, make_fake_context
 from foresight_interfaces.action import Transport
@@ -119,13 +119,17 @@ def test_task_tree_projections_shows_candidates_samples_and_reprojections(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     _write = _sibling("test_recording")._write  # the sibling's MCAP writer for in-process events
-    ctx, pm = make_fake_context(seed=11, projection=FakeProjection(workers=2), runs=3, perception_noise=0.005)
-    ctx.projection_rule, ctx.belief_samples, ctx.reprojections = "robust", 3, 2
-    ctx.tree.tree_id, ctx.projection_tree_prefix = "real/1", "projection/1-1"
-    pm.fail_grips = 2  # the chosen grasp closes on nothing twice: a re-projection follows
     events: list[tuple[str, dict[str, Any]]] = []
+    projection = FakeProjection(
+        workers=2, on_tree=lambda t: t.add_listener(lambda e: events.append((PROJECTION_TASK_TREE_TOPIC, e)))
+    )
+    ctx, pm = make_fake_context(seed=11, projection=projection, runs=3, perception_noise=0.005)
+    ctx.projection = replace(
+        ctx.projection, rule="robust", belief_samples=3, reprojections=2, tree_prefix="projection/1-1"
+    )
+    ctx.tree.tree_id = "real/1"
+    pm.fail_grips = 2  # the chosen grasp closes on nothing twice: a re-projection follows
     ctx.tree.add_listener(lambda e: events.append((TASK_TREE_TOPIC, e)))
-    ctx.on_projection_tree = lambda t: t.add_listener(lambda e: events.append((PROJECTION_TASK_TREE_TOPIC, e)))
     result = transport(ctx, "cup", search_location="counter", target_location="table")
     assert result.success and len(result.reprojections) == 1
     path = tmp_path / "robust.mcap"

@@ -4,21 +4,24 @@ It owns a world without objects, its teleporting :class:`ProjectionEngine` and i
 :class:`GeometricKnowledge`. Each job resets the world to the job's belief (joints the belief
 leaves out go back to where they started, not where the last run left them) and runs the
 job's segment. A job that asks for a belief sample (robust projection) gets its world drawn
-from the belief's uncertainty (:meth:`~foresight.projection.ProjectionJob.run_belief`): the same
-world, only the sampled object and base poses moved. It satisfies
-:class:`foresight.projection.RemoteProjectionContext` with one worker, so it also serves
+from the belief's uncertainty (:meth:`~foresight.projection_contract.ProjectionJob.run_belief`): the same
+world, only the sampled object and base poses moved. It is a
+:class:`foresight.projection_contract.ProjectionBackend` with one worker, so it also serves
 projection in-process.
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 from pathlib import Path
 
 from foresight.belief import BeliefState
-from foresight.failures import PlanFailure
-from foresight.projection import ProjectionJob, run_projection_job
-from foresight.task_tree import TaskTree
+from foresight.library import PlanLibrary
+from foresight.plans import default_library
+from foresight.process_modules import ProcessModules
+from foresight.projection_contract import ProjectionJob, ProjectionRunResult
+from foresight.projection_run import run_projection_job
 
 from .key_frames import KeyFrameRecorder
 from .knowledge import GeometricKnowledge
@@ -37,9 +40,19 @@ class ProjectionWorker:
     """A projection world for one run at a time."""
 
     def __init__(
-        self, scenario: Scenario | str | Path, reach_margin: float = REACH_MARGIN, *, key_frames: bool = False
+        self,
+        scenario: Scenario | str | Path,
+        reach_margin: float = REACH_MARGIN,
+        library: PlanLibrary | None = None,
+        name: str = "in-process",
+        *,
+        key_frames: bool = False,
     ) -> None:
         self._scenario = scenario
+        self.name = name
+        """The worker name its results carry."""
+        self.library = library or default_library()
+        """Resolves the jobs' segments."""
         self._reach_margin = reach_margin
         self.key_frames = key_frames
         self.frames: list[SceneFrame] = []
@@ -76,16 +89,22 @@ class ProjectionWorker:
         joints = {**self._initial_joints, **belief.joint_positions}
         self.world.apply_belief(replace(belief, joint_positions=joints))
 
-    def project(self, job: ProjectionJob) -> tuple[TaskTree, PlanFailure | None]:
-        """Reset the world to ``job.belief`` and run the job; ``KeyError``/``ValueError`` for a bad job."""
+    def project(self, job: ProjectionJob) -> ProjectionRunResult:
+        """Reset the world to ``job.belief`` and run the job; ``ValueError`` for a bad job.
+
+        The result's ``worker_time`` covers the reset and the run.
+        """
+        started = time.perf_counter()
         belief = job.run_belief()
         self.reset(belief)
-        if not self.key_frames:
-            return run_projection_job(job, self.engine, self.knowledge, belief=belief)
-        recorder = KeyFrameRecorder(self.engine, self.world)
-        result = run_projection_job(job, recorder, self.knowledge, belief=belief)
-        self.frames = recorder.finish()
-        return result
+        process_modules: ProcessModules = self.engine
+        recorder = KeyFrameRecorder(self.engine, self.world) if self.key_frames else None
+        if recorder is not None:
+            process_modules = recorder
+        result = run_projection_job(job, self.library, process_modules, self.knowledge, belief=belief, worker=self.name)
+        if recorder is not None:
+            self.frames = recorder.finish()
+        return replace(result, worker_time=time.perf_counter() - started)
 
     def close(self) -> None:
         """Release the world."""

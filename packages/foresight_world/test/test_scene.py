@@ -10,7 +10,7 @@ from foresight.belief import BeliefState, ObjectBelief
 from foresight.belief_sampling import diagonal_covariance
 from foresight.designators import a_location, an_action, an_object
 from foresight.geometry import Pose
-from foresight.projection import ProjectionJob
+from foresight.projection_contract import ProjectionJob
 from foresight.segments import Segment
 from foresight_world import pr2
 from foresight_world.key_frames import capture_frame
@@ -141,8 +141,8 @@ def test_key_frames_of_a_projected_run_and_its_ghosts() -> None:
     plain, framed = ProjectionWorker("breakfast"), ProjectionWorker("breakfast", key_frames=True)
     try:
         job = _cereal_job(seed=3)
-        tree_a, failure_a = plain.project(job)
-        tree_b, failure_b = framed.project(job)
+        a, b = plain.project(job), framed.project(job)
+        tree_a, failure_a, tree_b, failure_b = a.tree, a.failure, b.tree, b.failure
         # Recording key frames changes nothing about the run.
         assert failure_a is None and failure_b is None
         assert [(n.path, str(n.status)) for n in tree_a] == [(n.path, str(n.status)) for n in tree_b]

@@ -4,7 +4,7 @@ import pytest
 from foresight.belief import BeliefState, ObjectBelief
 from foresight.designators import a_location, an_action, an_object
 from foresight.introspection import fetch_and_deliver_parameters
-from foresight.projection import ProjectionJob
+from foresight.projection_contract import ProjectionJob
 from foresight.segments import Segment
 from foresight_world import pr2
 from foresight_world.worker import ProjectionWorker
@@ -23,7 +23,9 @@ def _cereal_job(seed: int) -> ProjectionJob:
 
 
 def _outcome(worker: ProjectionWorker, job: ProjectionJob) -> tuple[object, ...]:
-    tree, failure = worker.project(job)
+    result = worker.project(job)
+    tree, failure = result.tree, result.failure
+    assert result.worker == "in-process" and result.worker_time > 0
     root = tree.roots[0]
     return (
         failure,

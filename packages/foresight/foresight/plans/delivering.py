@@ -25,14 +25,31 @@ from ..failures import (
 )
 from ..geometry import Pose
 from ..language import RetryCounter, current_context, current_task, perform, plan, relaxed_groundings
+from ..library import PlanRules
+from ..rule_library import delivering_arm, held_grasp, target_location, target_robot_location
 
-__all__ = ["OUTER_TARGET_RETRIES", "RELAXATION", "RELOCATION_RETRIES", "TARGET_LOCATION_RETRIES", "delivering"]
+__all__ = [
+    "DELIVERING_RULES",
+    "OUTER_TARGET_RETRIES",
+    "RELAXATION",
+    "RELOCATION_RETRIES",
+    "TARGET_LOCATION_RETRIES",
+    "delivering",
+]
 
 OUTER_TARGET_RETRIES = 2
 RELOCATION_RETRIES = 5
 TARGET_LOCATION_RETRIES = 2
 RELAXATION = (("robot-location",), ("target",))
 """The order in which delivering drops the soft constraints of its ``prefer`` description."""
+
+DELIVERING_RULES: PlanRules = (
+    ("target", target_location),
+    ("robot-location", target_robot_location),
+    ("arm", delivering_arm),
+    ("grasp", held_grasp),
+)
+"""Delivering grounds the target pose, a base location to reach it, and the holding arm and grasp."""
 
 
 @plan("delivering")

@@ -42,13 +42,19 @@ from ..language import (
     relaxed_groundings,
     replan,
 )
+from ..library import PlanRules
+from ..rule_library import robot_base_location
+from .manipulation import PICKING_UP_RULES
 
-__all__ = ["REGRASP_RETRIES", "RELAXATION", "RELOCATION_RETRIES", "fetching"]
+__all__ = ["FETCHING_RULES", "REGRASP_RETRIES", "RELAXATION", "RELOCATION_RETRIES", "fetching"]
 
 RELOCATION_RETRIES = 10
 REGRASP_RETRIES = 1
 RELAXATION = (("robot-location",), ("arm", "grasp"))
 """The order in which fetching drops the soft constraints of its ``prefer`` description."""
+
+FETCHING_RULES: PlanRules = (("robot-location", robot_base_location), *PICKING_UP_RULES)
+"""Fetching grounds a base location for reaching first, then what picking-up needs."""
 
 
 @plan("fetching")
@@ -72,7 +78,7 @@ def fetching(action: Designator) -> Designator:
             if perceived_at != base:
                 perceived_at = None
                 perform(an_action(type="navigating", location=base))
-                perform(an_action(type="moving-torso", height=ctx.torso_height))
+                perform(an_action(type="moving-torso", height=ctx.deps.torso_height))
                 perform(an_action(type="looking", target=obj))
                 obj = perform(an_action(type="detecting", object=obj))
                 perceived_at = base

@@ -11,8 +11,40 @@ from contextlib import suppress
 from ..designators import Designator, an_action
 from ..failures import ManipulationFailure
 from ..language import current_context, groundings, perform, plan
+from ..library import PlanRules
+from ..rule_library import (
+    arm,
+    delivering_arm,
+    grasp_pose,
+    grasping_force,
+    gripper_opening,
+    held_grasp,
+    lifting_trajectory,
+    putting_trajectory,
+    reaching_trajectory,
+    retracting_trajectory,
+    target_location,
+)
 
-__all__ = ["picking_up", "placing"]
+__all__ = ["PICKING_UP_RULES", "PLACING_RULES", "picking_up", "placing"]
+
+PICKING_UP_RULES: PlanRules = (
+    ("arm", arm),
+    ("grasp", grasp_pose),
+    ("gripper-opening", gripper_opening),
+    ("reach-trajectory", reaching_trajectory),
+    ("grasp-force", grasping_force),
+    ("lift-trajectory", lifting_trajectory),
+)
+"""Table II: how picking-up grounds its arm, grasp, opening, trajectories and force."""
+PLACING_RULES: PlanRules = (
+    ("arm", delivering_arm),
+    ("grasp", held_grasp),
+    ("target", target_location),
+    ("put-trajectory", putting_trajectory),
+    ("retract-trajectory", retracting_trajectory),
+)
+"""Placing grounds the holding arm and grasp, the target pose and the put/retract trajectories."""
 
 
 def _tolerated(action: Designator) -> None:
@@ -42,7 +74,7 @@ def placing(action: Designator) -> Designator:
     g = groundings(action).next()
     arm, obj, target = g["arm"], g["object"], g["target"]
     put = tuple(g["put-trajectory"])
-    opening = ctx.knowledge.gripper_opening(str(obj.type))
+    opening = ctx.deps.knowledge.gripper_opening(str(obj.type))
     perform(an_action(type="reaching", arm=arm, trajectory=put[:-1]))
     perform(an_action(type="putting", arm=arm, trajectory=put[-1:]))
     perform(an_action(type="releasing", arm=arm, opening=opening, object=obj, target=target))

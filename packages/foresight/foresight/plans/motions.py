@@ -11,10 +11,14 @@ from ..designators import Designator
 from ..failures import PerceptionObjectNotFound
 from ..geometry import Pose
 from ..language import Plan, current_context, current_task, groundings, plan
+from ..library import PlanRules
 from ..process_modules import Detection
+from ..rule_library import look_target, navigation_location
 
 __all__ = [
+    "LOOKING_RULES",
     "MOTION_PLANS",
+    "NAVIGATING_RULES",
     "arm_motion",
     "detecting",
     "gripping",
@@ -25,6 +29,9 @@ __all__ = [
     "setting_gripper",
 ]
 
+NAVIGATING_RULES: PlanRules = (("location", navigation_location),)
+LOOKING_RULES: PlanRules = (("target", look_target),)
+
 
 @plan("navigating")
 def navigating(action: Designator) -> Pose:
@@ -32,8 +39,8 @@ def navigating(action: Designator) -> Pose:
     ctx = current_context()
     pose: Pose = groundings(action).next()["location"]
     for arm in ARMS:
-        ctx.process_modules.park_arm(arm)
-    reached = ctx.process_modules.navigate(pose)
+        ctx.deps.process_modules.park_arm(arm)
+    reached = ctx.deps.process_modules.navigate(pose)
     ctx.belief.set_robot_pose(reached)
     return pose
 
@@ -43,14 +50,14 @@ def looking(action: Designator) -> Pose:
     """Point the head at ``target`` (a pose, a location or an object)."""
     ctx = current_context()
     target: Pose = groundings(action).next()["target"]
-    ctx.process_modules.look_at(target)
+    ctx.deps.process_modules.look_at(target)
     return target
 
 
 @plan("moving-torso")
 def moving_torso(action: Designator) -> None:
     """Move the torso to ``height`` metres."""
-    current_context().process_modules.move_torso(float(action["height"]))
+    current_context().deps.process_modules.move_torso(float(action["height"]))
 
 
 def _expected_pose(obj: Designator) -> Pose | None:
@@ -85,7 +92,7 @@ def detecting(action: Designator) -> Designator:
     """
     ctx = current_context()
     obj: Designator = action["object"]
-    seen = ctx.process_modules.detect("")
+    seen = ctx.deps.process_modules.detect("")
     for d in seen:
         ctx.belief.add_object(ObjectBelief(d.name, d.type, d.pose, d.covariance, d.flips))
     detections = [d for d in seen if d.type == obj.type]
@@ -102,7 +109,7 @@ def detecting(action: Designator) -> Designator:
 @plan("setting-gripper")
 def setting_gripper(action: Designator) -> None:
     """Open the gripper of ``arm`` to ``opening`` metres."""
-    current_context().process_modules.set_gripper(str(action["arm"]), float(action["opening"]))
+    current_context().deps.process_modules.set_gripper(str(action["arm"]), float(action["opening"]))
 
 
 @plan("gripping")
@@ -110,7 +117,7 @@ def gripping(action: Designator) -> None:
     """Close the gripper on ``object`` with ``effort``; the belief then has it held."""
     ctx = current_context()
     arm = str(action["arm"])
-    ctx.process_modules.grip(arm, float(action["effort"]))
+    ctx.deps.process_modules.grip(arm, float(action["effort"]))
     obj = action.get("object")
     name = obj.get("name") if isinstance(obj, Designator) else None
     ctx.belief.set_held(arm, str(name or (obj.type if isinstance(obj, Designator) else "object")), action.get("grasp"))
@@ -121,7 +128,7 @@ def releasing(action: Designator) -> None:
     """Open the gripper to let ``object`` go at ``target``; the belief then has it there."""
     ctx = current_context()
     arm = str(action["arm"])
-    ctx.process_modules.set_gripper(arm, float(action["opening"]))
+    ctx.deps.process_modules.set_gripper(arm, float(action["opening"]))
     held = ctx.belief.state.held.get(arm)
     ctx.belief.set_held(arm, None)
     obj = action.get("object")
@@ -136,7 +143,7 @@ def arm_motion(action_type: str) -> Plan:
     def move(action: Designator) -> None:
         trajectory = list(action.get("trajectory") or ())
         if trajectory:
-            current_context().process_modules.move_arm(str(action["arm"]), trajectory)
+            current_context().deps.process_modules.move_arm(str(action["arm"]), trajectory)
 
     move.__doc__ = f"{action_type}: move the arm through the trajectory."
     return plan(action_type)(move)

@@ -17,10 +17,14 @@ from ..failures import (
     PlanFailure,
 )
 from ..language import RetryCounter, groundings, perform, plan
+from ..library import PlanRules
+from ..rule_library import search_location, search_robot_location
 
-__all__ = ["SEARCH_RETRIES", "searching"]
+__all__ = ["SEARCHING_RULES", "SEARCH_RETRIES", "searching"]
 
 SEARCH_RETRIES = 9
+SEARCHING_RULES: PlanRules = (("search-location", search_location), ("robot-location", search_robot_location))
+"""Searching grounds a point to look at, then a base location to look from."""
 
 
 @plan("searching")

@@ -7,42 +7,39 @@ re-perceiving. Projection is a suggestion (Section VII): the chosen parameters a
 constraints (``prefer``) that fetching and delivering relax one step at a time after a failure —
 first the base location (noise can make a projected base pose marginal), then the rest — with
 the same retry counters as without projection, so both modes have equal budgets.
-The projected body is registered as segment ``fetch-and-deliver`` so that projection
-workers in other processes run the very same plan.
+The projected body is the library's segment ``fetch-and-deliver``
+(:func:`foresight.plans.default_library`), so projection workers in other processes run the
+very same plan.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 from ..context import PlanContext
 from ..designators import Designator, a_location, an_action, an_object
 from ..failures import ObjectUndeliverable, PlanFailure
 from ..geometry import Pose
-from ..introspection import (
-    FETCH_AND_DELIVER_PARAMETERS,
-    PUTTING_BACK,
-    fetch_and_deliver_parameters,
-    pick_best_parameters_by_distance,
-)
-from ..language import current_context, perform, plan, replanning, task, use_context
+from ..introspection import FETCH_AND_DELIVER_PARAMETERS, PUTTING_BACK, fetch_and_deliver_parameters
+from ..language import current_context, perform, plan, replanning, run_task, task, use_context
 from ..plain import PlainData, to_plain
-from ..projection import (
-    HardBindings,
-    ProjectedBindings,
-    ProjectionContext,
-    ProjectionOutcome,
-    ProjectionRecord,
-    RemoteProjectionContext,
-    with_projected_task_tree,
-)
+from ..projection import ProjectedBindings, ProjectedRun, with_projected_task_tree
+from ..projection_contract import HardBindings, ProjectionOutcome, ProjectionRecord
 from ..rule_library import location_pose
-from ..segments import Segment, SegmentBody, register_segment
+from ..segments import Segment, SegmentBody
 from ..task_tree import TaskTree
 
-__all__ = ["FETCH_AND_DELIVER", "TransportResult", "fetch_and_deliver", "transport", "transport_action", "transporting"]
+__all__ = [
+    "FETCH_AND_DELIVER",
+    "TransportResult",
+    "fetch_and_deliver",
+    "fetch_and_deliver_segment",
+    "transport",
+    "transport_action",
+    "transporting",
+]
 
 FETCH_AND_DELIVER = "fetch-and-deliver"
 
@@ -56,7 +53,7 @@ def _fetch_preferences(bound: Mapping[str, Any]) -> Designator | None:
 def _fetch(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> Designator:
     """Fetch; the projection's arm, grasp and base (if any) are preferred, not required.
 
-    :class:`~foresight.projection.HardBindings` (a candidate on a belief sample) are required instead.
+    :class:`~foresight.projection_contract.HardBindings` (a candidate on a belief sample) are required instead.
     """
     if isinstance(bound, HardBindings):
         hard = action_properties(_fetch_preferences(bound))
@@ -95,7 +92,11 @@ def _preferences(values: Mapping[str, Any]) -> Designator | None:
     return an_action(**given) if given else None
 
 
-@register_segment(FETCH_AND_DELIVER)
+def fetch_and_deliver_segment(found: Designator, action: Designator) -> Segment:
+    """The projected part of transporting ``action``: fetch ``found`` and deliver it."""
+    return Segment(FETCH_AND_DELIVER, {"object": found.to_data(), "action": action.to_data()})
+
+
 def fetch_and_deliver(arguments: Mapping[str, PlainData]) -> SegmentBody:
     """The projected body of transporting: fetch the found ``object``, deliver it as ``action`` says."""
     try:
@@ -106,11 +107,8 @@ def fetch_and_deliver(arguments: Mapping[str, PlainData]) -> SegmentBody:
     return _fetch_and_deliver_body(found, action)
 
 
-def _fetch_and_deliver_body(
-    found: Designator, action: Designator, put_back_to: Designator | None = None
-) -> Callable[[Mapping[str, Any]], Designator]:
-    """Fetch ``found`` and deliver it; a delivery that fails for good puts it back where
-    ``put_back_to`` (default ``found``) was seen."""
+def _fetch_and_deliver_body(found: Designator, action: Designator) -> Callable[[Mapping[str, Any]], Designator]:
+    """Fetch ``found`` and deliver it; a delivery that fails for good puts it back where it was seen."""
 
     def body(bound: Mapping[str, Any]) -> Designator:
         if isinstance(bound, HardBindings):
@@ -125,9 +123,8 @@ def _fetch_and_deliver_body(
             def fetch_again(perceived: Designator | None) -> Designator | None:
                 # Think again about the object as just perceived, not as the search saw it.
                 again = perceived.without("held-by", "grasp") if perceived is not None else found
-                body = _fetch_and_deliver_body(again, action, put_back_to=found)
-                segment = Segment(FETCH_AND_DELIVER, {"object": again.to_data(), "action": action.to_data()})
-                return _fetch_preferences(reprojected) if reprojected.reproject(body, segment) else None
+                segment = fetch_and_deliver_segment(again, action)
+                return _fetch_preferences(reprojected) if reprojected.reproject(segment) else None
 
             with replanning(fetch_again, lambda: reprojected.remaining > 0):
                 fetched = _fetch(found, action, bound)
@@ -137,7 +134,7 @@ def _fetch_and_deliver_body(
             return _deliver(fetched, action, bound)
         except ObjectUndeliverable:
             if not current_context().is_projection:  # a projected run just fails; the robot must not lose the object
-                _put_back(fetched, put_back_to or found)
+                _put_back(fetched, found)
             raise
 
     return body
@@ -171,8 +168,7 @@ def _held_object(action: Designator) -> Designator | None:
     return None
 
 
-@plan("transporting")
-def transporting(action: Designator) -> Designator:
+def _transporting(action: Designator) -> ProjectedRun:
     """Search ``object`` at ``location``, then fetch and deliver it to ``target`` with projection.
 
     An object of the type already in the hand (a delivery that failed for good and could not put
@@ -181,21 +177,27 @@ def transporting(action: Designator) -> Designator:
     ctx = current_context()
     held = _held_object(action)
     if held is not None:
-        delivered: Designator = perform(an_action(type="delivering", object=held, target=action.get("target")))
-        return delivered
+        return ProjectedRun(value=perform(an_action(type="delivering", object=held, target=action.get("target"))))
     found: Designator = perform(an_action(type="searching", object=action["object"], location=action.get("location")))
-    segment = Segment(FETCH_AND_DELIVER, {"object": found.to_data(), "action": action.to_data()})
+    settings = ctx.projection
     return with_projected_task_tree(
         FETCH_AND_DELIVER_PARAMETERS,
-        ctx.projection_runs,
-        pick_best_parameters_by_distance,
-        _fetch_and_deliver_body(found, action),
-        projection=ctx.projection,
-        segment=segment,
-        rule=ctx.projection_rule,
-        samples=ctx.belief_samples,
-        reprojections=ctx.reprojections,
+        settings.runs,
+        ctx.deps.library.cost(settings.cost_function),
+        fetch_and_deliver_segment(found, action),
+        settings.backend,
+        extract=fetch_and_deliver_parameters,
+        rule=settings.rule,
+        samples=settings.belief_samples,
+        reprojections=settings.reprojections,
     )
+
+
+@plan("transporting")
+def transporting(action: Designator) -> Designator:
+    """Search ``object`` at ``location``, then fetch and deliver it to ``target`` with projection."""
+    delivered: Designator = _transporting(action).result()
+    return delivered
 
 
 def transport_action(
@@ -233,7 +235,6 @@ class TransportResult:
     tree: TaskTree
     task_path: str
     object: Designator | None = None
-    extras: dict[str, Any] = field(default_factory=dict)
     reprojections: list[ProjectionOutcome] = field(default_factory=list)
     """Re-projections after a chosen parameterization failed in reality (``projection`` is the first)."""
 
@@ -285,20 +286,14 @@ def transport(
     target_pose: Pose | None = None,
     arm: str | None = None,
     grasp: str | None = None,
-    projection: ProjectionContext | RemoteProjectionContext | None = None,
-    runs: int | None = None,
 ) -> TransportResult:
-    """Transport one object of ``object_type`` (projecting ``runs`` times if ``projection`` is given).
+    """Transport one object of ``object_type`` with the context's projection settings.
 
-    The transporting task is a new top-level task of ``ctx.tree``. ``projection``/``runs``
-    default to the context's. PlanFailures end up in the result;
-    cancellation (:class:`~foresight.language.TaskCanceled`) and faults propagate.
+    The transporting task is a new top-level task of ``ctx.tree``; it runs this module's
+    transporting plan, whose projections come back on the return path into the result.
+    PlanFailures end up in the result; cancellation (:class:`~foresight.language.TaskCanceled`)
+    and faults propagate.
     """
-    run_ctx = replace(
-        ctx,
-        projection=projection if projection is not None else ctx.projection,
-        projection_runs=ctx.projection_runs if runs is None else runs,
-    )
     action = transport_action(
         object_type,
         search_location=search_location,
@@ -307,17 +302,24 @@ def transport(
         arm=arm,
         grasp=grasp,
     )
-    before = len(ctx.projection_log)
+    projected = ProjectedRun()
+
+    def body() -> Designator:
+        nonlocal projected
+        projected = _transporting(action)
+        delivered: Designator = projected.result()
+        return delivered
+
     failure: PlanFailure | None = None
     obj: Designator | None = None
     index = len(ctx.tree.roots)
-    with use_context(run_ctx, parent=None):
+    with use_context(ctx, parent=None):
         try:
-            obj = perform(action)
+            obj = run_task(transporting.action_type, body, action)
         except PlanFailure as f:
             failure = f
     node = ctx.tree.roots[index]
-    outcomes = ctx.projection_log[before:]
+    outcomes = projected.projections
     outcome = outcomes[0] if outcomes else None
     # What the real run was told last: a re-projection that found nothing left the choice as it was.
     last = next((o for o in reversed(outcomes) if o.chosen_parameters), outcome)

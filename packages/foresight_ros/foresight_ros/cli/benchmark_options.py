@@ -9,6 +9,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import yaml
+from foresight.plans.set_table import set_table_plan
 from foresight_world.scenario import SCENARIO_DIR, ScenarioError, load_scenario, scenario_path
 
 from ..benchmark_document import Tuning
@@ -76,19 +77,16 @@ def scenario_plan(source: str) -> ScenarioPlan:
     except yaml.YAMLError as error:
         raise ScenarioError(f"{path}: not valid YAML: {error}") from None
     node_arg = str(path.resolve()) if path.exists() else source
-    targets: dict[str, str] = {}
-    for obj in scenario.objects:
-        target = scenario.targets.get(obj.name)
-        if target is None:
-            raise ScenarioError(f"{scenario.name}: object {obj.name} has no entry under targets")
-        if targets.setdefault(obj.type, target.location) != target.location:
-            raise ScenarioError(
-                f"{scenario.name}: objects of type {obj.type} go to different locations "
-                f"({targets[obj.type]}, {target.location}); the executive transports by type"
-            )
+    missing = [o.name for o in scenario.objects if o.name not in scenario.targets]
+    if missing:
+        raise ScenarioError(f"{scenario.name}: object {missing[0]} has no entry under targets")
+    try:
+        table = set_table_plan(scenario)  # the order and targets the executive's SetTable uses
+    except ValueError as error:
+        raise ScenarioError(str(error)) from None
     if not scenario.objects:
         raise ScenarioError(f"{scenario.name}: no objects to transport")
-    return ScenarioPlan(scenario.name, node_arg, tuple(o.type for o in scenario.objects), targets)
+    return ScenarioPlan(scenario.name, node_arg, table.order, dict(table.targets))
 
 
 def _only(plan: ScenarioPlan, objects: str) -> ScenarioPlan:

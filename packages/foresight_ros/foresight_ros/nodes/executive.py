@@ -5,7 +5,9 @@ from __future__ import annotations
 import sys
 
 from foresight.candidates import BEST_RUN, PROJECTION_RULES
-from foresight.context import BeliefHolder
+from foresight.context import DEFAULT_COST, BeliefHolder
+from foresight.plans import default_library
+from foresight.plans.set_table import set_table_plan
 from foresight.rules import CANDIDATE_ORDERS
 from foresight_world.knowledge import GeometricKnowledge
 from foresight_world.world import World
@@ -28,7 +30,14 @@ class ExecutiveNode(Node):
         scenario = declare(self, "scenario", "breakfast", "Scenario name or YAML path (its semantic map is used)")
         runs = declare(self, "projection_runs", 4, "Projection runs per projected segment; 0 = off", int_range=(0, 64))
         workers = declare(self, "projection_workers", ["w0"], "Names of the projection_world workers")
-        cost = declare(self, "cost_function", "pick_best_parameters_by_distance", "Cost function for projection runs")
+        library = default_library()
+        cost = declare(
+            self,
+            "cost_function",
+            DEFAULT_COST,
+            f"Cost function that rates projection runs, one of: {', '.join(sorted(library.costs))}",
+        )
+        library.cost(cost)  # an unknown name is refused here, with the known ones
         seed = declare(self, "seed", 0, "Seed of the reasoning rules' sampling", int_range=(0, 2**31 - 1))
         timeout = declare(
             self, "request_timeout", 10.0, "Seconds a backend may take to answer", float_range=(0.1, 600.0)
@@ -80,17 +89,15 @@ class ExecutiveNode(Node):
             "σ of the base localization estimate's yaw, rad",
             float_range=(0.0, 1.0),
         )
-        if cost != "pick_best_parameters_by_distance":
-            raise ValueError(f"unknown cost_function {cost!r}; available: pick_best_parameters_by_distance")
         # The executive knows the kitchen's semantic map, never the true object or furniture poses.
         self._world = World(scenario, objects=False)
         # SetTable transports the scenario's objects in its order, each to its own target location.
         spec = self._world.scenario
-        order = tuple(dict.fromkeys(o.type for o in spec.objects))
-        targets = {o.type: spec.targets[o.name].location for o in spec.objects if o.name in spec.targets}
+        table = set_table_plan(spec)
         config = ExecutiveConfig(
-            set_table_order=order or ExecutiveConfig.set_table_order,
-            targets=targets,
+            set_table_order=table.order or ExecutiveConfig.set_table_order,
+            targets=table.targets,
+            cost_function=cost,
             projection_runs=runs,
             workers=tuple(workers),
             seed=seed,
@@ -109,7 +116,7 @@ class ExecutiveNode(Node):
         # checks a placement, in both modes, as a projection worker's world does.
         belief = BeliefHolder()
         knowledge = GeometricKnowledge(self._world, belief=belief)
-        self._executive = Executive(self, config, knowledge, belief)
+        self._executive = Executive(self, config, knowledge, belief, library)
         shown = declare(self, "belief_scene", True, "Publish the believed robot and objects (with uncertainty)")
         self._belief_scene = BeliefScene(self, spec, belief, enabled=shown)
         self.get_logger().info(

@@ -51,7 +51,7 @@ class ProjectionWorldNode(Node):
         scene = declare(
             self, "projection_scene", True, "Publish each run's key frames as ghosts on /projection/<worker>/scene"
         )
-        self._worker = ProjectionWorker(scenario, reach_margin=margin, key_frames=scene)
+        self._worker = ProjectionWorker(scenario, reach_margin=margin, name=self.worker, key_frames=scene)
         self._scene = ProjectionScene(self, self.worker, self._worker.world.scenario, enabled=scene)
         self._events = TaskTreePublisher(self, PROJECTION_TASK_TREE_TOPIC)
         self.runs = 0
@@ -68,8 +68,8 @@ class ProjectionWorldNode(Node):
         try:
             job = job_from_request(request)
             checked_belief(job.belief)
-            tree, failure = self._worker.project(job)
-        except (KeyError, ValueError) as error:  # unknown segment, bad arguments, a belief we cannot apply
+            result = self._worker.project(job)
+        except (KeyError, ValueError) as error:  # a bad request or segment, bad arguments, a belief we cannot apply
             response.error = f"{type(error).__name__}: {error}"
             self.get_logger().warn(f"projection request {request.tree_id!r} refused: {response.error}")
             return response
@@ -78,13 +78,14 @@ class ProjectionWorldNode(Node):
             self.get_logger().error(f"projection run {request.tree_id!r} crashed:\n{traceback.format_exc()}")
             return response
         self.runs += 1
+        failure = result.failure
         response.success = failure is None
         if failure is not None:
             response.failure_type, response.failure_message = failure.name, failure.message
-        response.tree = tree_to_snapshot(tree)
+        response.tree = tree_to_snapshot(result.tree)
         for task in response.tree.tasks:
             self._events.publish(task)
-        self._scene.publish(job, tree, failure, self._worker.frames)
+        self._scene.publish(job, result.tree, failure, self._worker.frames)
         response.wall_time = time.perf_counter() - started
         return response
 
