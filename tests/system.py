@@ -26,6 +26,7 @@ from rclpy.node import Node
 from rclpy.qos import qos_profile_system_default
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from service_msgs.msg import ServiceEventInfo
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
@@ -97,9 +98,14 @@ class RealChannelMonitor:
     def _real(self, name: str, event: object) -> None:
         if isinstance(event, float):
             stamp = event
-        else:  # a service event carries the server's own time of the request
-            s = event.info.stamp  # type: ignore[attr-defined]
-            stamp = s.sec + s.nanosec * 1e-9
+        else:
+            # A server publishes a request's receipt and, later, its response. Only the receipt says
+            # when the real backend was asked; the response event is stamped after the answer went
+            # out, so under load it can trail a projection that the answer itself started.
+            info = event.info  # type: ignore[attr-defined]
+            if info.event_type != ServiceEventInfo.REQUEST_RECEIVED:
+                return
+            stamp = info.stamp.sec + info.stamp.nanosec * 1e-9
         with self._lock:
             self.real.append((name, stamp))
 
@@ -127,6 +133,13 @@ class RealChannelMonitor:
         )
         assert ready, "the monitor did not discover the publishers"
         time.sleep(0.5)  # discovery seen here; give the matching of reader and writers a moment
+
+    def clear(self) -> None:
+        """Forget what was seen so far (each test then judges only its own traffic)."""
+        with self._lock:
+            self.real.clear()
+            self.windows.clear()
+            self.projection_events.clear()
 
     def during_projection(self) -> list[tuple[str, float, str, float, float]]:
         """Real-channel traffic inside any projected run's [created, ended] window."""
@@ -173,3 +186,14 @@ def wait_until(condition: Callable[[], bool], timeout: float, step: float = 0.05
             return True
         time.sleep(step)
     return condition()
+
+
+def wait_for_backends(node: Node, timeout: float = 60.0) -> None:
+    """Block until ``node`` sees every real backend service (a loaded machine can take a while to
+    discover them all), so a first goal does not spend the executive's request timeout on discovery."""
+    end = time.monotonic() + timeout
+    for name, srv in REAL_SERVICES.items():
+        # not destroyed: destroying a client while its node spins can break the executor
+        client = node.create_client(srv, name)
+        assert client.wait_for_service(timeout_sec=max(0.1, end - time.monotonic())), f"no {name}"
+    time.sleep(0.5)  # seen here; give the executive's side of the matching a moment too

@@ -16,7 +16,7 @@ from foresight_ros.cli.demo import start_system
 from foresight_ros.conversions import object_row_from_msg
 from foresight_ros.launcher import NodeSet
 from foresight_ros.results import ObjectRow
-from system import Client
+from system import Client, wait_for_backends
 
 pytestmark = pytest.mark.system
 
@@ -42,6 +42,7 @@ def _fresh(log_dir: Path, client: Client, mode: str) -> list[dict[str, Any]]:
     runs = PROJECTION_RUNS if mode == WITH else 0
     with nodes.running():
         start_system(nodes, PLAN.node_arg, 1, PAIR.seed, runs, reality="mismatch", layout_seed=PAIR.layout_seed)
+        wait_for_backends(client.node)
         result = send_goal(
             client.node,
             SetTable,

@@ -57,6 +57,7 @@ def test_bad_target_pose_gets_a_reason(system, frame, x, reason) -> None:
 @pytest.mark.parametrize("object_type", BREAKFAST)
 def test_transport_each_breakfast_object(system, object_type) -> None:
     _, client, monitor = system
+    monitor.clear()  # judge this transport's traffic only, not an earlier test's
     result = client.transport(object_type=object_type, target_location="table")
     assert result.success, f"{object_type}: {result.failure_type}: {result.message}"
     assert len(result.projection) == 4
@@ -65,6 +66,8 @@ def test_transport_each_breakfast_object(system, object_type) -> None:
     assert result.execution_time > 0.0
     # Sleepwalking: nothing on a real channel while any projected run was going on.
     assert monitor.windows, "no projected task tree was published"
+    # ...and the monitor does see the real backends being asked (the check is not vacuous)
+    assert {"/pr2/move_arm", "/perception/detect"} <= {name for name, _ in monitor.real}
     assert monitor.during_projection() == []
 
 
