@@ -12,10 +12,7 @@ from .motions import LOOKING_RULES, MOTION_PLANS, NAVIGATING_RULES, looking, nav
 from .searching import SEARCHING_RULES, searching
 from .transporting import FETCH_AND_DELIVER, fetch_and_deliver, transporting
 
-__all__ = ["DEFAULT_COST", "default_library"]
-
-DEFAULT_COST = pick_best_parameters_by_distance.__name__
-"""The paper's cost function (DESIGN §5), the executive's default ``cost_function``."""
+__all__ = ["default_library"]
 
 
 def default_library() -> PlanLibrary:
