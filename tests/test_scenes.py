@@ -193,22 +193,31 @@ def test_belief_scene_shows_the_believed_objects_with_uncertainty(watched) -> No
     assert extents[1] > 0.01 and extents[0] < extents[1]  # 2 σ of ~1.5 cm horizontally, 2 mm in height
 
 
+def label_tree(msg: MarkerArray) -> str:
+    """The tree id a ghost run's label names."""
+    label = [m for m in _shapes(msg) if m.type == Marker.TEXT_VIEW_FACING][-1]
+    return next(line.removeprefix("tree ") for line in label.text.splitlines() if line.startswith("tree "))
+
+
 def test_ghosts_one_per_run_coloured_and_labelled_only_on_projection(watched) -> None:
     result, watcher, (graph, topics) = watched
     runs = {r.run: r for r in result.projection}
     seen = {}
     for w in WORKERS:
         for msg in watcher[projection_scene_topic(w)]:
-            namespaces = {m.ns for m in msg.markers}
-            assert len(namespaces) == 1
-            (ns,) = namespaces
-            index = int(ns.removeprefix("run-"))
+            runs_shown = {m.ns.partition("/")[0] for m in msg.markers}
+            assert len(runs_shown) == 1, runs_shown  # one run per message, its key frames and label
+            index = int(next(iter(runs_shown)).removeprefix("run-"))
+            assert f"run-{index}/label" in {m.ns for m in msg.markers}
             seen[index] = (w, msg)
     assert set(seen) == set(runs)
     for index, (w, msg) in seen.items():
         run = runs[index]
         assert run.worker == w
-        assert msg.markers[0].action == Marker.DELETEALL  # replaces an older run with this index
+        # It replaces an older run with this index: every namespace it fills is cleared first.
+        cleared = {m.ns for m in msg.markers if m.action == Marker.DELETEALL}
+        assert {m.ns for m in _shapes(msg)} <= cleared
+        assert label_tree(msg) == run.tree_id
         label = [m for m in _shapes(msg) if m.type == Marker.TEXT_VIEW_FACING][-1]
         assert label.text.startswith(f"run {index}: {'succeeded' if run.success else 'failed'}")
         colour = SUCCESS_COLOR if run.success else FAILURE_COLOR

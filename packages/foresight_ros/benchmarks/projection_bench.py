@@ -4,6 +4,7 @@ Run from the repository root (after ``source scripts/env.sh``)::
 
     python packages/foresight_ros/benchmarks/projection_bench.py [--runs 8] [--rounds 2] [--workers 1 2]
         [--samples M --rule robust]   # robust projection: K = runs candidates x M belief samples
+        [--scenes both]               # each ROS configuration with the scene topics off and on
 
 For each worker count it starts the whole system (reality stand-in, perception, W workers,
 executive) and transports every breakfast object ``rounds`` times with ``runs`` projection
@@ -13,7 +14,10 @@ difference (messaging: request, response with the whole tree, rebuilding it) and
 throughput (projected runs per second of projection time). Before that it times the
 same runs in this process without ROS (the workers' :class:`ProjectionWorker`): the share
 that is geometry and plan, not messaging. A second table gives the projection time per object
-(all K x M runs of one transport, as the executive waits for them): median and p90.
+(all K x M runs of one transport, as the executive waits for them): median and p90. With
+``--scenes both`` every ROS configuration runs with the scene topics off and on (round by round,
+alternating, so that the machine's load hits both alike) and a third table puts the medians
+side by side (issue 15: scenes on must stay within 10 % of off).
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from builtin_interfaces.msg import Time
 from foresight.belief import BeliefState
 from foresight.context import BeliefHolder, PlanContext, PlanDependencies, ProjectionSettings
 from foresight.plans import default_library
@@ -35,10 +40,13 @@ from foresight_interfaces.action import Transport
 from foresight_ros.cli.action_client import send_goal, spinning_node
 from foresight_ros.cli.demo import start_system
 from foresight_ros.launcher import NodeSet
+from foresight_ros.scene_markers import marker_array
 from foresight_world.knowledge import GeometricKnowledge
 from foresight_world.reality import RealityEngine
+from foresight_world.scene import ghost_scene
 from foresight_world.worker import ProjectionWorker
 from foresight_world.world import World
+from rclpy.serialization import serialize_message
 
 OBJECTS = ("milk", "cup", "cereal", "bowl", "spoon")
 
@@ -53,6 +61,19 @@ class Sample:
     runs: int = 0
     per_object: list[float] = field(default_factory=list)
     """Projection wall time of each transported object (every run of its projection), seconds."""
+    ghosts: list[float] = field(default_factory=list)
+    """In-process with key frames: seconds to build and serialize each run's ghost MarkerArray."""
+
+    def merged(self, other: Sample) -> Sample:
+        """Both samples' runs together."""
+        return Sample(
+            self.wall + other.wall,
+            self.worker + other.worker,
+            self.projection_time + other.projection_time,
+            self.runs + other.runs,
+            self.per_object + other.per_object,
+            self.ghosts + other.ghosts,
+        )
 
 
 def _p90(values: list[float]) -> float:
@@ -60,26 +81,46 @@ def _p90(values: list[float]) -> float:
 
 
 class _TimedWorker(ProjectionWorker):
-    """The workers' own projection, in this process, timing every run (the geometry floor)."""
+    """The workers' own projection, in this process, timing every run (the geometry floor).
 
-    def __init__(self, scenario: str) -> None:
-        super().__init__(scenario)
+    With ``key_frames`` it records each run's key frames as a worker with scenes on does, and
+    times apart what a worker then does after the projection: the run's ghosts as a MarkerArray.
+    """
+
+    def __init__(self, scenario: str, *, key_frames: bool = False) -> None:
+        super().__init__(scenario, key_frames=key_frames)
         self.times: list[float] = []
+        self.ghost_times: list[float] = []
 
     def project(self, job: ProjectionJob) -> ProjectionRunResult:
         started = time.perf_counter()
         result = super().project(job)
         self.times.append(time.perf_counter() - started)
+        if self.key_frames:
+            started = time.perf_counter()
+            shapes = ghost_scene(self.frames, self.world.scenario.object_types, "run", success=True, label="run")
+            serialize_message(marker_array(shapes, Time()))
+            self.ghost_times.append(time.perf_counter() - started)
         return result
 
 
-def in_process(scenario: str, runs: int, rounds: int, seed: int, *, rule: str = "best-run", samples: int = 1) -> Sample:
+def in_process(
+    scenario: str,
+    runs: int,
+    rounds: int,
+    seed: int,
+    *,
+    rule: str = "best-run",
+    samples: int = 1,
+    key_frames: bool = False,
+    first_round: int = 0,
+) -> Sample:
     """Project every object ``rounds`` times in this process (reality stand-in in-process too)."""
     sample = Sample()
-    for r in range(rounds):
+    for r in range(first_round, first_round + rounds):
         real = World(scenario)
         reality = RealityEngine(real, rng=seed + r)
-        projection = _TimedWorker(scenario)
+        projection = _TimedWorker(scenario, key_frames=key_frames)
         ctx = PlanContext(
             PlanDependencies(reality, GeometricKnowledge(World(scenario, objects=False)), default_library()),
             belief=BeliefHolder(BeliefState(robot_pose=real.base_pose(), joint_positions=real.joint_positions())),
@@ -93,6 +134,7 @@ def in_process(scenario: str, runs: int, rounds: int, seed: int, *, rule: str = 
             sample.runs += len(result.runs)
         sample.wall += projection.times
         sample.worker += projection.times
+        sample.ghosts += projection.ghost_times
     return sample
 
 
@@ -106,13 +148,15 @@ def over_ros(
     rule: str = "best-run",
     samples: int = 1,
     reprojections: int = 0,
+    scenes: bool | None = None,
+    first_round: int = 0,
 ) -> Sample:
     """Start the system with ``workers`` workers and transport every object ``rounds`` times."""
     sample = Sample()
-    for r in range(rounds):
-        nodes = NodeSet(log_root / f"w{workers}-r{r}")
+    for r in range(first_round, first_round + rounds):
+        nodes = NodeSet(log_root / f"w{workers}-r{r}-scenes-{scenes}")
         with nodes.running():
-            start_system(nodes, "breakfast", workers, seed + r, runs)
+            start_system(nodes, "breakfast", workers, seed + r, runs, scenes=scenes)
             with spinning_node(f"projection_bench_{workers}_{r}") as node:
                 for obj in OBJECTS:
                     goal = Transport.Goal(object_type=obj, target_location="table", projection_runs=runs)
@@ -137,6 +181,9 @@ def main() -> None:
     parser.add_argument("--rule", choices=("best-run", "robust"), default="best-run", help="projection rule")
     parser.add_argument("--reprojections", type=int, default=0, help="re-projections per segment (ROS only)")
     parser.add_argument("--skip-in-process", action="store_true", help="only the ROS configurations")
+    parser.add_argument(
+        "--scenes", choices=("on", "off", "both"), default="on", help="scene topics in the ROS configurations"
+    )
     args = parser.parse_args()
     os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
     print(
@@ -144,24 +191,42 @@ def main() -> None:
         f" x {args.rounds} rounds, cpus {os.cpu_count()}"
     )
     results: dict[str, Sample] = {}
+    modes = {"on": (True,), "off": (False,), "both": (False, True)}[args.scenes]
     if not args.skip_in_process:
-        results["in-process"] = in_process(
-            "breakfast", args.runs, args.rounds, args.seed, rule=args.rule, samples=args.samples
-        )
+        for r in range(args.rounds):
+            for scenes in modes:
+                key = "in-process" if len(modes) == 1 else f"in-process, scenes {'on' if scenes else 'off'}"
+                part = in_process(
+                    "breakfast",
+                    args.runs,
+                    1,
+                    args.seed,
+                    rule=args.rule,
+                    samples=args.samples,
+                    key_frames=scenes,
+                    first_round=r,
+                )
+                results[key] = results[key].merged(part) if key in results else part
         print("  in-process done", flush=True)
     with tempfile.TemporaryDirectory(prefix="projection-bench-") as logs:
         for w in args.workers:
             name = f"ROS, {w} worker{'s' if w > 1 else ''}"
-            results[name] = over_ros(
-                w,
-                args.runs,
-                args.rounds,
-                args.seed,
-                Path(logs),
-                rule=args.rule,
-                samples=args.samples,
-                reprojections=args.reprojections,
-            )
+            for r in range(args.rounds):  # alternating rounds: load drift hits every mode alike
+                for scenes in modes:
+                    key = name if len(modes) == 1 else f"{name}, scenes {'on' if scenes else 'off'}"
+                    part = over_ros(
+                        w,
+                        args.runs,
+                        1,
+                        args.seed,
+                        Path(logs),
+                        rule=args.rule,
+                        samples=args.samples,
+                        reprojections=args.reprojections,
+                        scenes=scenes,
+                        first_round=r,
+                    )
+                    results[key] = results[key].merged(part) if key in results else part
             print(f"  {w} worker(s) done", flush=True)
     print()
     print(
@@ -188,6 +253,34 @@ def main() -> None:
         print(
             f"| {name} | {len(s.per_object)} | {statistics.median(s.per_object):.3f} | {_p90(s.per_object):.3f} "
             f"| {s.runs / len(s.per_object):.1f} |"
+        )
+
+    if args.scenes == "both":
+        _scenes_table(results, args.workers, in_process=not args.skip_in_process)
+
+
+def _scenes_table(results: dict[str, Sample], workers: list[int], *, in_process: bool) -> None:
+    """Scenes off and on side by side: per-run wall and per-object projection medians, and on / off."""
+    print()
+    print(
+        "| configuration | runs off / on | wall median off (s) | on (s) | on / off "
+        "| per-object median off (s) | on (s) | on / off |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    names = (["in-process"] if in_process else []) + [f"ROS, {w} worker{'s' if w > 1 else ''}" for w in workers]
+    for name in names:
+        off, on = results[f"{name}, scenes off"], results[f"{name}, scenes on"]
+        wall_off, wall_on = statistics.median(off.wall), statistics.median(on.wall)
+        obj_off, obj_on = statistics.median(off.per_object), statistics.median(on.per_object)
+        print(
+            f"| {name} | {off.runs} / {on.runs} | {wall_off:.4f} | {wall_on:.4f} | {wall_on / wall_off:.3f} "
+            f"| {obj_off:.4f} | {obj_on:.4f} | {obj_on / obj_off:.3f} |"
+        )
+    ghosts = results.get("in-process, scenes on")
+    if ghosts is not None and ghosts.ghosts:
+        print(
+            f"\nghosts of one run (built and serialized after the projection, not in it): "
+            f"median {statistics.median(ghosts.ghosts) * 1000:.1f} ms over {len(ghosts.ghosts)} runs"
         )
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from builtin_interfaces.msg import Time
+from foresight.geometry import Pose as ScenePose
 from foresight_world.scene import Shape
 from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
 from rclpy.node import Node
@@ -18,12 +19,13 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-__all__ = ["SCENE_QOS", "ScenePublisher", "marker_array"]
+__all__ = ["SCENE_QOS", "ScenePublisher", "marker_array", "shapes_from_markers"]
 
 SCENE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 """Latched: the last scene for a viewer that joins late."""
 
 _KINDS = {"box": Marker.CUBE, "cylinder": Marker.CYLINDER, "sphere": Marker.SPHERE, "text": Marker.TEXT_VIEW_FACING}
+_SHAPES = {v: k for k, v in _KINDS.items()}
 
 
 def _marker(shape: Shape, header: Header) -> Marker:
@@ -49,6 +51,19 @@ def marker_array(shapes: Sequence[Shape], stamp: Time, *, clear: Sequence[str] |
     header = Header(stamp=stamp, frame_id="map")
     deletes = [Marker(header=header, action=Marker.DELETEALL, ns=ns) for ns in (clear if clear is not None else [""])]
     return MarkerArray(markers=[*deletes, *(_marker(s, header) for s in shapes)])
+
+
+def shapes_from_markers(msg: MarkerArray) -> list[Shape]:
+    """The shapes a MarkerArray adds (the inverse of :func:`marker_array`; other marker types are skipped)."""
+    out = []
+    for m in msg.markers:
+        if m.action != Marker.ADD or m.type not in _SHAPES:
+            continue
+        p, q, c = m.pose.position, m.pose.orientation, m.color
+        pose = ScenePose((p.x, p.y, p.z), (q.x, q.y, q.z, q.w), m.header.frame_id or "map")
+        scale = (m.scale.x, m.scale.y, m.scale.z)
+        out.append(Shape(m.ns, m.id, _SHAPES[m.type], pose, scale, (c.r, c.g, c.b, c.a), m.text))
+    return out
 
 
 class ScenePublisher:

@@ -90,10 +90,11 @@ class BeliefScene:
 
 
 def run_label(job: ProjectionJob, tree: TaskTree, failure: PlanFailure | None) -> str:
-    """``run 2: succeeded`` (or ``failed: <failure>``) and the run's arm, grasp and base poses."""
+    """``run 2: succeeded`` (or ``failed: <failure>``), the tree id, the run's arm, grasp and base poses."""
     lines = [f"run {job.run_index}" + (" (belief sample)" if job.sample_seed is not None else "")]
     lines[0] += ": succeeded" if failure is None else f": failed: {failure.name}"
     params = fetch_and_deliver_parameters(tree, None)
+    lines.append(f"tree {job.tree_id}")
     if params is not None:
         lines.append(f"arm {params['arm']}, grasp {params['grasp']}")
         for key, what in (("fetch-robot-location", "pick from"), ("deliver-robot-location", "place from")):
@@ -126,6 +127,8 @@ class ProjectionScene:
         self._queue: list[tuple[ProjectionJob, TaskTree, PlanFailure | None, list[SceneFrame]]] = []
         self._lock = threading.Lock()
         self._last_run = 0.0
+        self._namespaces: dict[int, set[str]] = {}
+        """Per run index, the namespaces its last ghosts filled (the next run with that index clears them)."""
         if enabled:
             node.create_timer(self.IDLE, self.flush, callback_group=MutuallyExclusiveCallbackGroup())
 
@@ -150,8 +153,11 @@ class ProjectionScene:
                 return 0
             runs, self._queue = self._queue, []
         for job, tree, failure, frames in runs:
-            ns = f"run-{job.run_index}"
             label = run_label(job, tree, failure)
+            ns = f"run-{job.run_index}"
             shapes = ghost_scene(frames, self._scenario.object_types, ns, success=failure is None, label=label)
-            self._scene.publish(shapes, self._clock.now().to_msg(), clear=[ns])
+            filled = {s.ns for s in shapes}
+            old = self._namespaces.get(job.run_index, set())
+            self._namespaces[job.run_index] = filled
+            self._scene.publish(shapes, self._clock.now().to_msg(), clear=sorted(old | filled))
         return len(runs)

@@ -15,7 +15,7 @@ from . import pr2
 from .kinematics import matrix_from_quaternion
 from .world import World
 
-__all__ = ["camera_image", "overview_image", "render_view", "write_png"]
+__all__ = ["camera_image", "overview_camera", "overview_image", "render_client", "render_view", "write_png"]
 
 Image = npt.NDArray[np.uint8]
 
@@ -42,12 +42,22 @@ def render_view(  # noqa: PLR0917 - the camera's parameters
     fov_deg: float = 60.0,
 ) -> Image:
     """An RGB image from ``eye`` looking at ``target``."""
+    return render_client(world.client, eye, target, up, size, fov_deg)
+
+
+def render_client(  # noqa: PLR0917 - the camera's parameters
+    client: int,
+    eye: tuple[float, float, float],
+    target: tuple[float, float, float],
+    up: tuple[float, float, float] = (0.0, 0.0, 1.0),
+    size: tuple[int, int] = (320, 240),
+    fov_deg: float = 60.0,
+) -> Image:
+    """An RGB image of pybullet client ``client`` from ``eye`` looking at ``target`` (TinyRenderer, offscreen)."""
     w, h = size
-    view = p.computeViewMatrix(eye, target, up, physicsClientId=world.client)
-    proj = p.computeProjectionMatrixFOV(fov_deg, w / h, 0.05, 20.0, physicsClientId=world.client)
-    _, _, rgba, _, _ = p.getCameraImage(
-        w, h, view, proj, renderer=p.ER_TINY_RENDERER, shadow=0, physicsClientId=world.client
-    )
+    view = p.computeViewMatrix(eye, target, up, physicsClientId=client)
+    proj = p.computeProjectionMatrixFOV(fov_deg, w / h, 0.05, 20.0, physicsClientId=client)
+    _, _, rgba, _, _ = p.getCameraImage(w, h, view, proj, renderer=p.ER_TINY_RENDERER, shadow=0, physicsClientId=client)
     return np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3].copy()
 
 
@@ -66,4 +76,12 @@ def overview_image(world: World, size: tuple[int, int] = (480, 360), center: Pos
     s = world.scenario
     cx = (s.map_x[0] + s.map_x[1]) / 2.0 if center is None else center.position[0]
     cy = (s.map_y[0] + s.map_y[1]) / 2.0 if center is None else center.position[1]
-    return render_view(world, (cx, cy - 1.5, 6.0), (cx, cy, 0.5), (0.0, 1.0, 0.0), size, 55.0)
+    eye, target, up, fov = overview_camera(cx, cy)
+    return render_view(world, eye, target, up, size, fov)
+
+
+def overview_camera(
+    cx: float, cy: float
+) -> tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float], float]:
+    """Eye, target, up and field of view of the bird's-eye view centred on ``(cx, cy)``."""
+    return (cx, cy - 1.5, 6.0), (cx, cy, 0.5), (0.0, 1.0, 0.0), 55.0

@@ -37,6 +37,7 @@ __all__ = [
     "SceneObject",
     "Shape",
     "belief_scene",
+    "final_frame",
     "furniture_shapes",
     "ghost_scene",
     "object_shapes",
@@ -195,17 +196,30 @@ def ghost_scene(
 ) -> list[Shape]:
     """One projected run: a translucent robot and objects per key frame, coloured by outcome, and a label.
 
-    Every shape is in namespace ``ns`` (e.g. ``run-2``), so a viewer can show or hide one run.
+    Frame ``j`` is namespace ``<ns>/<j>-<frame label>`` (e.g. ``run-2/3-end``: a viewer can show
+    one key frame, or the run's final state), the label ``<ns>/label``.
     """
     color = SUCCESS_COLOR if success else FAILURE_COLOR
     out: list[Shape] = []
-    for frame in frames:
-        for s in robot_shapes(frame.robot_pose, frame.joints, ns, tint=color, alpha=GHOST_ALPHA):
-            out.append(Shape(ns, len(out), s.kind, s.pose, s.scale, s.color))
-        for s in object_shapes(frame.objects, types, ns, alpha=0.4):
-            out.append(Shape(ns, len(out), s.kind, s.pose, s.scale, s.color))
+    for j, frame in enumerate(frames):
+        frame_ns = f"{ns}/{j}-{frame.label or 'frame'}"
+        shapes = [
+            *robot_shapes(frame.robot_pose, frame.joints, frame_ns, tint=color, alpha=GHOST_ALPHA),
+            *object_shapes(frame.objects, types, frame_ns, alpha=0.4),
+        ]
+        out += [Shape(frame_ns, i, s.kind, s.pose, s.scale, s.color) for i, s in enumerate(shapes)]
     if frames:
         base = frames[-1].robot_pose.position
         above = Pose((base[0], base[1], _LABEL_HEIGHT))
-        out.append(Shape(ns, len(out), "text", above, (0.0, 0.0, 0.08), (color[0], color[1], color[2], 1.0), label))
+        out.append(Shape(f"{ns}/label", 0, "text", above, (0.0, 0.0, 0.08), (color[0], color[1], color[2], 1.0), label))
     return out
+
+
+def final_frame(shapes: Iterable[Shape]) -> list[Shape]:
+    """The shapes of a ghost run's last key frame (what :func:`ghost_scene` put in ``<ns>/<j>-end``)."""
+    shapes = list(shapes)
+    frames = sorted({s.ns for s in shapes if s.ns.rpartition("/")[2].partition("-")[0].isdigit()})
+    if not frames:
+        return []
+    last = max(frames, key=lambda n: int(n.rpartition("/")[2].partition("-")[0]))
+    return [s for s in shapes if s.ns == last]

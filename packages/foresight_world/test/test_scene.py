@@ -20,6 +20,7 @@ from foresight_world.scene import (
     GHOST_ALPHA,
     SUCCESS_COLOR,
     belief_scene,
+    final_frame,
     ghost_scene,
     reality_scene,
     uncertainty_shape,
@@ -156,11 +157,16 @@ def test_key_frames_of_a_projected_run_and_its_ghosts() -> None:
         final = capture_frame(framed.world)
         assert final.robot_pose == framed.frames[-1].robot_pose
         ghosts = ghost_scene(framed.frames, framed.world.scenario.object_types, "run-0", success=True, label="run 0")
-        assert {s.ns for s in ghosts} == {"run-0"}
-        assert [s.id for s in ghosts] == list(range(len(ghosts)))
+        namespaces = list(dict.fromkeys(s.ns for s in ghosts))
+        assert namespaces == [f"run-0/{j}-{label}" for j, label in enumerate(labels)] + ["run-0/label"]
+        for ns in namespaces:
+            assert [s.id for s in ghosts if s.ns == ns] == list(range(sum(s.ns == ns for s in ghosts)))
         boxes = [s for s in ghosts if s.kind == "box" and s.scale in {b.size for b in load_robot_model().boxes}]
         assert all(s.color[:3] == SUCCESS_COLOR[:3] and s.color[3] == GHOST_ALPHA for s in boxes)
         assert ghosts[-1].kind == "text" and ghosts[-1].text == "run 0"
+        end = final_frame(ghosts)
+        assert {s.ns for s in end} == {namespaces[-2]} and namespaces[-2].endswith("-end")
+        assert len(end) == len(load_robot_model().boxes) + len(framed.frames[-1].objects)
         failed = ghost_scene(framed.frames[:1], framed.world.scenario.object_types, "run-1", success=False, label="x")
         assert failed[0].color[:3] == FAILURE_COLOR[:3]
     finally:

@@ -85,6 +85,7 @@ def start_system(
     layout_seed: int | None = None,
     candidate_order: str | None = None,
     reach_margin: float | None = None,
+    scenes: bool | None = None,
 ) -> None:
     """Start the reality stand-in, perception, ``workers`` projection worlds, the executive and,
     with ``recording``, the task-tree recorder writing that MCAP file. ``worker_scenario`` gives
@@ -92,12 +93,20 @@ def start_system(
 
     ``reality`` (pr2_motion and perception_stub), ``layout_seed`` (pr2_motion), ``candidate_order``
     (executive) and ``reach_margin`` (projection_world) set those node parameters; None keeps the
-    node's default."""
+    node's default. ``scenes`` switches every scene topic on or off (``reality_scene``,
+    ``projection_scene``, ``belief_scene``)."""
     common = ["-p", f"scenario:={scenario}"]
+
+    def scene(name: str) -> list[str]:
+        return [] if scenes is None else ["-p", f"{name}:={'true' if scenes else 'false'}"]
+
     real = _param("reality", reality)
     if recording is not None:
         nodes.start("task_tree_recorder", ros_args=[*common, "-p", f"seed:={seed}", "-p", f"output:={recording}"])
-    nodes.start("pr2_motion", ros_args=[*common, "-p", f"seed:={seed}", *real, *_param("layout_seed", layout_seed)])
+    nodes.start(
+        "pr2_motion",
+        ros_args=[*common, "-p", f"seed:={seed}", *real, *_param("layout_seed", layout_seed), *scene("reality_scene")],
+    )
     nodes.start("perception_stub", ros_args=[*common, "-p", f"seed:={seed + 1}", *real])
     names = [f"w{i}" for i in range(workers)]
     for name in names:
@@ -112,6 +121,7 @@ def start_system(
                 "-p",
                 f"worker:={name}",
                 *_param("reach_margin", reach_margin),
+                *scene("projection_scene"),
             ],
         )
     nodes.start(
@@ -126,6 +136,7 @@ def start_system(
             f"projection_workers:=[{','.join(names)}]",
             *_param("candidate_order", candidate_order),
             *(["-p", f"recording:={recording}"] if recording is not None else []),
+            *scene("belief_scene"),
         ],
     )
 

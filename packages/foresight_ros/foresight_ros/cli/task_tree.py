@@ -8,6 +8,7 @@
     task_tree play FILE [--rate R] [--topics T ...]
     task_tree watch [--topic /executive/task_tree] [--duration S]
     task_tree repair FILE [-o OUT]
+    task_tree render FILE [--tree ID] -o run.png
 
 Exit code 0 on success, 1 when the file, a tree or a task cannot be found or read (or
 Graphviz is missing), 2 on usage errors. Every error is one line on stderr,
@@ -34,6 +35,8 @@ from foresight.task_tree import TaskTree
 from ..channels import TASK_TREE_TOPIC
 from ..recording import Recording, RecordingError, projection_rows, read_recording, repair_recording
 from .task_tree_live import UsageError, play, warn_incomplete, watch
+from .task_tree_render import add_parser as add_render_parser
+from .task_tree_render import render
 
 __all__ = ["main"]
 
@@ -84,6 +87,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--period", type=float, default=0.25, help="at most one redraw per period, seconds")
     p.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (0: never)")
     p.add_argument("--no-parameters", action="store_true", help="hide parameter lines")
+
+    add_render_parser(sub)
     return parser
 
 
@@ -290,6 +295,7 @@ _COMMANDS = {
     "play": play,
     "watch": watch,
     "repair": _cmd_repair,
+    "render": render,
 }
 
 

@@ -7,12 +7,14 @@ most that much. SIGINT/SIGTERM finish the file with its summary.
 
 Parameters: ``output`` (file; default ``<run_dir>/task_trees.mcap``), ``run_dir`` (default
 ``runs/<UTC timestamp>``), ``record_context`` and ``context_topics`` (``/topic`` of a known
-type or ``/topic:pkg/msg/Type``), ``seed`` and ``scenario`` (for the metadata record),
+type or ``/topic:pkg/msg/Type``; a ``*`` matches one name and such topics are recorded as they
+appear, e.g. every worker's ``/projection/*/scene``), ``seed`` and ``scenario`` (for the metadata record),
 ``flush_interval``, ``chunk_size``.
 """
 
 from __future__ import annotations
 
+import re
 import sys
 from collections.abc import Callable
 from datetime import UTC, datetime
@@ -23,7 +25,14 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from ..channels import PROJECTION_TASK_TREE_TOPIC, TASK_TREE_TOPIC
+from ..channels import (
+    BELIEF_SCENE_TOPIC,
+    PROJECTION_SCENE_PATTERN,
+    PROJECTION_TASK_TREE_TOPIC,
+    REALITY_SCENE_TOPIC,
+    ROBOT_DESCRIPTION_TOPIC,
+    TASK_TREE_TOPIC,
+)
 from ..parameters import declare
 from ..recording import EVENT_TYPE, McapRecorder, QueuedRecorder, message_class
 from ..runtime import run_node
@@ -33,11 +42,19 @@ __all__ = ["CONTEXT_TOPICS", "TaskTreeRecorderNode", "main"]
 
 _LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _SENSOR = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+_SCENES = QoSProfile(depth=16, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""Latched like the scene publishers, deep enough for a projection's runs arriving at once."""
+_DISCOVERY_PERIOD = 1.0
+"""Seconds between looks for new topics matching a ``*`` pattern."""
 
 CONTEXT_TOPICS: dict[str, tuple[str, QoSProfile]] = {
     "/pr2/joint_states": ("sensor_msgs/msg/JointState", _SENSOR),
     "/pr2/base_pose": ("geometry_msgs/msg/PoseStamped", _LATCHED),
     "/reality/ground_truth": ("foresight_interfaces/msg/BeliefState", _LATCHED),
+    ROBOT_DESCRIPTION_TOPIC: ("std_msgs/msg/String", _LATCHED),
+    REALITY_SCENE_TOPIC: ("visualization_msgs/msg/MarkerArray", _SCENES),
+    BELIEF_SCENE_TOPIC: ("visualization_msgs/msg/MarkerArray", _SCENES),
+    PROJECTION_SCENE_PATTERN: ("visualization_msgs/msg/MarkerArray", _SCENES),
 }
 """Context recorded by default: type and the QoS the publishers offer."""
 
@@ -94,15 +111,35 @@ class TaskTreeRecorderNode(Node):
                     topics[topic] = CONTEXT_TOPICS[topic]
                 else:
                     self.get_logger().warning(f"context topic {topic}: unknown type, give it as {topic}:pkg/msg/Type")
-        group = MutuallyExclusiveCallbackGroup()  # one group: events of a topic are queued in arrival order
+        wildcards = [t for t in topics if "*" in t]
+        # ``*`` stands for one name (``/projection/*/scene``: every worker's scene).
+        self._patterns = {re.compile(re.escape(t).replace(r"\*", "[^/]+")): v for t, v in topics.items() if "*" in t}
+        topics = {t: v for t, v in topics.items() if "*" not in t}
+        self._group = MutuallyExclusiveCallbackGroup()  # one group: events of a topic are queued in arrival order
         for topic, (type_name, qos) in topics.items():
             recorder.add_topic(topic, type_name, qos)
         self._writer = QueuedRecorder(recorder, flush_interval, on_error=self._on_write_error)
+        self._recorded = set(topics)
         for topic, (type_name, qos) in topics.items():
-            self.create_subscription(
-                message_class(type_name), topic, self._callback(topic), qos, callback_group=group, raw=True
-            )
-        self.get_logger().info(f"recording {', '.join(topics)} to {path.resolve()}")
+            self._subscribe(topic, type_name, qos)
+        if self._patterns:
+            self.create_timer(_DISCOVERY_PERIOD, self._discover, callback_group=self._group)
+        self.get_logger().info(f"recording {', '.join([*topics, *wildcards])} to {path.resolve()}")
+
+    def _subscribe(self, topic: str, type_name: str, qos: QoSProfile) -> None:
+        self.create_subscription(
+            message_class(type_name), topic, self._callback(topic), qos, callback_group=self._group, raw=True
+        )
+
+    def _discover(self) -> None:
+        """Record the topics that match a pattern and appeared since the last look."""
+        for topic, types in self.get_topic_names_and_types():
+            for pattern, (type_name, qos) in self._patterns.items():
+                if topic not in self._recorded and type_name in types and pattern.fullmatch(topic):
+                    self._recorded.add(topic)
+                    self._writer.add_topic(topic, type_name, qos)
+                    self._subscribe(topic, type_name, qos)
+                    self.get_logger().info(f"recording {topic} too")
 
     @property
     def path(self) -> Path:

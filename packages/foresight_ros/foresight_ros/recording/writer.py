@@ -103,6 +103,10 @@ class McapRecorder:
 _STOP = object()
 
 
+class _NewTopic(tuple[str, str, QoSProfile]):
+    """A topic found while recording: registered by the writer thread before its first message."""
+
+
 class QueuedRecorder:
     """A writer thread that drains received messages into a :class:`McapRecorder`.
 
@@ -129,6 +133,10 @@ class QueuedRecorder:
         self._thread = threading.Thread(target=self._write_loop, name="mcap-writer", daemon=True)
         self._thread.start()
 
+    def add_topic(self, topic: str, type_name: str, qos: QoSProfile) -> None:
+        """Register a topic while recording (safe from any thread; its messages may follow at once)."""
+        self._queue.put(_NewTopic((topic, type_name, qos)))
+
     def put(self, topic: str, data: bytes, log_time_ns: int | None = None) -> None:
         """Queue CDR bytes received on ``topic`` (default log time: now); safe from any thread."""
         self._queue.put((topic, data, time.time_ns() if log_time_ns is None else log_time_ns))
@@ -146,7 +154,9 @@ class QueuedRecorder:
                     item = None
                 if item is _STOP:
                     return
-                if isinstance(item, tuple):
+                if isinstance(item, _NewTopic):
+                    self.recorder.add_topic(*item)
+                elif isinstance(item, tuple):
                     topic, data, stamp = item
                     self.recorder.write(topic, data, stamp)
                     pending += 1

@@ -1,0 +1,129 @@
+"""Recordings you can look at (issue 15): the demo's recorder keeps the scenes and the robot model.
+
+The system is started as ``scripts/demo`` starts it (``start_system`` with a recording, two
+workers); one projected transport later its MCAP must hold every scene topic (found as the
+workers appear) and ``/pr2/robot_description`` with full ``ros2msg`` schemas, readable by the
+``mcap`` and ``rosbags`` libraries, and ``task_tree render`` must draw a run from it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+from foresight_ros.channels import (
+    BELIEF_SCENE_TOPIC,
+    REALITY_SCENE_TOPIC,
+    ROBOT_DESCRIPTION_TOPIC,
+    projection_scene_topic,
+)
+from foresight_ros.cli import task_tree
+from foresight_ros.recording import read_recording
+from foresight_world import pr2
+from system import running_system, wait_until
+
+pytestmark = pytest.mark.system
+
+MARKERS = "visualization_msgs/msg/MarkerArray"
+SCENES = {
+    REALITY_SCENE_TOPIC: MARKERS,
+    BELIEF_SCENE_TOPIC: MARKERS,
+    projection_scene_topic("w0"): MARKERS,
+    projection_scene_topic("w1"): MARKERS,
+    ROBOT_DESCRIPTION_TOPIC: "std_msgs/msg/String",
+}
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Path, object]]:
+    """A demo-style session with its recording: the milk transported with 4 runs on 2 workers."""
+    root = tmp_path_factory.mktemp("recorded")
+    path = root / "task_trees.mcap"
+    with running_system(root / "logs", workers=2, projection_runs=4, seed=0, recording=path) as (_, client):
+        # The task-tree topics are volatile: a goal sent before the recorder matched the executive loses
+        # the tree's first events (the demo has the same race; the recorder needs a moment after start).
+        assert wait_until(lambda: client.node.count_subscribers("/executive/task_tree") >= 1, 30.0)
+        time.sleep(2.0)
+        result = client.transport(object_type="milk", target_location="table")
+    # The nodes are stopped: the recorder has finished the file.
+    yield path, result
+
+
+def test_the_recording_holds_every_scene_topic_with_full_schemas(recorded) -> None:
+    from mcap.reader import make_reader
+
+    path, result = recorded
+    with path.open("rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None
+        channels = {c.topic: c for c in summary.channels.values()}
+        for topic, type_name in SCENES.items():
+            assert topic in channels, f"{topic} not recorded"
+            schema = summary.schemas[channels[topic].schema_id]
+            assert schema.name == type_name and schema.encoding == "ros2msg"
+            assert channels[topic].message_encoding == "cdr"
+            assert summary.statistics.channel_message_counts.get(channels[topic].id, 0) >= 1, topic
+        marker_schema = summary.schemas[channels[REALITY_SCENE_TOPIC].schema_id].data.decode()
+        for dependency in ("MSG: visualization_msgs/Marker", "MSG: geometry_msgs/Pose", "MSG: std_msgs/ColorRGBA"):
+            assert dependency in marker_schema  # the full definition, every dependency included
+    from mcap_ros2.decoder import DecoderFactory
+
+    with path.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        ghosts = [m for _, channel, _, m in reader.iter_decoded_messages() if channel.topic.startswith("/projection/w")]
+    assert len(ghosts) >= len(result.projection)
+    assert all(m.markers[0].action == 3 for m in ghosts)  # each run's message starts by clearing its namespaces
+
+
+def test_rosbags_reads_the_scene_topics(recorded) -> None:
+    from rosbags.highlevel import AnyReader
+    from rosbags.interfaces import QosDurability
+
+    path, _ = recorded
+    with AnyReader([path]) as reader:  # types registered from the recorded definitions
+        connections = {c.topic: c for c in reader.connections}
+        for topic, type_name in SCENES.items():
+            assert connections[topic].msgtype == type_name
+            (qos,) = connections[topic].ext.offered_qos_profiles
+            assert qos.durability == QosDurability.TRANSIENT_LOCAL, topic
+        wanted = [connections[REALITY_SCENE_TOPIC], connections[ROBOT_DESCRIPTION_TOPIC]]
+        decoded = {c.topic: reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=wanted)}
+    assert decoded[ROBOT_DESCRIPTION_TOPIC].data == pr2.URDF_PATH.read_text()
+    scene = decoded[REALITY_SCENE_TOPIC]
+    assert {m.ns for m in scene.markers} >= {"robot", "furniture", "objects"}
+    assert all(m.header.frame_id == "map" for m in scene.markers)
+
+
+def _png_pixels(path: Path) -> np.ndarray:
+    import zlib
+
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    idat = data.index(b"IDAT")
+    size = int.from_bytes(data[idat - 4 : idat], "big")
+    raw = np.frombuffer(zlib.decompress(data[idat + 4 : idat + 4 + size]), dtype=np.uint8)
+    return raw.reshape(height, width * 3 + 1)[:, 1:].reshape(height, width, 3)
+
+
+def test_task_tree_render_draws_a_real_and_a_projected_run(recorded, tmp_path: Path, capsys) -> None:
+    path, result = recorded
+    rec = read_recording(path)
+    real = [t for t in rec.tree_ids() if t.startswith("real")][-1]
+    projected = result.projection[0].tree_id
+    pictures = {}
+    for tree_id in (real, projected):
+        out = tmp_path / f"{tree_id.replace('/', '_')}.png"
+        assert task_tree.main(["task_tree", "render", str(path), "--tree", tree_id, "-o", str(out)]) == 0
+        pixels = _png_pixels(out)
+        assert pixels.shape == (480, 640, 3)
+        assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 20, "a picture, not a blank"
+        pictures[tree_id] = pixels
+    assert not np.array_equal(pictures[real], pictures[projected])
+    # A tree the file has no scene of is one error line.
+    assert task_tree.main(["task_tree", "render", str(path), "--tree", "nope", "-o", str(tmp_path / "x.png")]) == 1
+    assert "no tree 'nope'" in capsys.readouterr().err
