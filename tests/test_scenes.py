@@ -77,7 +77,10 @@ class SceneWatcher:
 
 @pytest.fixture(scope="module")
 def watched(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Transport.Result, SceneWatcher, Any]]:
-    """The cup transported with 4 projection runs on 2 workers (the default, noisy reality), all scenes watched."""
+    """The cup transported with 4 projection runs on 2 workers (the default, noisy reality), all scenes watched.
+
+    The system is stopped before the tests look at what was seen, so they may start nodes of their own.
+    """
     with running_system(tmp_path_factory.mktemp("scenes"), workers=len(WORKERS), projection_runs=4, seed=0) as (
         _,
         client,
@@ -94,7 +97,11 @@ def watched(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Transpor
             if name.startswith("projection_world")
         }
         topics = dict(client.node.get_topic_names_and_types())
-        yield result, watcher, (graph, topics)
+        # Published on change only: while nothing moves, no scene is sent.
+        before = {t: len(watcher[t]) for t in (REALITY_SCENE_TOPIC, BELIEF_SCENE_TOPIC)}
+        time.sleep(1.5)
+        idle = {t: len(watcher[t]) - n for t, n in before.items()}
+    yield result, watcher, (graph, topics, idle)
 
 
 def _shapes(msg: MarkerArray, ns: str | None = None) -> list[Marker]:
@@ -155,8 +162,7 @@ def test_reality_scene_objects_are_where_reality_has_them(watched) -> None:
     # Published on change only: one scene per state the robot was in, none while nothing moves.
     count = len(watcher[REALITY_SCENE_TOPIC])
     assert count <= len(watcher["/pr2/joint_states"]) + 1  # + the latched scene from before the client joined
-    time.sleep(1.0)
-    assert len(watcher[REALITY_SCENE_TOPIC]) == count
+    assert watched[2][2] == {REALITY_SCENE_TOPIC: 0, BELIEF_SCENE_TOPIC: 0}
 
 
 def _first_ghost_objects(watcher: SceneWatcher) -> list[list[Pose]]:
@@ -200,7 +206,7 @@ def label_tree(msg: MarkerArray) -> str:
 
 
 def test_ghosts_one_per_run_coloured_and_labelled_only_on_projection(watched) -> None:
-    result, watcher, (graph, topics) = watched
+    result, watcher, (graph, topics, _) = watched
     runs = {r.run: r for r in result.projection}
     seen = {}
     for w in WORKERS:
