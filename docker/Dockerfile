@@ -7,7 +7,7 @@ FROM ros:jazzy
 RUN apt-get update && apt-get install -y --no-install-recommends python3-pip python3-numpy python3-yaml \
     && rm -rf /var/lib/apt/lists/*
 RUN pip3 install --break-system-packages --no-cache-dir \
-    pybullet==3.2.7 mcap==1.6.0 mcap-ros2-support==0.6.0
+    pybullet==3.2.7 mcap==1.6.0 mcap-ros2-support==0.6.0 foxglove-sdk==0.30.3
 
 WORKDIR /ws
 COPY packages/ src/

@@ -86,7 +86,10 @@ class RealChannelMonitor:
         node = self._node = client.node
         for name, srv in REAL_SERVICES.items():
             node.create_subscription(
-                srv.Event, f"{name}/_service_event", lambda m, n=name: self._real(n, m), qos_profile_system_default
+                srv.Event,
+                f"{name}/_service_event",
+                lambda m, info, n=name: self._service_event(n, m, info),
+                qos_profile_system_default,
             )
         for name, msg_type in REAL_TOPICS.items():
             # The publisher's own send time, not the arrival time (discovery and transport lag).
@@ -95,17 +98,17 @@ class RealChannelMonitor:
             )
         node.create_subscription(TaskTreeEvent, PROJECTION_TASK_TREE_TOPIC, self._projection, TASK_TREE_QOS)
 
-    def _real(self, name: str, event: object) -> None:
-        if isinstance(event, float):
-            stamp = event
-        else:
-            # A server publishes a request's receipt and, later, its response. Only the receipt says
-            # when the real backend was asked; the response event is stamped after the answer went
-            # out, so under load it can trail a projection that the answer itself started.
-            info = event.info  # type: ignore[attr-defined]
-            if info.event_type != ServiceEventInfo.REQUEST_RECEIVED:
-                return
-            stamp = info.stamp.sec + info.stamp.nanosec * 1e-9
+    def _service_event(self, name: str, event: Any, info: Any) -> None:
+        # A server publishes a request's receipt and, later, its response. Only the receipt says
+        # when the real backend was asked; the response event is stamped after the answer went
+        # out, so under load it can trail a projection that the answer itself started.
+        if event.info.event_type != ServiceEventInfo.REQUEST_RECEIVED:
+            return
+        # The send time on the system clock: the event's own stamp is the server's ROS clock,
+        # robot time with use_sim_time.
+        self._real(name, info["source_timestamp"] * 1e-9)
+
+    def _real(self, name: str, stamp: float) -> None:
         with self._lock:
             self.real.append((name, stamp))
 

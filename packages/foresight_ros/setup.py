@@ -27,6 +27,7 @@ setup(
             "pr2_motion = foresight_ros.nodes.pr2_motion:main",
             "perception_stub = foresight_ros.nodes.perception_stub:main",
             "task_tree_recorder = foresight_ros.nodes.task_tree_recorder:main",
+            "viewer = foresight_ros.nodes.viewer:main",
             "task_tree = foresight_ros.cli.task_tree:main",
             "transport = foresight_ros.cli.transport:main",
             "demo = foresight_ros.cli.demo:main",

@@ -22,6 +22,7 @@ __all__ = [
     "REAL",
     "REALITY_SCENE_TOPIC",
     "ROBOT_DESCRIPTION_TOPIC",
+    "TASK_TREE_SNAPSHOT_TOPIC",
     "TASK_TREE_TOPIC",
     "Channels",
     "project_service",
@@ -30,6 +31,8 @@ __all__ = [
 
 PROJECTION_PREFIX = "/projection"
 TASK_TREE_TOPIC = "/executive/task_tree"
+TASK_TREE_SNAPSHOT_TOPIC = "/executive/task_tree_snapshot"
+"""Latched: the latest state of every task of the real tree in progress (for viewers that join late)."""
 PROJECTION_TASK_TREE_TOPIC = "/projection/task_tree"
 REALITY_SCENE_TOPIC = "/reality/scene"
 BELIEF_SCENE_TOPIC = "/executive/belief_scene"

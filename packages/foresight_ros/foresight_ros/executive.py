@@ -39,11 +39,12 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallb
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from .channels import REAL, TASK_TREE_TOPIC
+from .channels import REAL, TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC
 from .conversions import key_values, pose_from_stamped, stamp_to_seconds
 from .goals import InvalidGoal, TransportRequest, validate_transport
 from .process_module_client import BackendUnavailable, RosProcessModules
 from .projection_client import RosProjection
+from .robot_clock import tree_clock
 from .task_tree_publisher import TaskTreePublisher
 
 __all__ = ["MAX_SEED", "RESET_SERVICE", "Executive", "ExecutiveConfig"]
@@ -124,13 +125,16 @@ class Executive:
         self._joints_stamp = 0.0
         self._joints_changed = threading.Condition()
         self._goal_lock = threading.Lock()
+        self._config_lock = threading.Lock()
         self._goals = 0
         backend_group = ReentrantCallbackGroup()
         self._real = RosProcessModules(node, REAL, config.request_timeout, backend_group)
         self._projection = RosProjection(
             node, config.workers, config.request_timeout, backend_group, refresh=self._with_robot_state
         )
-        self._real_events = TaskTreePublisher(node, TASK_TREE_TOPIC)
+        self._real_events = TaskTreePublisher(node, TASK_TREE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC)
+        # Robot time with use_sim_time (the backend's /clock), never behind the last motion's answer.
+        self._clock = tree_clock(node, lambda: self._real.state_stamp)
         state_group = MutuallyExclusiveCallbackGroup()
         node.create_subscription(
             PoseStamped, f"{REAL.motion}/base_pose", self._on_base_pose, 10, callback_group=state_group
@@ -162,6 +166,19 @@ class Executive:
                 result_timeout=RESULT_RETENTION,
             ),
         ]
+
+    @property
+    def config(self) -> ExecutiveConfig:
+        """The parameters in force (a goal reads them when it starts an object's transport)."""
+        return self._config
+
+    def reconfigure(self, **changes: Any) -> None:
+        """Change parameters at run time (``ros2 param set``): from the next transport on;
+        ``request_timeout`` from the next request on."""
+        with self._config_lock:
+            self._config = replace(self._config, **changes)
+        if "request_timeout" in changes:
+            self._real.timeout = self._projection.timeout = self._config.request_timeout
 
     def destroy(self) -> None:
         """Destroy the action servers and backends."""
@@ -225,7 +242,8 @@ class Executive:
         if not self._goal_lock.acquire(blocking=False):
             return False, "a goal is running"
         try:
-            self._config = replace(self._config, seed=int(request.seed))
+            with self._config_lock:
+                self._config = replace(self._config, seed=int(request.seed))
             self._goals = 0
             state = self._belief.state
             self._belief.reset(
@@ -326,7 +344,7 @@ class Executive:
 
     def _new_tree(self) -> TaskTree:
         self._goals += 1
-        tree = TaskTree(real_tree_id(self._goals))
+        tree = TaskTree(real_tree_id(self._goals), self._clock)
         tree.add_listener(self._real_events)
         return tree
 

@@ -17,6 +17,7 @@ from pathlib import Path
 from ament_index_python.packages import get_package_prefix
 
 from .dds import dds_environment
+from .system_nodes import NodeLaunch, ros_args
 
 __all__ = ["NodeProcess", "NodeSet", "executable"]
 
@@ -80,6 +81,10 @@ class NodeSet:
         node = NodeProcess(name or executable_name, args, self.log_dir, self.env)
         self.nodes.append(node)
         return node
+
+    def launch(self, node: NodeLaunch) -> NodeProcess:
+        """Start one node of :func:`foresight_ros.system_nodes.system_nodes` (what the launch file starts)."""
+        return self.start(node.executable, name=node.name, ros_args=ros_args(node))
 
     def stop(self, sig: int = signal.SIGINT, deadline: float = 5.0) -> dict[str, int | None]:
         """Stop every node; returns each one's exit code (None where SIGKILL was needed)."""

@@ -41,7 +41,8 @@ class RosProcessModules:
     def __init__(self, node: Node, channels: Channels, timeout: float, callback_group: CallbackGroup) -> None:
         self._node = node
         self.channels = channels
-        self._timeout = timeout
+        self.timeout = timeout
+        """Seconds a backend may take to answer a request (settable at run time)."""
         self._clients: dict[str, Client] = {}
         specs: dict[str, tuple[type, str]] = {
             "navigate": (Navigate, channels.motion_service("navigate")),
@@ -70,7 +71,7 @@ class RosProcessModules:
 
     def _call(self, key: str, request: Any) -> Any:
         self.requests += 1
-        response = call_service(self._clients[key], request, self._timeout, cancel=self.cancel)
+        response = call_service(self._clients[key], request, self.timeout, cancel=self.cancel)
         self.robot_time += response.outcome.duration
         # The latest, not the largest: a backend that restarted (or was reset) starts its clock at 0
         # again. Perception publishes no robot state: its answers carry no stamp and change nothing.

@@ -56,7 +56,8 @@ class RosProjection:
     ) -> None:
         if not workers:
             raise ValueError("at least one projection worker is needed")
-        self._timeout = timeout
+        self.timeout = timeout
+        """Seconds a worker may take to answer a run (settable at run time)."""
         self._refresh = refresh
         self._suspension = suspension
         self._clock = clock
@@ -131,7 +132,7 @@ class RosProjection:
             try:
                 belief = self._refresh(job.belief) if self._refresh else job.belief
                 request = job_to_request(replace(job, belief=belief))
-                response = call_service(self._clients[worker], request, self._timeout, cancel=self.cancel)
+                response = call_service(self._clients[worker], request, self.timeout, cancel=self.cancel)
             except BackendUnavailable as e:
                 failed = f"{worker}: {e}"
                 reasons.append(failed)

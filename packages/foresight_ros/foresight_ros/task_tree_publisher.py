@@ -1,17 +1,24 @@
-"""Publish task-tree events live: a TaskTree listener that sends every change as a TaskTreeEvent."""
+"""Publish task-tree events live: a TaskTree listener that sends every change as a TaskTreeEvent.
+
+With a snapshot topic it also keeps the latest state of every task of the current tree and
+publishes it, latched, as one TaskTreeSnapshot at most every ``snapshot_period`` seconds (on a
+steady timer, whatever clock the node follows), so a viewer that joins late sees the whole tree.
+"""
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Mapping
 from typing import Any
 
-from foresight_interfaces.msg import TaskTreeEvent
+from foresight_interfaces.msg import TaskTreeEvent, TaskTreeSnapshot
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from .conversions import event_to_msg
 
-__all__ = ["TASK_TREE_QOS", "TaskTreePublisher"]
+__all__ = ["SNAPSHOT_QOS", "TASK_TREE_QOS", "TaskTreePublisher"]
 
 TASK_TREE_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
@@ -21,13 +28,29 @@ TASK_TREE_QOS = QoSProfile(
 )
 """Reliable and deep: a recorder must not lose an event even when a projection burst arrives."""
 
+SNAPSHOT_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+"""Latched: a subscriber that joins late gets the latest snapshot."""
+
 
 class TaskTreePublisher:
     """Callable listener for :meth:`foresight.task_tree.TaskTree.add_listener`."""
 
-    def __init__(self, node: Node, topic: str) -> None:
+    def __init__(self, node: Node, topic: str, snapshot_topic: str | None = None, snapshot_period: float = 1.0) -> None:
         self._publisher = node.create_publisher(TaskTreeEvent, topic, TASK_TREE_QOS)
         self.published = 0
+        self._lock = threading.Lock()
+        self._tree_id = ""
+        self._tasks: dict[str, TaskTreeEvent] = {}
+        self._changed = False
+        self._snapshots = None
+        if snapshot_topic is not None:
+            self._snapshots = node.create_publisher(TaskTreeSnapshot, snapshot_topic, SNAPSHOT_QOS)
+            node.create_timer(snapshot_period, self.publish_snapshot, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def __call__(self, event: Mapping[str, Any]) -> None:
         self.publish(event_to_msg(event))
@@ -36,3 +59,21 @@ class TaskTreePublisher:
         """Publish an event already in message form."""
         self._publisher.publish(msg)
         self.published += 1
+        if self._snapshots is not None:
+            with self._lock:
+                if msg.tree_id != self._tree_id:
+                    self._tree_id, self._tasks = msg.tree_id, {}
+                self._tasks[msg.path] = msg
+                self._changed = True
+
+    def publish_snapshot(self) -> bool:
+        """Publish the current tree's snapshot if it changed since the last one; whether it did."""
+        if self._snapshots is None:
+            return False
+        with self._lock:
+            if not self._changed:
+                return False
+            snapshot = TaskTreeSnapshot(tree_id=self._tree_id, tasks=list(self._tasks.values()))
+            self._changed = False
+        self._snapshots.publish(snapshot)
+        return True

@@ -22,6 +22,7 @@ from foresight_interfaces.action import SetTable
 from ..conversions import object_row_from_msg
 from ..launcher import NodeSet
 from ..results import ObjectRow
+from ..system_nodes import DEFAULT_VIEWER_PORT, SystemOptions, system_nodes
 from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
 
 __all__ = ["main", "results_table", "start_system"]
@@ -61,15 +62,17 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="reach margin of the projection worlds in metres, 0 = off (default: the workers')",
     )
+    parser.add_argument(
+        "--view",
+        nargs="?",
+        type=int,
+        const=DEFAULT_VIEWER_PORT,
+        default=None,
+        metavar="PORT",
+        help=f"serve a live Foxglove view on ws://127.0.0.1:PORT (default port {DEFAULT_VIEWER_PORT}); "
+        "on a terminal the nodes keep running after the results until Enter",
+    )
     return parser
-
-
-def _param(name: str, value: object) -> list[str]:
-    """``-p name:=value`` as ros-args, or nothing for None (the node's default)."""
-    if value is None:
-        return []
-    text = repr(float(value)) if isinstance(value, float) else str(value)
-    return ["-p", f"{name}:={text}"]
 
 
 def start_system(
@@ -86,59 +89,37 @@ def start_system(
     candidate_order: str | None = None,
     reach_margin: float | None = None,
     scenes: bool | None = None,
+    viewer_port: int | None = None,
+    use_sim_time: bool = True,
 ) -> None:
     """Start the reality stand-in, perception, ``workers`` projection worlds, the executive and,
-    with ``recording``, the task-tree recorder writing that MCAP file. ``worker_scenario`` gives
-    the projection worlds another semantic map than the rest (e.g. one that is out of date).
+    with ``recording``, the task-tree recorder writing that MCAP file, with ``viewer_port`` the
+    Foxglove viewer: the nodes of :func:`foresight_ros.system_nodes.system_nodes` (the launch
+    file's too). ``worker_scenario`` gives the projection worlds another semantic map than the
+    rest (e.g. one that is out of date).
 
     ``reality`` (pr2_motion and perception_stub), ``layout_seed`` (pr2_motion), ``candidate_order``
     (executive) and ``reach_margin`` (projection_world) set those node parameters; None keeps the
     node's default. ``scenes`` switches every scene topic on or off (``reality_scene``,
-    ``projection_scene``, ``belief_scene``)."""
-    common = ["-p", f"scenario:={scenario}"]
-
-    def scene(name: str) -> list[str]:
-        return [] if scenes is None else ["-p", f"{name}:={'true' if scenes else 'false'}"]
-
-    real = _param("reality", reality)
-    if recording is not None:
-        nodes.start("task_tree_recorder", ros_args=[*common, "-p", f"seed:={seed}", "-p", f"output:={recording}"])
-    nodes.start(
-        "pr2_motion",
-        ros_args=[*common, "-p", f"seed:={seed}", *real, *_param("layout_seed", layout_seed), *scene("reality_scene")],
+    ``projection_scene``, ``belief_scene``). ``use_sim_time``: every node but pr2_motion follows
+    its /clock."""
+    options = SystemOptions(
+        scenario=scenario,
+        workers=workers,
+        seed=seed,
+        projection_runs=projection_runs,
+        recording=None if recording is None else str(recording),
+        worker_scenario=worker_scenario,
+        reality=reality,
+        layout_seed=layout_seed,
+        candidate_order=candidate_order,
+        reach_margin=reach_margin,
+        scenes=scenes,
+        viewer_port=viewer_port,
+        use_sim_time=use_sim_time,
     )
-    nodes.start("perception_stub", ros_args=[*common, "-p", f"seed:={seed + 1}", *real])
-    names = [f"w{i}" for i in range(workers)]
-    for name in names:
-        nodes.start(
-            "projection_world",
-            name=f"projection_world_{name}",
-            ros_args=[
-                "-p",
-                f"scenario:={worker_scenario or scenario}",
-                "-r",
-                f"__node:=projection_world_{name}",
-                "-p",
-                f"worker:={name}",
-                *_param("reach_margin", reach_margin),
-                *scene("projection_scene"),
-            ],
-        )
-    nodes.start(
-        "executive",
-        ros_args=[
-            *common,
-            "-p",
-            f"seed:={seed}",
-            "-p",
-            f"projection_runs:={projection_runs}",
-            "-p",
-            f"projection_workers:=[{','.join(names)}]",
-            *_param("candidate_order", candidate_order),
-            *(["-p", f"recording:={recording}"] if recording is not None else []),
-            *scene("belief_scene"),
-        ],
-    )
+    for node in system_nodes(options):
+        nodes.launch(node)
 
 
 def results_table(rows: Sequence[ObjectRow], execution_time: float) -> str:
@@ -185,7 +166,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             layout_seed=args.layout_seed,
             candidate_order=args.order,
             reach_margin=args.reach_margin,
+            viewer_port=args.view,
         )
+        if args.view is not None:
+            print(
+                f"demo: live view on ws://127.0.0.1:{args.view} (Foxglove: Open connection -> Foxglove WebSocket; "
+                f"layout docs/foxglove/foresight.json)",
+                flush=True,
+            )
         current = [""]
 
         def progress(feedback: SetTable.Feedback) -> None:
@@ -210,6 +198,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"demo: {error}" + (f" (nodes that died: {dead}; see {nodes.log_dir})" if dead else ""), file=sys.stderr
             )
             return 2
+        if args.view is not None and sys.stdin.isatty():
+            input(f"demo: {result.message}; the live view stays up until you press Enter ")
     rows = [object_row_from_msg(r) for r in result.objects]
     print()
     print(results_table(rows, result.execution_time))

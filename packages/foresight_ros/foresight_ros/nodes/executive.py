@@ -6,6 +6,7 @@ import sys
 
 from foresight.candidates import BEST_RUN, PROJECTION_RULES
 from foresight.context import DEFAULT_COST, BeliefHolder
+from foresight.library import PlanLibrary, UnknownName
 from foresight.plans import default_library
 from foresight.plans.set_table import set_table_plan
 from foresight.rules import CANDIDATE_ORDERS
@@ -15,11 +16,24 @@ from rclpy.node import Node
 
 from ..executive import Executive, ExecutiveConfig
 from ..goals import MAX_BELIEF_SAMPLES, MAX_REPROJECTIONS
-from ..parameters import declare
+from ..parameters import Check, RuntimeParameters, declare
 from ..runtime import run_node
 from ..scenes import BeliefScene
 
 __all__ = ["ExecutiveNode", "main"]
+
+
+def _known_cost(library: PlanLibrary) -> Check:
+    """The check of a cost function's name: one of ``library``'s."""
+
+    def check(value: object) -> str | None:
+        try:
+            library.cost(str(value))
+        except UnknownName as e:
+            return str(e)
+        return None
+
+    return check
 
 
 class ExecutiveNode(Node):
@@ -28,19 +42,31 @@ class ExecutiveNode(Node):
     def __init__(self) -> None:
         super().__init__("executive")
         scenario = declare(self, "scenario", "breakfast", "Scenario name or YAML path (its semantic map is used)")
-        runs = declare(self, "projection_runs", 4, "Projection runs per projected segment; 0 = off", int_range=(0, 64))
+        # Settable at run time (ros2 param set): the next object's transport uses the new value.
+        settable = RuntimeParameters(self)
+        runs = settable.declare(
+            "projection_runs",
+            4,
+            "Projection runs per projected segment; 0 = off",
+            lambda v: self._executive.reconfigure(projection_runs=v),
+            int_range=(0, 64),
+        )
         workers = declare(self, "projection_workers", ["w0"], "Names of the projection_world workers")
         library = default_library()
-        cost = declare(
-            self,
+        cost = settable.declare(
             "cost_function",
             DEFAULT_COST,
             f"Cost function that rates projection runs, one of: {', '.join(sorted(library.costs))}",
+            lambda v: self._executive.reconfigure(cost_function=v),
+            check=_known_cost(library),  # an unknown name is refused, with the known ones
         )
-        library.cost(cost)  # an unknown name is refused here, with the known ones
         seed = declare(self, "seed", 0, "Seed of the reasoning rules' sampling", int_range=(0, 2**31 - 1))
-        timeout = declare(
-            self, "request_timeout", 10.0, "Seconds a backend may take to answer", float_range=(0.1, 600.0)
+        timeout = settable.declare(
+            "request_timeout",
+            10.0,
+            "Seconds a backend may take to answer",
+            lambda v: self._executive.reconfigure(request_timeout=v),
+            float_range=(0.1, 600.0),
         )
         recording = declare(self, "recording", "", "Path of this session's MCAP recording (reported in results)")
         candidate_order = declare(

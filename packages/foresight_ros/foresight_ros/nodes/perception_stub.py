@@ -28,7 +28,7 @@ from rclpy.client import Client
 from rclpy.node import Node
 
 from ..channels import REAL
-from ..conversions import belief_from_msg, furniture_from_msgs, pose_from_msg
+from ..conversions import belief_from_msg, furniture_from_msgs, pose_from_msg, stamp_to_seconds
 from ..parameters import declare
 from ..process_module_client import call_service
 from ..process_module_server import ProcessModuleServer
@@ -63,9 +63,12 @@ class _Detector:
         self._timeout = timeout
         self.lock = threading.Lock()
         self.robot_time = 0.0
+        self.state_stamp = 0.0
+        """The stand-in's clock after the last detection (the stamp of the robot state it published)."""
 
     def detect(self, object_type: str) -> list[Detection]:
-        answer = call_service(self._truth, GroundTruth.Request(), self._timeout)
+        # The detection's robot time passes on the stand-in's clock (/clock): one time base.
+        answer = call_service(self._truth, GroundTruth.Request(duration=DETECTION_DURATION), self._timeout)
         with self.lock:
             world = self.world
             world.apply_belief(belief_from_msg(answer.truth))
@@ -73,6 +76,7 @@ class _Detector:
                 if name in world.furniture:
                     world.set_furniture_pose(name, pose)
             self.robot_time += DETECTION_DURATION
+            self.state_stamp = stamp_to_seconds(answer.truth.stamp)
             detections = self.perception.detect(world, object_type, pose_from_msg(answer.estimated_robot_pose))
         if not detections:
             raise PerceptionObjectNotFound(f"no {object_type or 'object'} in view")
@@ -97,12 +101,17 @@ class PerceptionStubNode(Node):
         truth = self.create_client(GroundTruth, GROUND_TRUTH_SERVICE, callback_group=MutuallyExclusiveCallbackGroup())
         self._detector = _Detector(self._world, _perception(seed, model), truth, timeout)
         group = MutuallyExclusiveCallbackGroup()
-        self._server = ProcessModuleServer(self, REAL, group, perception=self._detector, clock=self._robot_time)
+        self._server = ProcessModuleServer(
+            self, REAL, group, perception=self._detector, clock=self._robot_time, state_stamp=self._state_stamp
+        )
         self.create_service(Reset, PERCEPTION_RESET_SERVICE, self._reset, callback_group=group)
         self.get_logger().info(f"perception_stub ready on {REAL.perception}/detect (seed {seed}, reality {self._mode})")
 
     def _robot_time(self) -> float:
         return self._detector.robot_time
+
+    def _state_stamp(self) -> float:
+        return self._detector.state_stamp
 
     def _reset(self, request: Reset.Request, response: Reset.Response) -> Reset.Response:
         """A new run: a fresh noise stream of the seed, no remembered flips, the scenario's furniture."""
@@ -121,6 +130,7 @@ class PerceptionStubNode(Node):
                 self._detector.world = world
             self._detector.perception = _perception(request.seed, model)
             self._detector.robot_time = 0.0
+            self._detector.state_stamp = 0.0
         response.success = True
         response.message = f"perception reset: scenario {scenario}, seed {request.seed}, reality {model.name}"
         self.get_logger().info(response.message)

@@ -6,16 +6,18 @@ truth, which it shares only with the perception stub: on /reality/get_ground_tru
 every detection, so perception never sees a stale state; with the localization estimate and
 the true furniture poses) and, for recorders and tests, on the latched topic
 /reality/ground_truth after every motion, and as a scene (``/reality/scene``, parameter
-``reality_scene``) with the robot model latched on ``/pr2/robot_description``. The joint names
-on /pr2/joint_states are the URDF's (each gripper gap as its two finger joints). /pr2/base_pose
-and Navigate's reached pose are the localization estimate, never the truth. /reality/reset
-starts a new scenario run without a restart: the true world of (scenario, layout seed, seed,
-reality), the clock back to 0. Swapping in a real PR2 means another node serving the same /pr2
-interfaces; the executive does not change.
+``reality_scene``) with the robot model latched on ``/pr2/robot_description``. Its clock is the
+robot's: a detection's robot time passes on it too (the perception stub asks for the truth with
+the detection's duration). The joint names on /pr2/joint_states are the URDF's (each gripper gap
+as its two finger joints). /pr2/base_pose and Navigate's reached pose are the localization
+estimate, never the truth. /reality/reset starts a new scenario run without a restart: the true
+world of (scenario, layout seed, seed, reality), the clock back to 0. Swapping in a real PR2 means
+another node serving the same /pr2 interfaces; the executive does not change.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -43,6 +45,7 @@ __all__ = [
     "GROUND_TRUTH_SERVICE",
     "GROUND_TRUTH_TOPIC",
     "LATCHED",
+    "MAX_OBSERVATION",
     "REALITY_RESET_SERVICE",
     "SEED_RANGE",
     "Pr2MotionNode",
@@ -55,6 +58,8 @@ GROUND_TRUTH_SERVICE = "/reality/get_ground_truth"
 REALITY_RESET_SERVICE = "/reality/reset"
 SEED_RANGE = (0, 2**31 - 1)
 REALITY_DESCRIPTION = f"How reality differs from the robot's model: {', '.join(REALITY_MODES)}"
+MAX_OBSERVATION = 60.0
+"""Longest robot time, s, one observation may ask the clock to pass (GroundTruth.duration)."""
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -113,7 +118,13 @@ class Pr2MotionNode(Node):
         self._published_at = self._reality.clock.now()
         self._publish_state()
 
-    def _ground_truth(self, _request: GroundTruth.Request, response: GroundTruth.Response) -> GroundTruth.Response:
+    def _ground_truth(self, request: GroundTruth.Request, response: GroundTruth.Response) -> GroundTruth.Response:
+        if request.duration != 0.0:  # an observation's robot time passes on the one clock
+            if math.isfinite(request.duration) and 0.0 < request.duration <= MAX_OBSERVATION:
+                self._reality.clock.advance(request.duration)
+                self._after_motion("ground_truth")
+            else:
+                self.get_logger().warning(f"ground truth: duration {request.duration} s ignored (0..{MAX_OBSERVATION})")
         response.truth = belief_to_msg(self._reality.world.ground_truth(), self._reality.clock.now())
         response.estimated_robot_pose = pose_to_msg(self._reality.estimate)
         response.furniture = furniture_to_msgs(self._reality.world.furniture_poses())

@@ -1,0 +1,194 @@
+"""The live view: ROS topics passed through, byte for byte, to a Foxglove WebSocket server.
+
+Every ROS topic whose name matches one of the served patterns (and that has a publisher) gets
+a Foxglove channel with the ``ros2msg`` schema the recorder writes
+(:func:`foresight_ros.recording.message_definition`) and message encoding ``cdr``; a raw
+subscription hands the CDR bytes over unchanged, so the Foxglove app decodes them as it decodes
+a rosbag2 recording. Topics are discovered from the ROS graph (projection workers' scene
+topics come and go with the workers). A topic whose publishers are all latched (transient
+local: the scenes, the robot description, the task-tree snapshot) is subscribed latched, and
+its last message is sent again when a client subscribes, so a viewer that joins late sees it.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import threading
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import foxglove
+from foxglove.websocket import ChannelView, Client, ServerListener, WebSocketServer
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from .channels import (
+    BELIEF_SCENE_TOPIC,
+    PROJECTION_SCENE_PATTERN,
+    PROJECTION_TASK_TREE_TOPIC,
+    REALITY_SCENE_TOPIC,
+    ROBOT_DESCRIPTION_TOPIC,
+    TASK_TREE_SNAPSHOT_TOPIC,
+    TASK_TREE_TOPIC,
+)
+from .recording import SCHEMA_ENCODING, RecordingError, message_class, message_definition
+
+__all__ = [
+    "SCENE_TOPICS",
+    "VIEWED_TOPICS",
+    "LiveView",
+    "ServedTopic",
+    "subscription_qos",
+]
+
+SCENE_TOPICS: tuple[str, ...] = (REALITY_SCENE_TOPIC, BELIEF_SCENE_TOPIC, PROJECTION_SCENE_PATTERN)
+"""The 3D scenes (visualization_msgs/MarkerArray in frame ``map``); ``*`` is any projection worker."""
+
+VIEWED_TOPICS: tuple[str, ...] = (
+    *SCENE_TOPICS,
+    ROBOT_DESCRIPTION_TOPIC,
+    "/pr2/joint_states",
+    "/pr2/base_pose",
+    TASK_TREE_TOPIC,
+    TASK_TREE_SNAPSHOT_TOPIC,
+    PROJECTION_TASK_TREE_TOPIC,
+)
+"""What the viewer serves by default (names or :mod:`fnmatch` patterns)."""
+
+_VOLATILE_DEPTH = 1000
+"""Queue of a volatile subscription: deep enough for a burst of task-tree events."""
+
+
+@dataclass
+class ServedTopic:
+    """One ROS topic and its Foxglove channel."""
+
+    topic: str
+    type_name: str
+    latched: bool
+    channel: foxglove.Channel
+    last: bytes | None = None
+    messages: int = 0
+
+
+def subscription_qos(offered: Sequence[QoSProfile]) -> QoSProfile | None:
+    """A subscription QoS that matches every offered publisher QoS (rosbag2's rule); None without publishers.
+
+    Latched (transient local) when every publisher is, reliable when every publisher is.
+    """
+    if not offered:
+        return None
+    latched = all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
+    reliable = all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
+    depth = max((int(q.depth) for q in offered), default=1) if latched else _VOLATILE_DEPTH
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=max(1, depth),
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
+
+
+class LiveView:
+    """Serves the ROS topics matching ``patterns`` on a Foxglove WebSocket at ``host``:``port``.
+
+    ``port`` 0 takes a free port (:attr:`port` says which). Call :meth:`discover` periodically
+    (the node does, every second) to pick up topics that appeared; :meth:`close` stops the server.
+    """
+
+    def __init__(self, node: Node, patterns: Sequence[str], host: str = "127.0.0.1", port: int = 0) -> None:
+        self._node = node
+        self._patterns = tuple(patterns)
+        self._lock = threading.Lock()
+        self._topics: dict[str, ServedTopic] = {}
+        self._by_channel: dict[int, ServedTopic] = {}
+        self._skipped: set[str] = set()
+        self._context = foxglove.Context()
+        self._server: WebSocketServer = foxglove.start_server(
+            name="foresight",
+            host=host,
+            port=port,
+            context=self._context,
+            server_listener=_LatchedReplay(self),
+        )
+
+    @property
+    def port(self) -> int:
+        """The port the server listens on."""
+        return self._server.port
+
+    @property
+    def topics(self) -> dict[str, ServedTopic]:
+        """The topics served so far, by name."""
+        with self._lock:
+            return dict(self._topics)
+
+    def serves(self, topic: str) -> bool:
+        """Whether ``topic`` matches one of the patterns."""
+        return any(fnmatch.fnmatchcase(topic, p) for p in self._patterns)
+
+    def discover(self) -> list[str]:
+        """Serve every matching topic of the ROS graph not served yet; the topics added."""
+        added = []
+        for topic, types in self._node.get_topic_names_and_types():
+            if topic in self._topics or topic in self._skipped or not self.serves(topic):
+                continue
+            if len(types) != 1:
+                self._skip(topic, f"it has {len(types)} types ({', '.join(types)})")
+                continue
+            qos = subscription_qos([i.qos_profile for i in self._node.get_publishers_info_by_topic(topic)])
+            if qos is None:
+                continue  # only subscribers so far: try again when a publisher is there
+            try:
+                self._add(topic, types[0], qos)
+            except RecordingError as e:
+                self._skip(topic, str(e))
+                continue
+            added.append(topic)
+        return added
+
+    def _skip(self, topic: str, reason: str) -> None:
+        self._skipped.add(topic)
+        self._node.get_logger().warning(f"not serving {topic}: {reason}")
+
+    def _add(self, topic: str, type_name: str, qos: QoSProfile) -> None:
+        schema = foxglove.Schema(name=type_name, encoding=SCHEMA_ENCODING, data=message_definition(type_name).encode())
+        channel = foxglove.Channel(topic, schema=schema, message_encoding="cdr", context=self._context)
+        served = ServedTopic(topic, type_name, qos.durability == DurabilityPolicy.TRANSIENT_LOCAL, channel)
+        with self._lock:
+            self._topics[topic] = served
+            self._by_channel[channel.id()] = served
+        self._node.create_subscription(message_class(type_name), topic, self._forward(served), qos, raw=True)
+
+    @staticmethod
+    def _forward(served: ServedTopic) -> Callable[[bytes], None]:
+        def on_message(data: bytes) -> None:
+            if served.latched:
+                served.last = data
+            served.messages += 1
+            served.channel.log(data, log_time=time.time_ns())
+
+        return on_message
+
+    def replay(self, channel_id: int) -> None:
+        """Send a latched topic's last message again (to the channel's subscribers)."""
+        with self._lock:
+            served = self._by_channel.get(channel_id)
+        if served is not None and served.last is not None:
+            served.channel.log(served.last, log_time=time.time_ns())
+
+    def close(self) -> None:
+        """Stop the server (its clients are disconnected)."""
+        self._server.stop()
+
+
+class _LatchedReplay(ServerListener):
+    """The server's listener: a client that subscribes gets a latched topic's last message."""
+
+    def __init__(self, view: LiveView) -> None:
+        self._view = view
+
+    def on_subscribe(self, client: Client, channel: ChannelView) -> None:
+        """A client subscribed to ``channel``."""
+        self._view.replay(channel.id)

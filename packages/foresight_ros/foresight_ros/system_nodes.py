@@ -1,0 +1,210 @@
+"""The Foresight node set as data: which nodes run, under which names, with which parameters.
+
+One table for every way the system is started: ``demo``, ``benchmark`` and the system tests
+(through :func:`foresight_ros.cli.demo.start_system` and :mod:`foresight_ros.launcher`) and the
+ROS launch file ``launch/foresight.launch.py`` (its arguments are :data:`LAUNCH_ARGUMENTS`, parsed
+by :func:`options_from_launch`). Both read :func:`system_nodes`, so they cannot drift apart.
+Pure data and formatting: no rclpy, no launch.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+__all__ = [
+    "DEFAULT_VIEWER_PORT",
+    "LAUNCH_ARGUMENTS",
+    "LaunchArgument",
+    "NodeLaunch",
+    "ParameterValue",
+    "SystemOptions",
+    "options_from_launch",
+    "parameter_text",
+    "ros_args",
+    "system_nodes",
+]
+
+ParameterValue = bool | int | float | str | Sequence[str]
+DEFAULT_VIEWER_PORT = 8765
+"""The Foxglove WebSocket port the viewer serves by default (the Foxglove app's default too)."""
+
+
+@dataclass(frozen=True)
+class SystemOptions:
+    """What to start. None keeps a node's own default (``config/foresight.yaml``)."""
+
+    scenario: str = "breakfast"
+    workers: int = 1
+    seed: int = 0
+    projection_runs: int = 4
+    recording: str | None = None
+    """MCAP file of the task-tree recorder; None: no recorder."""
+    worker_scenario: str | None = None
+    """Another semantic map for the projection worlds (e.g. one that is out of date)."""
+    reality: str | None = None
+    layout_seed: int | None = None
+    candidate_order: str | None = None
+    reach_margin: float | None = None
+    scenes: bool | None = None
+    """Every scene topic on or off (``reality_scene``, ``projection_scene``, ``belief_scene``)."""
+    viewer_port: int | None = None
+    """Port of the Foxglove WebSocket viewer; None: no viewer."""
+    use_sim_time: bool = True
+    """Every node but the clock's source (pr2_motion) follows /clock: one time base."""
+
+    def __post_init__(self) -> None:
+        if self.workers < 0:
+            raise ValueError(f"workers must be >= 0, not {self.workers}")
+        if self.viewer_port is not None and not 0 <= self.viewer_port <= 65535:
+            raise ValueError(f"viewer port must be 0..65535, not {self.viewer_port}")
+
+
+@dataclass(frozen=True)
+class NodeLaunch:
+    """One node to start: ``ros2 run foresight_ros <executable> --ros-args -r __node:=<name> -p ...``."""
+
+    executable: str
+    name: str
+    parameters: Mapping[str, ParameterValue] = field(default_factory=dict)
+
+
+def _set(params: dict[str, ParameterValue], name: str, value: ParameterValue | None) -> None:
+    if value is not None:
+        params[name] = value
+
+
+def system_nodes(options: SystemOptions) -> list[NodeLaunch]:
+    """The nodes of one Foresight system, in start order (the recorder first: it misses nothing)."""
+    o = options
+    sim: dict[str, ParameterValue] = {"use_sim_time": True} if o.use_sim_time else {}
+    nodes: list[NodeLaunch] = []
+    if o.recording is not None:
+        nodes.append(
+            NodeLaunch(
+                "task_tree_recorder",
+                "task_tree_recorder",
+                {"scenario": o.scenario, "seed": o.seed, "output": o.recording, **sim},
+            )
+        )
+    motion: dict[str, ParameterValue] = {"scenario": o.scenario, "seed": o.seed}
+    _set(motion, "reality", o.reality)
+    _set(motion, "layout_seed", o.layout_seed)
+    _set(motion, "reality_scene", o.scenes)
+    nodes.append(NodeLaunch("pr2_motion", "pr2_motion", motion))  # publishes /clock: never follows it
+    perception: dict[str, ParameterValue] = {"scenario": o.scenario, "seed": o.seed + 1}
+    _set(perception, "reality", o.reality)
+    nodes.append(NodeLaunch("perception_stub", "perception_stub", {**perception, **sim}))
+    workers = [f"w{i}" for i in range(o.workers)]
+    for worker in workers:
+        params: dict[str, ParameterValue] = {"scenario": o.worker_scenario or o.scenario, "worker": worker}
+        _set(params, "reach_margin", o.reach_margin)
+        _set(params, "projection_scene", o.scenes)
+        nodes.append(NodeLaunch("projection_world", f"projection_world_{worker}", {**params, **sim}))
+    executive: dict[str, ParameterValue] = {
+        "scenario": o.scenario,
+        "seed": o.seed,
+        "projection_runs": o.projection_runs,
+        "projection_workers": workers,
+    }
+    _set(executive, "candidate_order", o.candidate_order)
+    _set(executive, "recording", o.recording)
+    _set(executive, "belief_scene", o.scenes)
+    nodes.append(NodeLaunch("executive", "executive", {**executive, **sim}))
+    if o.viewer_port is not None:
+        nodes.append(NodeLaunch("viewer", "viewer", {"port": o.viewer_port, **sim}))
+    return nodes
+
+
+def parameter_text(value: ParameterValue) -> str:
+    """``value`` as the right-hand side of ``-p name:=value`` (YAML, as ``--ros-args`` parses it)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, int | str):
+        return str(value)
+    return "[" + ",".join(str(v) for v in value) + "]"
+
+
+def ros_args(node: NodeLaunch) -> list[str]:
+    """The node's ``--ros-args``: its name (a remap where it differs) and ``-p`` per parameter."""
+    args = ["-r", f"__node:={node.name}"] if node.name != node.executable else []
+    for name, value in node.parameters.items():
+        args += ["-p", f"{name}:={parameter_text(value)}"]
+    return args
+
+
+# --- the launch file's arguments -------------------------------------------------------------
+@dataclass(frozen=True)
+class LaunchArgument:
+    """One ``DeclareLaunchArgument`` of ``foresight.launch.py``; ``""`` means the node's default or off."""
+
+    name: str
+    default: str
+    description: str
+
+
+LAUNCH_ARGUMENTS: tuple[LaunchArgument, ...] = (
+    LaunchArgument("scenario", "breakfast", "Scenario name or YAML path"),
+    LaunchArgument("workers", "1", "Number of projection_world workers (w0, w1, ...)"),
+    LaunchArgument("seed", "0", "Seed of the reality noise and the reasoning"),
+    LaunchArgument("projection_runs", "4", "Projection runs per projected segment; 0 = off"),
+    LaunchArgument("recording", "", "MCAP file for the task-tree recorder; empty = no recorder"),
+    LaunchArgument("viewer", "false", "Serve a live Foxglove WebSocket view (true/false)"),
+    LaunchArgument("viewer_port", str(DEFAULT_VIEWER_PORT), "Port of the Foxglove WebSocket viewer"),
+    LaunchArgument("reality", "", "ideal | noise | mismatch; empty = the nodes' default"),
+    LaunchArgument("layout_seed", "", "A random layout of the scenario's objects; empty = its own layout"),
+    LaunchArgument("candidate_order", "", "sampled | fixed; empty = the executive's default"),
+    LaunchArgument("reach_margin", "", "Reach margin of the projection worlds, m; empty = theirs"),
+    LaunchArgument("scenes", "", "Scene topics on or off (true/false); empty = the nodes' default (on)"),
+    LaunchArgument("use_sim_time", "true", "Follow the robot's /clock (task-tree times in robot time)"),
+)
+
+
+def _bool(name: str, text: str) -> bool:
+    value = text.strip().lower()
+    if value in ("true", "1", "yes", "on"):
+        return True
+    if value in ("false", "0", "no", "off"):
+        return False
+    raise ValueError(f"launch argument {name}: expected true or false, not {text!r}")
+
+
+def _int(name: str, text: str) -> int:
+    try:
+        return int(text)
+    except ValueError as e:
+        raise ValueError(f"launch argument {name}: expected an integer, not {text!r}") from e
+
+
+def options_from_launch(values: Mapping[str, str]) -> SystemOptions:
+    """The options the launch arguments ``values`` (name → text, as launch gives them) ask for."""
+    known = {a.name for a in LAUNCH_ARGUMENTS}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ValueError(f"unknown launch arguments: {', '.join(unknown)}")
+    v = {a.name: a.default for a in LAUNCH_ARGUMENTS} | dict(values)
+
+    def optional(name: str) -> str | None:
+        return v[name].strip() or None
+
+    layout_seed, reach_margin = optional("layout_seed"), optional("reach_margin")
+    try:
+        margin = None if reach_margin is None else float(reach_margin)
+    except ValueError as e:
+        raise ValueError(f"launch argument reach_margin: expected metres, not {reach_margin!r}") from e
+    return SystemOptions(
+        scenario=v["scenario"],
+        workers=_int("workers", v["workers"]),
+        seed=_int("seed", v["seed"]),
+        projection_runs=_int("projection_runs", v["projection_runs"]),
+        recording=optional("recording"),
+        reality=optional("reality"),
+        layout_seed=None if layout_seed is None else _int("layout_seed", layout_seed),
+        candidate_order=optional("candidate_order"),
+        reach_margin=margin,
+        scenes=None if optional("scenes") is None else _bool("scenes", v["scenes"]),
+        viewer_port=_int("viewer_port", v["viewer_port"]) if _bool("viewer", v["viewer"]) else None,
+        use_sim_time=_bool("use_sim_time", v["use_sim_time"]),
+    )

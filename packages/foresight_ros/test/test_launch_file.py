@@ -1,0 +1,196 @@
+"""The launch file and the demo's launcher start the same nodes: both read foresight_ros.system_nodes.
+
+There is no ``launch`` wheel here, so the launch file runs against stand-ins of the few
+``launch``/``launch_ros`` classes it uses, which record what it asks for.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+import types
+from pathlib import Path
+from typing import Any
+
+import pytest
+from foresight_ros.cli.demo import start_system
+from foresight_ros.system_nodes import (
+    LAUNCH_ARGUMENTS,
+    NodeLaunch,
+    SystemOptions,
+    options_from_launch,
+    parameter_text,
+    ros_args,
+    system_nodes,
+)
+
+LAUNCH_FILE = Path(__file__).resolve().parents[1] / "launch" / "foresight.launch.py"
+
+
+class _Recorded:
+    """A stand-in class that keeps its constructor's arguments."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self.args, self.kwargs = args, kwargs
+
+
+class _LaunchConfiguration(_Recorded):
+    def perform(self, context: dict[str, str]) -> str:
+        return context[self.args[0]]
+
+
+@pytest.fixture()
+def launch_module(monkeypatch: pytest.MonkeyPatch) -> types.ModuleType:
+    """The launch file, imported with stand-ins for launch and launch_ros."""
+    stubs = {
+        "launch": {"LaunchDescription": type("LaunchDescription", (_Recorded,), {})},
+        "launch.actions": {
+            "DeclareLaunchArgument": type("DeclareLaunchArgument", (_Recorded,), {}),
+            "OpaqueFunction": type("OpaqueFunction", (_Recorded,), {}),
+        },
+        "launch.substitutions": {"LaunchConfiguration": _LaunchConfiguration},
+        "launch_ros": {},
+        "launch_ros.actions": {"Node": type("Node", (_Recorded,), {})},
+    }
+    for name, attributes in stubs.items():
+        module = types.ModuleType(name)
+        for key, value in attributes.items():
+            setattr(module, key, value)
+        monkeypatch.setitem(sys.modules, name, module)
+    spec = importlib.util.spec_from_file_location("foresight_launch", LAUNCH_FILE)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _launched(module: types.ModuleType, values: dict[str, str]) -> tuple[list[_Recorded], list[Any]]:
+    """The declared arguments and the Node actions the launch file makes for ``values``."""
+    description = module.generate_launch_description()
+    (entities,) = description.args
+    declared = [e for e in entities if type(e).__name__ == "DeclareLaunchArgument"]
+    (opaque,) = [e for e in entities if type(e).__name__ == "OpaqueFunction"]
+    context = {a.args[0]: a.kwargs["default_value"] for a in declared} | values
+    return declared, opaque.kwargs["function"](context)
+
+
+def _as_launch(nodes: list[NodeLaunch]) -> list[dict[str, Any]]:
+    return [
+        {
+            "package": "foresight_ros",
+            "executable": n.executable,
+            "name": n.name,
+            "parameters": [dict(n.parameters)],
+            "output": "screen",
+        }
+        for n in nodes
+    ]
+
+
+class _FakeNodeSet:
+    """Records what start_system starts."""
+
+    def __init__(self) -> None:
+        self.started: list[NodeLaunch] = []
+
+    def launch(self, node: NodeLaunch) -> None:
+        self.started.append(node)
+
+
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},
+        {"workers": "3", "projection_runs": "2", "seed": "7", "recording": "/tmp/t.mcap"},
+        {"viewer": "true", "viewer_port": "9001", "reality": "ideal", "layout_seed": "5", "reach_margin": "0.02"},
+        {"workers": "0", "use_sim_time": "false", "candidate_order": "fixed", "scenario": "/k/kitchen.yaml"},
+        {"scenes": "false", "workers": "2"},
+    ],
+)
+def test_launch_file_starts_what_the_demo_starts(launch_module: types.ModuleType, values: dict[str, str]) -> None:
+    declared, launched = _launched(launch_module, values)
+    assert [a.args[0] for a in declared] == [a.name for a in LAUNCH_ARGUMENTS]
+    options = options_from_launch(values)
+    demo = _FakeNodeSet()
+    start_system(
+        demo,  # type: ignore[arg-type]
+        options.scenario,
+        options.workers,
+        options.seed,
+        options.projection_runs,
+        recording=None if options.recording is None else Path(options.recording),
+        reality=options.reality,
+        layout_seed=options.layout_seed,
+        candidate_order=options.candidate_order,
+        reach_margin=options.reach_margin,
+        scenes=options.scenes,
+        viewer_port=options.viewer_port,
+        use_sim_time=options.use_sim_time,
+    )
+    assert [n.kwargs for n in launched] == _as_launch(demo.started) == _as_launch(system_nodes(options))
+
+
+def test_launch_arguments_select_nodes() -> None:
+    names = [n.name for n in system_nodes(options_from_launch({"workers": "2"}))]
+    assert names == ["pr2_motion", "perception_stub", "projection_world_w0", "projection_world_w1", "executive"]
+    names = [n.name for n in system_nodes(options_from_launch({"recording": "a.mcap", "viewer": "true"}))]
+    assert names[0] == "task_tree_recorder" and names[-1] == "viewer"
+
+
+def test_the_demo_starts_the_nodes_it_started_before_the_table() -> None:
+    """The command lines of the hand-written start_system this table replaced, plus use_sim_time."""
+    nodes = system_nodes(
+        SystemOptions(workers=2, seed=3, projection_runs=4, recording="/r/t.mcap", reality="ideal", reach_margin=0.02)
+    )
+    sim = ["-p", "use_sim_time:=true"]
+    assert [(n.executable, ros_args(n)) for n in nodes] == [
+        (
+            "task_tree_recorder",
+            ["-p", "scenario:=breakfast", "-p", "seed:=3", "-p", "output:=/r/t.mcap", *sim],
+        ),
+        ("pr2_motion", ["-p", "scenario:=breakfast", "-p", "seed:=3", "-p", "reality:=ideal"]),
+        ("perception_stub", ["-p", "scenario:=breakfast", "-p", "seed:=4", "-p", "reality:=ideal", *sim]),
+        *(
+            (
+                "projection_world",
+                [
+                    *("-r", f"__node:=projection_world_{w}", "-p", "scenario:=breakfast", "-p", f"worker:={w}"),
+                    *("-p", "reach_margin:=0.02", *sim),
+                ],
+            )
+            for w in ("w0", "w1")
+        ),
+        (
+            "executive",
+            [
+                *("-p", "scenario:=breakfast", "-p", "seed:=3", "-p", "projection_runs:=4"),
+                *("-p", "projection_workers:=[w0,w1]", "-p", "recording:=/r/t.mcap", *sim),
+            ],
+        ),
+    ]
+
+
+def test_parameter_text() -> None:
+    assert [parameter_text(v) for v in (True, False, 3, 0.015, "breakfast", ["w0", "w1"])] == [
+        "true",
+        "false",
+        "3",
+        "0.015",
+        "breakfast",
+        "[w0,w1]",
+    ]
+
+
+@pytest.mark.parametrize(
+    ("values", "message"),
+    [
+        ({"workers": "two"}, "workers: expected an integer"),
+        ({"viewer": "maybe"}, "viewer: expected true or false"),
+        ({"reach_margin": "far"}, "reach_margin: expected metres"),
+        ({"viewer": "true", "viewer_port": "70000"}, "viewer port must be 0..65535"),
+        ({"worker": "2"}, "unknown launch arguments: worker"),
+    ],
+)
+def test_bad_launch_arguments_are_refused(values: dict[str, str], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        options_from_launch(values)

@@ -1,0 +1,187 @@
+"""The live view: a Foxglove WebSocket client receives the ROS messages as ros2msg/cdr and decodes them."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import os
+import re
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+import rclpy
+from foresight_interfaces.msg import TaskTreeEvent, TaskTreeSnapshot
+from foresight_ros.channels import TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC
+from foresight_ros.live_view import VIEWED_TOPICS, LiveView, subscription_qos
+from foresight_ros.recording import message_definition
+from foresight_ros.task_tree_publisher import SNAPSHOT_QOS, TASK_TREE_QOS, TaskTreePublisher
+from rclpy.context import Context
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from visualization_msgs.msg import Marker, MarkerArray
+
+
+def _sibling(name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(f"foresight_ros_{name}", Path(__file__).with_name(f"{name}.py"))
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+FoxgloveClient = _sibling("foxglove_client").FoxgloveClient
+DOMAIN = int(os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or 1 + (os.getpid() + 7) % 40)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class _Spun:
+    """Nodes of one private context, spun in a background thread."""
+
+    def __init__(self) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=DOMAIN)
+        self.executor = MultiThreadedExecutor(num_threads=2, context=self.context)
+        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.nodes: list[Node] = []
+
+    def node(self, name: str) -> Node:
+        node = Node(name, context=self.context)
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        if not self._thread.is_alive():
+            self._thread.start()
+        return node
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        for node in self.nodes:
+            node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture()
+def spun() -> Iterator[_Spun]:
+    nodes = _Spun()
+    try:
+        yield nodes
+    finally:
+        nodes.close()
+
+
+def _scene() -> MarkerArray:
+    marker = Marker(ns="furniture", id=3, type=Marker.CUBE, action=Marker.ADD)
+    marker.header.frame_id = "map"
+    marker.pose.position.x, marker.pose.position.y, marker.pose.orientation.w = 1.25, -0.5, 1.0
+    marker.scale.x = marker.scale.y = marker.scale.z = 0.4
+    marker.color.r, marker.color.a = 0.8, 1.0
+    return MarkerArray(markers=[marker])
+
+
+def _wait(condition: object, timeout: float = 20.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition() and time.monotonic() < deadline:  # type: ignore[operator]
+        time.sleep(0.05)
+    assert condition(), "timed out"  # type: ignore[operator]
+
+
+def test_a_late_client_decodes_the_latched_scene_and_live_events(spun: _Spun) -> None:
+    source = spun.node("scene_source")
+    scene = source.create_publisher(MarkerArray, "/reality/scene", LATCHED)
+    events = source.create_publisher(TaskTreeEvent, TASK_TREE_TOPIC, TASK_TREE_QOS)
+    source.create_publisher(MarkerArray, "/not/viewed", LATCHED)
+    scene.publish(_scene())  # before the viewer and long before the client: latched
+    view = LiveView(spun.node("viewer_under_test"), VIEWED_TOPICS, port=0)
+    try:
+        _wait(lambda: {"/reality/scene", TASK_TREE_TOPIC} <= set(view.discover()) | set(view.topics))
+        assert "/not/viewed" not in view.topics
+        assert view.topics["/reality/scene"].latched and not view.topics[TASK_TREE_TOPIC].latched
+        _wait(lambda: view.topics["/reality/scene"].messages == 1)
+
+        client = FoxgloveClient(f"ws://127.0.0.1:{view.port}")
+        try:
+            channel = client.wait_for_channel("/reality/scene")
+            assert (channel["encoding"], channel["schemaEncoding"], channel["schemaName"]) == (
+                "cdr",
+                "ros2msg",
+                "visualization_msgs/msg/MarkerArray",
+            )
+            assert channel["schema"] == message_definition("visualization_msgs/msg/MarkerArray")
+            assert "/not/viewed" not in client.channels
+            client.subscribe("/reality/scene")
+            received = deserialize_message(client.wait_for_message("/reality/scene"), MarkerArray)
+            (marker,) = received.markers
+            assert (marker.ns, marker.id, marker.header.frame_id) == ("furniture", 3, "map")
+            assert (marker.pose.position.x, marker.pose.position.y, marker.scale.z) == (1.25, -0.5, 0.4)
+
+            client.wait_for_channel(TASK_TREE_TOPIC)
+            client.subscribe(TASK_TREE_TOPIC)
+            client.receive_for(0.5)  # the subscription reaches the server
+            events.publish(TaskTreeEvent(tree_id="real/1", path="transporting", name="transporting", status=1))
+            event = deserialize_message(client.wait_for_message(TASK_TREE_TOPIC), TaskTreeEvent)
+            assert (event.tree_id, event.path, event.status) == ("real/1", "transporting", 1)
+        finally:
+            client.close()
+    finally:
+        view.close()
+
+
+def test_the_snapshot_holds_the_whole_tree_for_a_late_subscriber(spun: _Spun) -> None:
+    publisher = TaskTreePublisher(spun.node("tree_source"), TASK_TREE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC, 3600.0)
+    assert not publisher.publish_snapshot()  # nothing yet
+    for path, status in (("transporting", 1), ("transporting/searching", 1), ("transporting/searching", 2)):
+        publisher.publish(TaskTreeEvent(tree_id="real/1", path=path, status=status, started_at=math.nan))
+    assert publisher.publish_snapshot() and not publisher.publish_snapshot()  # only when changed
+
+    late = spun.node("late_subscriber")
+    snapshots: list[TaskTreeSnapshot] = []
+    late.create_subscription(TaskTreeSnapshot, TASK_TREE_SNAPSHOT_TOPIC, snapshots.append, SNAPSHOT_QOS)
+    _wait(lambda: len(snapshots) == 1)
+    (snapshot,) = snapshots
+    assert snapshot.tree_id == "real/1"
+    assert [(t.path, t.status) for t in snapshot.tasks] == [("transporting", 1), ("transporting/searching", 2)]
+
+    publisher.publish(TaskTreeEvent(tree_id="real/2", path="transporting", status=1))  # a new goal's tree
+    assert publisher.publish_snapshot()
+    _wait(lambda: len(snapshots) == 2)
+    assert snapshots[1].tree_id == "real/2" and [t.path for t in snapshots[1].tasks] == ["transporting"]
+
+
+def test_subscription_qos_matches_every_publisher() -> None:
+    volatile = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+    best_effort = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)
+    assert subscription_qos([]) is None
+    latched = subscription_qos([LATCHED, LATCHED])
+    assert latched is not None and latched.durability == DurabilityPolicy.TRANSIENT_LOCAL
+    mixed = subscription_qos([LATCHED, volatile])
+    assert mixed is not None and mixed.durability == DurabilityPolicy.VOLATILE
+    assert mixed.reliability == ReliabilityPolicy.RELIABLE
+    lossy = subscription_qos([volatile, best_effort])
+    assert lossy is not None and lossy.reliability == ReliabilityPolicy.BEST_EFFORT
+
+
+def test_the_viewer_executable_serves_on_its_port(tmp_path: Path) -> None:
+    """``viewer`` as a process: port 0 takes a free one, the log says which, a client gets the server info."""
+    from foresight_ros.launcher import NodeSet
+
+    os.environ["ROS_DOMAIN_ID"] = str(DOMAIN)
+    nodes = NodeSet(tmp_path)
+    with nodes.running():
+        viewer = nodes.start("viewer", ros_args=["-p", "port:=0"])
+        deadline = time.monotonic() + 30.0
+        match = None
+        while match is None and time.monotonic() < deadline and viewer.alive:
+            match = re.search(r"serving on ws://127\.0\.0\.1:(\d+)", viewer.log_path.read_text())
+            time.sleep(0.1)
+        assert match, viewer.log_path.read_text()
+        client = FoxgloveClient(f"ws://127.0.0.1:{match[1]}")
+        try:
+            client.receive_for(1.0)
+            assert client.server_info is not None and client.server_info["name"] == "foresight"
+        finally:
+            client.close()
