@@ -28,6 +28,7 @@ from foresight_world import pr2
 from foresight_world.scenario import Scenario
 from foresight_world.scene import SceneFrame, belief_scene, ghost_scene, reality_scene
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -74,7 +75,10 @@ class BeliefScene:
             node.create_subscription(
                 JointState, f"{REAL.motion}/joint_states", self._on_joints, 10, callback_group=group
             )
-            node.create_timer(BELIEF_CHECK_PERIOD, self.update, callback_group=group)
+            # Steady: with use_sim_time the node's clock (/clock) stands still while the robot does.
+            node.create_timer(
+                BELIEF_CHECK_PERIOD, self.update, callback_group=group, clock=Clock(clock_type=ClockType.STEADY_TIME)
+            )
 
     def _on_joints(self, msg: JointState) -> None:
         self._joints = pr2.model_joint_positions(dict(zip(msg.name, msg.position, strict=False)))
@@ -130,7 +134,12 @@ class ProjectionScene:
         self._namespaces: dict[int, set[str]] = {}
         """Per run index, the namespaces its last ghosts filled (the next run with that index clears them)."""
         if enabled:
-            node.create_timer(self.IDLE, self.flush, callback_group=MutuallyExclusiveCallbackGroup())
+            node.create_timer(
+                self.IDLE,
+                self.flush,
+                callback_group=MutuallyExclusiveCallbackGroup(),
+                clock=Clock(clock_type=ClockType.STEADY_TIME),
+            )
 
     @property
     def enabled(self) -> bool:
