@@ -17,7 +17,16 @@ class FoxgloveClient:
     """Connects to ``ws://host:port``; collects advertised channels; receives subscribed messages."""
 
     def __init__(self, url: str, timeout: float = 10.0) -> None:
-        self.ws = websocket.create_connection(url, subprotocols=SUBPROTOCOLS, timeout=timeout)
+        """Connect, retrying while the server is not listening yet (for up to ``timeout`` s)."""
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                self.ws = websocket.create_connection(url, subprotocols=SUBPROTOCOLS, timeout=timeout)
+                break
+            except ConnectionRefusedError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.2)
         self.server_info: dict[str, Any] | None = None
         self.channels: dict[str, dict[str, Any]] = {}
         self._subscriptions: dict[int, str] = {}
