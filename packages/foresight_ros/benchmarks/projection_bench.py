@@ -104,6 +104,57 @@ class _TimedWorker(ProjectionWorker):
         return result
 
 
+class _PairedWorkers:
+    """Two in-process workers, key frames off and on, that project every job one right after the other.
+
+    The order alternates from job to job, so the machine's load (shared cores) hits both alike;
+    the ratio of each pair's times is the cost of recording key frames, free of the load's drift.
+    """
+
+    def __init__(self, scenario: str) -> None:
+        self.off, self.on = _TimedWorker(scenario), _TimedWorker(scenario, key_frames=True)
+        self._flip = False
+
+    @property
+    def workers(self) -> int:
+        """One run at a time."""
+        return 1
+
+    def project(self, job: ProjectionJob) -> ProjectionRunResult:
+        self._flip = not self._flip
+        first, second = (self.off, self.on) if self._flip else (self.on, self.off)
+        a, b = first.project(job), second.project(job)
+        return a if first is self.off else b
+
+    def close(self) -> None:
+        self.off.close()
+        self.on.close()
+
+
+def paired_in_process(scenario: str, runs: int, rounds: int, seed: int) -> tuple[list[float], list[float], list[float]]:
+    """Per-run times with key frames off and on (paired, same jobs) and the ghosts' build times."""
+    off: list[float] = []
+    on: list[float] = []
+    ghosts: list[float] = []
+    for r in range(rounds):
+        real = World(scenario)
+        reality = RealityEngine(real, rng=seed + r)
+        pair = _PairedWorkers(scenario)
+        ctx = PlanContext(
+            PlanDependencies(reality, GeometricKnowledge(World(scenario, objects=False)), default_library()),
+            belief=BeliefHolder(BeliefState(robot_pose=real.base_pose(), joint_positions=real.joint_positions())),
+            seed=seed + r,
+            projection=ProjectionSettings(pair, runs),
+        )
+        for obj in OBJECTS:
+            transport(ctx, obj, target_location="table")
+        off += pair.off.times
+        on += pair.on.times
+        ghosts += pair.on.ghost_times
+        pair.close()
+    return off, on, ghosts
+
+
 def in_process(
     scenario: str,
     runs: int,
@@ -192,6 +243,16 @@ def main() -> None:
     )
     results: dict[str, Sample] = {}
     modes = {"on": (True,), "off": (False,), "both": (False, True)}[args.scenes]
+    if args.scenes == "both" and not args.skip_in_process:
+        off, on, ghosts = paired_in_process("breakfast", args.runs, args.rounds, args.seed)
+        ratios = [b / a for a, b in zip(off, on, strict=True)]
+        print(
+            f"  in-process, paired (each run with key frames off, then on, or the other way round): {len(off)} runs, "
+            f"median {statistics.median(off) * 1000:.1f} ms off, {statistics.median(on) * 1000:.1f} ms on, "
+            f"median ratio on / off {statistics.median(ratios):.3f}; ghosts of a run (built after it) "
+            f"median {statistics.median(ghosts) * 1000:.1f} ms",
+            flush=True,
+        )
     if not args.skip_in_process:
         for r in range(args.rounds):
             for scenes in modes:

@@ -14,12 +14,14 @@ executive:
     reprojections: 0             # re-projections per segment after a chosen parameterization failed; 0 = off
     localization_xy_sigma: 0.01  # m; the base pose covariance the robot assumes (the mismatch model's localization σ)
     localization_yaw_sigma: 0.008727  # rad (0.5°)
+    belief_scene: true           # publish /executive/belief_scene (believed robot, objects with uncertainty)
     use_sim_time: false
 projection_world:
   ros__parameters:
     scenario: breakfast
     worker: w0                   # serves /projection/<worker>/...
     reach_margin: 0.015          # m the base may be off while a waypoint counts as reachable (1.5 σ of the base error); 0 = off
+    projection_scene: true       # publish each run's key frames as ghosts on /projection/<worker>/scene
     use_sim_time: false
 pr2_motion:
   ros__parameters:
@@ -28,6 +30,7 @@ pr2_motion:
     reality: mismatch            # ideal | noise | mismatch (foresight_world README, "Reality")
     layout_seed: -1              # -1: the scenario's own layout; else its random layout of this seed
     real_time_factor: 0.0        # 0 = as fast as possible; 1 = the robot's own pace
+    reality_scene: true          # publish /reality/scene (true robot, furniture, objects)
     use_sim_time: false
 perception_stub:
   ros__parameters:

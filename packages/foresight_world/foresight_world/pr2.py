@@ -106,7 +106,10 @@ def tool_link(arm: str) -> str:
 
 
 def gripper_joint(arm: str) -> str:
-    """pr2_description's gripper gap joint name, used in joint-state dicts (metres)."""
+    """pr2_description's gripper gap joint name, used in the model's joint-state dicts (metres).
+
+    Not a joint of the shipped URDF (its fingers are): see :func:`urdf_joint_positions`.
+    """
     return f"{arm_prefix(arm)}_gripper_joint"
 
 

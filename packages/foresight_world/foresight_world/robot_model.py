@@ -110,6 +110,7 @@ class RobotModel:
                 pending.remove(j)
         self.joints: tuple[RobotJoint, ...] = tuple(ordered)
         self._origins = {j.name: _transform(_rpy_matrix(j.rpy), np.asarray(j.xyz)) for j in ordered}
+        self._box_origins: Matrix = np.array([box.origin for box in self.boxes], dtype=float).reshape(-1, 3)
 
     @staticmethod
     def _joint(element: ET.Element) -> RobotJoint:
@@ -170,14 +171,37 @@ class RobotModel:
         return {name: _pose(t, base.frame) for name, t in self.link_transforms(base, joints).items()}
 
     def box_poses(self, base: Pose, joints: Mapping[str, float]) -> list[tuple[LinkBox, Pose]]:
-        """Every visual box with its centre pose."""
+        """Every visual box with its centre pose (computed for all boxes at once)."""
         links = self.link_transforms(base, joints)
-        out = []
-        for box in self.boxes:
-            t = links[box.link]
-            centre = t[:3, :3] @ np.asarray(box.origin) + t[:3, 3]
-            out.append((box, _pose(_transform(t[:3, :3], centre), base.frame)))
-        return out
+        t = np.stack([links[box.link] for box in self.boxes])
+        rot = t[:, :3, :3]
+        centres = np.einsum("nij,nj->ni", rot, self._box_origins) + t[:, :3, 3]
+        quats = _quaternions(rot)
+        return [
+            (box, Pose((c[0], c[1], c[2]), (q[0], q[1], q[2], q[3]), base.frame))
+            for box, c, q in zip(self.boxes, centres.tolist(), quats.tolist(), strict=True)
+        ]
+
+
+def _quaternions(rot: Matrix) -> Matrix:
+    """``(x, y, z, w)`` quaternions of a stack of rotation matrices (N, 3, 3) → (N, 4).
+
+    From the trace where ``w`` is not small; the few others (rotations near 180°) one by one.
+    """
+    w = 0.5 * np.sqrt(np.maximum(0.0, 1.0 + rot[:, 0, 0] + rot[:, 1, 1] + rot[:, 2, 2]))
+    safe = np.maximum(w, 1e-9) * 4.0
+    q: Matrix = np.stack(
+        [
+            (rot[:, 2, 1] - rot[:, 1, 2]) / safe,
+            (rot[:, 0, 2] - rot[:, 2, 0]) / safe,
+            (rot[:, 1, 0] - rot[:, 0, 1]) / safe,
+            w,
+        ],
+        axis=1,
+    )
+    for i in np.flatnonzero(w < 0.1):
+        q[i] = quaternion_from_matrix(rot[i])
+    return q
 
 
 def _pose(t: Matrix, frame: str) -> Pose:

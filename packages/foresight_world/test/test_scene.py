@@ -61,8 +61,8 @@ def _close(a: Pose, b: Pose, tol: float = 1e-5) -> bool:
 def test_urdf_forward_kinematics_equals_pybullets_for_every_link(world: World) -> None:
     model = load_robot_model()
     rng = random.Random(7)
-    for _ in range(5):
-        base = Pose.from_xy_yaw(rng.uniform(-1, 3), rng.uniform(-1, 3), rng.uniform(-math.pi, math.pi))
+    for k in range(6):  # the first base turned by 180° (quaternions near w = 0)
+        base = Pose.from_xy_yaw(rng.uniform(-1, 3), rng.uniform(-1, 3), math.pi if k == 0 else rng.uniform(-3, 3))
         joints = _random_joints(rng)
         world.set_base_pose(base)
         world.set_joint_positions(joints)
@@ -70,6 +70,8 @@ def test_urdf_forward_kinematics_equals_pybullets_for_every_link(world: World) -
         assert set(poses) == set(world.link_index)
         for link, pose in poses.items():
             assert _close(pose, world.link_pose(link)), link
+        for box, pose in model.box_poses(base, pr2.urdf_joint_positions(joints)):
+            assert _close(pose, world.link_pose(box.link).compose(Pose(box.origin))), box.link
 
 
 def test_urdf_joint_names_are_the_urdf_movable_joints(world: World) -> None:
