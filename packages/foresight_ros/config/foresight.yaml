@@ -2,11 +2,11 @@
 executive:
   ros__parameters:
     scenario: breakfast          # scenario name (foresight_world) or path to a YAML file
-    projection_runs: 4           # runs per with_projected_task_tree (the paper: 4); 0 = off
+    projection_runs: 4           # runs per with_projected_task_tree (the paper: 4); 0 = off; settable at run time
     projection_workers: [w0]     # names of the projection_world workers to use
     cost_function: pick_best_parameters_by_distance
     seed: 0
-    request_timeout: 10.0        # s; a backend that does not answer in time fails the goal
+    request_timeout: 10.0        # s; a backend that does not answer in time fails the goal; settable at run time
     recording: ""                # path of the session's MCAP recording, reported in results
     candidate_order: sampled     # arm and grasp candidates: sampled (seeded random, the paper's baseline) or fixed
     projection_rule: best-run    # best-run (the paper) | robust (most likely to succeed over the belief samples)
@@ -38,4 +38,10 @@ perception_stub:
     seed: 0                      # seed of the perception noise
     reality: mismatch            # ideal: no noise; noise: flips redrawn; mismatch: flips persist per viewpoint
     request_timeout: 5.0         # s the stand-in may take for its ground truth
+    use_sim_time: false
+viewer:
+  ros__parameters:
+    host: 127.0.0.1              # the Foxglove WebSocket binds loopback only (no authentication)
+    port: 8765                   # 0 = any free port (the log says which)
+    discovery_period: 1.0        # s between looks for new topics (workers' scenes appear as they do)
     use_sim_time: false
