@@ -113,7 +113,8 @@ def test_knowledge_of_a_yaml_only_type(tmp_path) -> None:
 def test_a_yaml_only_type_is_transported_with_projection_in_process(seed: int) -> None:
     """The jam of ``breakfast_jam.yaml`` goes from the counter to the table: projected, then really."""
     from foresight.belief import BeliefState
-    from foresight.context import BeliefHolder, PlanContext
+    from foresight.context import BeliefHolder, PlanContext, PlanDependencies, ProjectionSettings
+    from foresight.plans import default_library
     from foresight.plans.transporting import transport
     from foresight_world.reality import build_reality
     from foresight_world.worker import ProjectionWorker
@@ -124,12 +125,10 @@ def test_a_yaml_only_type_is_transported_with_projection_in_process(seed: int) -
     try:
         real = reality.world
         ctx = PlanContext(
-            process_modules=reality,
-            knowledge=GeometricKnowledge(belief_world),
+            PlanDependencies(reality, GeometricKnowledge(belief_world), default_library()),
             belief=BeliefHolder(BeliefState(robot_pose=real.base_pose(), joint_positions=real.joint_positions())),
             seed=seed,
-            projection=projection,
-            projection_runs=4,
+            projection=ProjectionSettings(projection, runs=4),
         )
         result = transport(ctx, "jam", target_location="table")
         assert result.success, result.failure
