@@ -174,3 +174,29 @@ def test_the_viewer_executable_serves_on_its_port(tmp_path: Path) -> None:
             assert client.server_info is not None and client.server_info["name"] == "foresight"
         finally:
             client.close()
+
+
+def test_a_port_in_use_is_a_startup_error(tmp_path: Path) -> None:
+    """A second viewer on a taken port exits with the startup error code and one line, no traceback."""
+    import socket
+    import subprocess
+
+    from foresight_ros.dds import dds_environment
+    from foresight_ros.launcher import executable
+    from foresight_ros.runtime import STARTUP_ERROR_EXIT
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        env = dds_environment({**os.environ, "ROS_DOMAIN_ID": str(DOMAIN)})
+        done = subprocess.run(
+            [str(executable("viewer")), "--ros-args", "-p", f"port:={port}"],
+            env=env,
+            check=False,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+    assert done.returncode == STARTUP_ERROR_EXIT, done.stderr
+    assert f"viewer: cannot serve ws://127.0.0.1:{port}" in done.stderr and "Traceback" not in done.stderr

@@ -38,10 +38,10 @@ class ViewerNode(Node):
             self._view = LiveView(self, topics, host=host, port=port)
         except RuntimeError as e:  # the SDK's error for a port in use or an address it cannot bind
             raise OSError(f"cannot serve ws://{host}:{port}: {e}") from e
-        self._view.discover()
+        self.get_logger().info(f"viewer: serving on ws://{host}:{self._view.port} (Foxglove: Open connection)")
+        self._discover()
         # Steady: with use_sim_time the node clock stands still while the robot does.
         self.create_timer(period, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.get_logger().info(f"viewer: serving on ws://{host}:{self._view.port} (Foxglove: Open connection)")
 
     @property
     def view(self) -> LiveView:
