@@ -7,7 +7,8 @@ subscription hands the CDR bytes over unchanged, so the Foxglove app decodes the
 a rosbag2 recording. Topics are discovered from the ROS graph (projection workers' scene
 topics come and go with the workers). A topic whose publishers are all latched (transient
 local: the scenes, the robot description, the task-tree snapshot) is subscribed latched, and
-its last message is sent again when a client subscribes, so a viewer that joins late sees it.
+its last :data:`LATCHED_HISTORY` messages are sent again when a client subscribes, so a viewer
+that joins late sees it.
 """
 
 from __future__ import annotations
@@ -15,8 +16,9 @@ from __future__ import annotations
 import fnmatch
 import threading
 import time
+from collections import deque
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import foxglove
 from foxglove.websocket import ChannelView, Client, ServerListener, WebSocketServer
@@ -35,6 +37,7 @@ from .channels import (
 from .recording import SCHEMA_ENCODING, RecordingError, message_class, message_definition
 
 __all__ = [
+    "LATCHED_HISTORY",
     "SCENE_TOPICS",
     "VIEWED_TOPICS",
     "LiveView",
@@ -58,33 +61,38 @@ VIEWED_TOPICS: tuple[str, ...] = (
 
 _VOLATILE_DEPTH = 1000
 """Queue of a volatile subscription: deep enough for a burst of task-tree events."""
+LATCHED_HISTORY = 16
+"""Messages of a latched topic kept and replayed to a client that subscribes: a worker's scene
+keeps its last 16 runs (``ProjectionScene.HISTORY``). DDS discovery does not tell a publisher's
+history depth, so it is this one number; a topic latched with depth 1 is replayed from its
+last few updates, ending with the current one."""
 
 
 @dataclass
 class ServedTopic:
-    """One ROS topic and its Foxglove channel."""
+    """One ROS topic and its Foxglove channel; a latched one keeps its last ``depth`` messages."""
 
     topic: str
     type_name: str
     latched: bool
     channel: foxglove.Channel
-    last: bytes | None = None
+    recent: deque[bytes] = field(default_factory=deque)
     messages: int = 0
 
 
 def subscription_qos(offered: Sequence[QoSProfile]) -> QoSProfile | None:
     """A subscription QoS that matches every offered publisher QoS (rosbag2's rule); None without publishers.
 
-    Latched (transient local) when every publisher is, reliable when every publisher is.
+    Latched (transient local, :data:`LATCHED_HISTORY` deep) when every publisher is, reliable when
+    every publisher is.
     """
     if not offered:
         return None
     latched = all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
     reliable = all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
-    depth = max((int(q.depth) for q in offered), default=1) if latched else _VOLATILE_DEPTH
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST,
-        depth=max(1, depth),
+        depth=LATCHED_HISTORY if latched else _VOLATILE_DEPTH,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
     )
@@ -155,28 +163,31 @@ class LiveView:
     def _add(self, topic: str, type_name: str, qos: QoSProfile) -> None:
         schema = foxglove.Schema(name=type_name, encoding=SCHEMA_ENCODING, data=message_definition(type_name).encode())
         channel = foxglove.Channel(topic, schema=schema, message_encoding="cdr", context=self._context)
-        served = ServedTopic(topic, type_name, qos.durability == DurabilityPolicy.TRANSIENT_LOCAL, channel)
+        latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        served = ServedTopic(topic, type_name, latched, channel, deque(maxlen=LATCHED_HISTORY if latched else 0))
         with self._lock:
             self._topics[topic] = served
             self._by_channel[channel.id()] = served
         self._node.create_subscription(message_class(type_name), topic, self._forward(served), qos, raw=True)
 
-    @staticmethod
-    def _forward(served: ServedTopic) -> Callable[[bytes], None]:
+    def _forward(self, served: ServedTopic) -> Callable[[bytes], None]:
         def on_message(data: bytes) -> None:
-            if served.latched:
-                served.last = data
-            served.messages += 1
+            with self._lock:
+                served.recent.append(data)  # a volatile topic's is 0 long
+                served.messages += 1
             served.channel.log(data, log_time=time.time_ns())
 
         return on_message
 
     def replay(self, channel_id: int) -> None:
-        """Send a latched topic's last message again (to the channel's subscribers)."""
+        """Send a latched topic's kept messages again (to the channel's subscribers), oldest first."""
         with self._lock:
             served = self._by_channel.get(channel_id)
-        if served is not None and served.last is not None:
-            served.channel.log(served.last, log_time=time.time_ns())
+            if served is None:
+                return
+            kept = list(served.recent)
+        for data in kept:
+            served.channel.log(data, log_time=time.time_ns())
 
     def close(self) -> None:
         """Stop the server (its clients are disconnected)."""
@@ -184,7 +195,7 @@ class LiveView:
 
 
 class _LatchedReplay(ServerListener):
-    """The server's listener: a client that subscribes gets a latched topic's last message."""
+    """The server's listener: a client that subscribes gets a latched topic's kept messages."""
 
     def __init__(self, view: LiveView) -> None:
         self._view = view

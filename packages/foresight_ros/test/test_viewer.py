@@ -120,6 +120,34 @@ def test_a_late_client_decodes_the_latched_scene_and_live_events(spun: _Spun) ->
         view.close()
 
 
+def test_a_late_client_gets_a_latched_topics_whole_history(spun: _Spun) -> None:
+    """A worker's scene keeps one message per run (latched, depth 16): a late client gets every one, in order."""
+    source = spun.node("ghost_source")
+    history = QoSProfile(depth=3, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    ghosts = source.create_publisher(MarkerArray, "/projection/w7/scene", history)
+    for run in range(4):  # the first falls out of the publisher's history of 3
+        scene = _scene()
+        scene.markers[0].id = run
+        ghosts.publish(scene)
+    view = LiveView(spun.node("viewer_history"), VIEWED_TOPICS, port=0)
+    try:
+        _wait(lambda: "/projection/w7/scene" in view.discover() or "/projection/w7/scene" in view.topics)
+        _wait(lambda: view.topics["/projection/w7/scene"].messages == 3)
+        client = FoxgloveClient(f"ws://127.0.0.1:{view.port}")
+        try:
+            client.wait_for_channel("/projection/w7/scene")
+            client.subscribe("/projection/w7/scene")
+            received = [
+                deserialize_message(client.wait_for_message("/projection/w7/scene", after=i), MarkerArray)
+                for i in range(3)
+            ]
+            assert [r.markers[0].id for r in received] == [1, 2, 3]
+        finally:
+            client.close()
+    finally:
+        view.close()
+
+
 def test_the_snapshot_holds_the_whole_tree_for_a_late_subscriber(spun: _Spun) -> None:
     publisher = TaskTreePublisher(spun.node("tree_source"), TASK_TREE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC, 3600.0)
     assert not publisher.publish_snapshot()  # nothing yet
