@@ -9,8 +9,6 @@ from __future__ import annotations
 import argparse
 
 from foresight.render import printable
-from foresight_world.render import write_png
-from foresight_world.scene_render import render_shapes
 
 from ..recording import RecordingError, read_recording
 from ..scene_recording import run_scene
@@ -29,6 +27,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
 
 def render(args: argparse.Namespace) -> int:
     """Write the picture; 1 (RecordingError) when the file has no scene of the tree."""
+    # Imported here: pybullet prints a banner on import, and the other subcommands need none of it.
+    from foresight_world.render import write_png
+    from foresight_world.scene_render import render_shapes
+
     rec = read_recording(args.file, keep_messages=True)
     real = [t for t in rec.tree_ids() if t.startswith("real")]
     tree_id = args.tree or (real[-1] if real else None)
