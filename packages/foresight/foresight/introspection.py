@@ -17,6 +17,7 @@ from typing import Any, NamedTuple
 
 from .designators import Designator
 from .geometry import Pose
+from .ids import REAL_PREFIX
 from .render import format_value, printable, short_value
 from .task_tree import TaskNode, TaskStatus, TaskTree
 
@@ -370,7 +371,7 @@ def projection_runs(trees: Mapping[str, TaskTree], object_type: str | None = Non
     """
     rows: list[ProjectionRow] = []
     for real_id, tree in trees.items():
-        if not real_id.startswith("real"):
+        if not real_id.startswith(REAL_PREFIX):
             continue
         for node in tree:
             if node.name != PROJECTING or "runs" not in node.parameters:

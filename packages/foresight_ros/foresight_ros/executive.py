@@ -1,15 +1,17 @@
 """The executive: serves Transport and SetTable by running Foresight plans with projection.
 
-Plans run in the action's execute thread; motions go to the real channels through
+ROS glue only: goals are checked (:mod:`foresight_ros.goals`), one goal runs at a time, each
+object is one :func:`~foresight.plans.transporting.transport` in the action's execute thread,
+and its outcome becomes an :class:`~foresight_ros.results.ObjectRow`, sent through
+:mod:`foresight_ros.conversions`. Motions go to the real channels through
 :class:`RosProcessModules`, projection runs to ``projection_world`` workers through
-:class:`RosProjection`. The real tree goes out on ``/executive/task_tree``; the workers
-publish every projected tree on ``/projection/task_tree``.
+:class:`RosProjection`; the robot's state comes in through :class:`RobotState`, feedback goes
+out through :class:`TransportProgress`. The real tree goes out on ``/executive/task_tree``; the
+workers publish every projected tree on ``/projection/task_tree``.
 """
 
 from __future__ import annotations
 
-import json
-import math
 import threading
 import time
 from collections.abc import Callable, Mapping
@@ -19,32 +21,32 @@ from typing import Any
 from foresight.belief import NO_COVARIANCE, BeliefState, Covariance
 from foresight.belief_sampling import diagonal_covariance
 from foresight.context import DEFAULT_COST, BeliefHolder, PlanContext, PlanDependencies, ProjectionSettings
-from foresight.failures import PlanFailure
 from foresight.ids import goal_seed, projection_prefix, real_tree_id
 from foresight.knowledge import WorldKnowledge
 from foresight.language import TaskCanceled
 from foresight.library import PlanLibrary
 from foresight.plans import default_library
+from foresight.plans.set_table import SetTablePlan
 from foresight.plans.transporting import TransportResult, transport
 from foresight.task_tree import TaskTree, leaf_failures
 from foresight_interfaces.action import SetTable, Transport
-from foresight_interfaces.msg import ObjectResult, ProjectionRun
+from foresight_interfaces.msg import ProjectionRun
 from foresight_interfaces.srv import Reset
-from foresight_world import pr2
 from foresight_world.mismatch import Mismatch
 from foresight_world.scenario import Location
-from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
 
 from .channels import REAL, TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC
-from .conversions import key_values, pose_from_stamped, stamp_to_seconds
+from .conversions import projection_runs_to_msgs, set_table_result_to_msg, transport_result_to_msg
 from .goals import InvalidGoal, TransportRequest, validate_transport
 from .process_module_client import BackendUnavailable, RosProcessModules
+from .progress import TransportProgress
 from .projection_client import RosProjection
+from .results import ObjectRow, object_row
 from .robot_clock import tree_clock
+from .robot_state import RobotState
 from .task_tree_publisher import TaskTreePublisher
 
 __all__ = ["MAX_SEED", "RESET_SERVICE", "Executive", "ExecutiveConfig"]
@@ -53,9 +55,6 @@ RESET_SERVICE = "/executive/reset"
 RESULT_RETENTION = 60
 """Seconds a finished goal's request and result are kept for late clients (rclpy's default: 900)."""
 MAX_SEED = 2**31 - 1
-
-_STATE_WAIT = 2.0
-"""Seconds to wait for the robot state that follows the last motion before projecting."""
 
 BUSY = "executive-busy"
 INVALID_GOAL = "invalid-goal"
@@ -70,13 +69,10 @@ class ExecutiveConfig:
     workers: tuple[str, ...] = ("w0",)
     seed: int = 0
     request_timeout: float = 10.0
-    set_table_order: tuple[str, ...] = ("milk", "cup", "cereal", "bowl", "spoon")
-    target_location: str = "table"
-    """Where SetTable delivers an object type that ``targets`` does not name."""
-    targets: Mapping[str, str] = field(default_factory=dict)
+    set_table: SetTablePlan = field(default_factory=lambda: SetTablePlan(("milk", "cup", "cereal", "bowl", "spoon")))
+    """What SetTable transports in which order, and where each type goes (the scenario's ``set_table_plan``)."""
     cost_function: str = DEFAULT_COST
     """The plan library's name of the cost function that rates projection runs."""
-    """Object type → SetTable's target location (from the scenario's targets)."""
     recording: str = ""
     surfaces: Mapping[str, Location] | None = None
     """The semantic map's locations: a goal's ``target_pose`` must lie on one."""
@@ -121,50 +117,35 @@ class Executive:
         self._library.cost(config.cost_function)  # UnknownName (a ValueError) lists the known ones
         self._belief = belief or BeliefHolder()
         self._belief.set(replace(self._belief.state, robot_covariance=config.robot_covariance()))
-        self._joints: dict[str, float] = {}
-        self._joints_stamp = 0.0
-        self._joints_changed = threading.Condition()
         self._goal_lock = threading.Lock()
         self._config_lock = threading.Lock()
         self._goals = 0
         backend_group = ReentrantCallbackGroup()
         self._real = RosProcessModules(node, REAL, config.request_timeout, backend_group)
+        self._robot = RobotState(node, self._real, self._belief, self._robot_covariance)
         self._projection = RosProjection(
-            node, config.workers, config.request_timeout, backend_group, refresh=self._with_robot_state
+            node, config.workers, config.request_timeout, backend_group, refresh=self._robot.with_robot_state
         )
         self._real_events = TaskTreePublisher(node, TASK_TREE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC)
         # Robot time with use_sim_time (the backend's /clock), never behind the last motion's answer.
         self._clock = tree_clock(node, lambda: self._real.state_stamp)
-        state_group = MutuallyExclusiveCallbackGroup()
-        node.create_subscription(
-            PoseStamped, f"{REAL.motion}/base_pose", self._on_base_pose, 10, callback_group=state_group
-        )
-        node.create_subscription(
-            JointState, f"{REAL.motion}/joint_states", self._on_joints, 10, callback_group=state_group
-        )
         action_group = ReentrantCallbackGroup()
         self._reset_service = node.create_service(Reset, RESET_SERVICE, self._on_reset, callback_group=action_group)
         self._servers = [
             ActionServer(
                 node,
-                Transport,
-                "/executive/transport",
-                self._execute_transport,
+                action,
+                name,
+                execute,
                 goal_callback=lambda _: GoalResponse.ACCEPT,
                 cancel_callback=lambda _: CancelResponse.ACCEPT,
                 callback_group=action_group,
                 result_timeout=RESULT_RETENTION,
-            ),
-            ActionServer(
-                node,
-                SetTable,
-                "/executive/set_table",
-                self._execute_set_table,
-                goal_callback=lambda _: GoalResponse.ACCEPT,
-                cancel_callback=lambda _: CancelResponse.ACCEPT,
-                callback_group=action_group,
-                result_timeout=RESULT_RETENTION,
-            ),
+            )
+            for action, name, execute in (
+                (Transport, "/executive/transport", self._execute_transport),
+                (SetTable, "/executive/set_table", self._execute_set_table),
+            )
         ]
 
     @property
@@ -180,44 +161,15 @@ class Executive:
         if "request_timeout" in changes:
             self._real.timeout = self._projection.timeout = self._config.request_timeout
 
+    def _robot_covariance(self) -> Covariance:
+        return self._config.robot_covariance()  # the config is replaced on a reset
+
     def destroy(self) -> None:
         """Destroy the action servers and backends."""
         for server in self._servers:
             server.destroy()
         self._node.destroy_service(self._reset_service)
         self._real.destroy()
-
-    # --- robot state ---------------------------------------------------------------------
-    def _on_base_pose(self, msg: PoseStamped) -> None:
-        # A pose published before the last motion's answer may arrive after it (the topic and the
-        # service are separate channels): it would move the believed base back to where it was.
-        if stamp_to_seconds(msg.header.stamp) < self._real.state_stamp - 1e-9:
-            return
-        self._belief.set_robot_pose(pose_from_stamped(msg))
-
-    def _on_joints(self, msg: JointState) -> None:
-        with self._joints_changed:
-            # The URDF's names on the topic (finger joints), the model's in the belief (gripper gaps).
-            self._joints = pr2.model_joint_positions(
-                dict(zip(msg.name, (float(p) for p in msg.position), strict=False))
-            )
-            self._joints_stamp = stamp_to_seconds(msg.header.stamp)
-            self._joints_changed.notify_all()
-
-    def _with_robot_state(self, belief: BeliefState) -> BeliefState:
-        """The belief with the joint state that follows the last real motion (waits for it, bounded)."""
-        wanted = self._real.state_stamp - 1e-9
-        with self._joints_changed:
-            if not self._joints_changed.wait_for(lambda: self._joints_stamp >= wanted, _STATE_WAIT):
-                self._node.get_logger().warn(
-                    f"no /pr2/joint_states after the last motion within {_STATE_WAIT:.0f} s; projecting from older ones"
-                )
-            joints = dict(self._joints)
-        return replace(
-            belief,
-            joint_positions={**belief.joint_positions, **joints},
-            robot_covariance=self._config.robot_covariance(),
-        )
 
     # --- scenario runs -------------------------------------------------------------------
     def _on_reset(self, request: Reset.Request, response: Reset.Response) -> Reset.Response:
@@ -253,10 +205,7 @@ class Executive:
                     robot_covariance=self._config.robot_covariance(),
                 )
             )
-            # The stand-in's clock starts again at 0: forget the stamps of the run before.
-            self._real.state_stamp = 0.0
-            with self._joints_changed:
-                self._joints_stamp = -math.inf
+            self._robot.restart_clock()
         finally:
             self._goal_lock.release()
         return True, f"reset: seed {request.seed}"
@@ -274,9 +223,10 @@ class Executive:
                 handle.abort()
                 return Transport.Result(success=False, failure_type=INVALID_GOAL, message=str(error))
             tree = self._new_tree()
-            result = self._transport(request, tree, handle, feedback=handle.publish_feedback)
-            self._finish(handle, result.success, result.failure_type == CANCELED)
-            return result
+            row, runs = self._transport(request, tree, handle, feedback=handle.publish_feedback)
+            self._finish(handle, row.success, row.failure_type == CANCELED)
+            recording = self._config.recording if row.failure_type not in _UNFINISHED else ""
+            return transport_result_to_msg(row, runs, tree_id=tree.tree_id, recording=recording)
         finally:
             self._goal_lock.release()
 
@@ -285,15 +235,13 @@ class Executive:
             handle.abort()
             return SetTable.Result(success=False, message=f"{BUSY}: another goal is running")
         try:
-            order = list(handle.request.object_types) or list(self._config.set_table_order)
-            runs = handle.request.projection_runs
+            steps = self._config.set_table.steps(list(handle.request.object_types))
             started = time.monotonic()
-            rows: list[ObjectResult] = []
+            rows: list[ObjectRow] = []
             tree = self._new_tree()
-            for index, object_type in enumerate(order):
-                target = self._config.targets.get(object_type, self._config.target_location)
+            for index, (object_type, target) in enumerate(steps):
                 goal = Transport.Goal(object_type=object_type, target_location=target)
-                goal.projection_runs = runs
+                goal.projection_runs = handle.request.projection_runs
                 goal.projection_rule = handle.request.projection_rule
                 goal.belief_samples = handle.request.belief_samples
                 goal.reprojections = handle.request.reprojections
@@ -301,32 +249,26 @@ class Executive:
                 def forward(f: Transport.Feedback, i: int = index, o: str = object_type) -> None:
                     handle.publish_feedback(
                         SetTable.Feedback(
-                            object_type=o, index=i, total=len(order), task_path=f.task_path, status=f.status
+                            object_type=o, index=i, total=len(steps), task_path=f.task_path, status=f.status
                         )
                     )
 
                 try:
                     request = self._validate(goal)
                 except InvalidGoal as error:
-                    rows.append(
-                        ObjectResult(
-                            object_type=object_type, success=False, failure_type=INVALID_GOAL, message=str(error)
-                        )
-                    )
+                    rows.append(ObjectRow(object_type, False, 0, failure_type=INVALID_GOAL, message=str(error)))
                     continue
-                result = self._transport(request, tree, handle, forward)
-                rows.append(_object_row(object_type, result))
-                if result.failure_type in (CANCELED, BackendUnavailable.failure_type):
+                row, _ = self._transport(request, tree, handle, forward)
+                rows.append(row)
+                if row.failure_type in _UNFINISHED:
                     break
-            success = len(rows) == len(order) and all(r.success for r in rows)
-            canceled = any(r.failure_type == CANCELED for r in rows)
-            self._finish(handle, success, canceled)
+            success = len(rows) == len(steps) and all(r.success for r in rows)
+            self._finish(handle, success, any(r.failure_type == CANCELED for r in rows))
             failed = [r.object_type for r in rows if not r.success]
-            return SetTable.Result(
+            return set_table_result_to_msg(
+                rows,
                 success=success,
                 message="table set" if success else f"not delivered: {', '.join(failed) or 'none attempted'}",
-                objects=rows,
-                execution_time=sum(r.execution_time for r in rows),
                 wall_time=time.monotonic() - started,
                 recording=self._config.recording,
             )
@@ -359,12 +301,12 @@ class Executive:
 
     def _transport(
         self, request: TransportRequest, tree: TaskTree, handle: Any, feedback: Callable[[Transport.Feedback], None]
-    ) -> Transport.Result:
-        """Run the transport plan for one object; every outcome becomes a result, nothing escapes."""
+    ) -> tuple[ObjectRow, list[ProjectionRun]]:
+        """Run the transport plan for one object; every outcome becomes a row, nothing escapes."""
         runs = self._config.projection_runs if request.projection_runs is None else request.projection_runs
         samples = self._config.belief_samples if request.belief_samples is None else request.belief_samples
         # At most K x M runs per projection (fewer when nominal runs fail; more with re-projections).
-        progress = _Progress(runs * samples, feedback)
+        progress = TransportProgress(runs * samples, feedback)
         remove = tree.add_listener(progress.on_real_event)
         robot_time = self._real.robot_time
         ctx = PlanContext(
@@ -397,111 +339,29 @@ class Executive:
                 grasp=request.grasp,
             )
         except TaskCanceled:
-            return Transport.Result(success=False, failure_type=CANCELED, message="canceled", tree_id=tree.tree_id)
+            return ObjectRow(request.object_type, False, 0, failure_type=CANCELED, message="canceled"), []
         except BackendUnavailable as error:
             self._node.get_logger().error(str(error))
-            return Transport.Result(
-                success=False, failure_type=BackendUnavailable.failure_type, message=str(error), tree_id=tree.tree_id
-            )
+            unavailable = BackendUnavailable.failure_type
+            return ObjectRow(request.object_type, False, 0, failure_type=unavailable, message=str(error)), []
         finally:
             remove()
             self._real.cancel = self._projection.cancel = None
-        return self._result(result, tree, self._real.robot_time - robot_time)
-
-    def _result(self, result: TransportResult, tree: TaskTree, robot_time: float) -> Transport.Result:
-        failures = leaf_failures(tree, result.task_path)
-        failure: PlanFailure | None = result.failure
-        return Transport.Result(
-            success=result.success,
-            failure_type="" if failure is None else failure.name,
-            message=("delivered" if failure is None else failure.message) + _projection_note(result),
-            parameters=key_values(result.parameters or result.chosen_parameters),
-            projection=_projection_runs(result),
-            projection_time=result.projection_time,
-            inference_time=result.inference_time,
-            execution_time=robot_time,
-            failures=len(failures),
-            failure_types=failures,
-            tree_id=tree.tree_id,
-            recording=self._config.recording,
+        row = object_row(
+            request.object_type,
+            result,
+            failure_types=leaf_failures(tree, result.task_path),
+            execution_time=self._real.robot_time - robot_time,
+            message=("delivered" if result.failure is None else result.failure.message) + _projection_note(result),
         )
+        return row, projection_runs_to_msgs(result)
 
 
-class _Progress:
-    """Turns task-tree events into Transport feedback."""
-
-    def __init__(self, runs: int, send: Callable[[Transport.Feedback], None]) -> None:
-        self._runs = runs
-        self._send = send
-        self._done = 0
-        self._lock = threading.Lock()
-
-    def on_real_event(self, event: Mapping[str, Any]) -> None:
-        parts = str(event["path"]).split("/")
-        phase = parts[1] if len(parts) > 1 else parts[0]
-        self._emit(str(event["path"]), str(event["status"]), phase)
-
-    def on_projection_done(self, tree: TaskTree) -> None:
-        with self._lock:
-            self._done += 1
-        root = tree.roots[0] if tree.roots else None
-        status = str(root.status) if root is not None else "failed"
-        self._emit(f"{tree.tree_id}:{root.path if root else ''}", status, "projecting")
-
-    def _emit(self, path: str, status: str, phase: str) -> None:
-        with self._lock:
-            done = self._done
-        self._send(
-            Transport.Feedback(
-                task_path=path, status=status, phase=phase, projection_runs_done=done, projection_runs_total=self._runs
-            )
-        )
-
-
-def _projection_runs(result: TransportResult) -> list[ProjectionRun]:
-    chosen = {p.records[p.chosen_run].run_index for p in result.projections if p.chosen_run is not None}
-    return [
-        ProjectionRun(
-            run=record.run_index,
-            worker=record.worker,
-            tree_id=record.tree.tree_id,
-            success=record.outcome == "succeeded",
-            failures=list(record.failures),
-            cost=math.nan if record.cost is None else float(record.cost),
-            chosen=record.run_index in chosen,
-            parameters=key_values(record.parameters),
-            wall_time=record.duration,
-            worker_time=record.worker_time,
-            projection=record.projection,
-            candidate=record.candidate,
-            sample=record.sample,
-        )
-        for record in result.runs
-    ]
+_UNFINISHED = (CANCELED, BackendUnavailable.failure_type)
+"""Failure types of a transport the executive could not finish: SetTable stops, no recording is named."""
 
 
 def _projection_note(result: TransportResult) -> str:
     """What the result says when the projection could not be made (no healthy worker)."""
     unavailable = "" if result.projection is None else result.projection.unavailable
     return f" (without projection: {unavailable})" if unavailable else ""
-
-
-def _object_row(object_type: str, result: Transport.Result) -> ObjectResult:
-    params = {kv.key: json.loads(kv.value) for kv in result.parameters}
-    return ObjectResult(
-        object_type=object_type,
-        success=result.success,
-        failure_type=result.failure_type,
-        message=result.message,
-        parameters=result.parameters,
-        failures=result.failures,
-        failure_types=list(result.failure_types),
-        arm=str(params.get("arm") or ""),
-        grasp=str(params.get("grasp") or ""),
-        projection_successes=sum(1 for r in result.projection if r.success),
-        projection_runs=len(result.projection),
-        reprojections=max((r.projection for r in result.projection), default=0),
-        projection_time=result.projection_time,
-        inference_time=result.inference_time,
-        execution_time=result.execution_time,
-    )

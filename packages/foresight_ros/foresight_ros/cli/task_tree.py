@@ -28,6 +28,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from foresight.ids import REAL_PREFIX
 from foresight.introspection import failed_tasks
 from foresight.render import format_value, printable, render_tree, tree_to_dot
 from foresight.task_tree import TaskTree
@@ -96,7 +97,7 @@ def _selected(rec: Recording, tree_ids: Sequence[str] | None, every: bool = True
     if tree_ids:
         return [rec.tree(t) for t in tree_ids]
     ids = rec.tree_ids()
-    real = [t for t in ids if t.startswith("real")]
+    real = [t for t in ids if t.startswith(REAL_PREFIX)]
     return [rec.tree(t) for t in (ids if every or not real else real)]
 
 

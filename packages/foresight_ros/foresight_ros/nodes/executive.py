@@ -121,8 +121,7 @@ class ExecutiveNode(Node):
         spec = self._world.scenario
         table = set_table_plan(spec)
         config = ExecutiveConfig(
-            set_table_order=table.order or ExecutiveConfig.set_table_order,
-            targets=table.targets,
+            set_table=table if table.order else ExecutiveConfig().set_table,
             cost_function=cost,
             projection_runs=runs,
             workers=tuple(workers),

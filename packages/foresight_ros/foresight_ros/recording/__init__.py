@@ -37,7 +37,6 @@ from .schema import (
     qos_from_yaml,
     qos_profiles_yaml,
     type_hash,
-    type_name_of,
 )
 from .writer import METADATA_NAME, McapRecorder, QueuedRecorder
 
@@ -67,5 +66,4 @@ __all__ = [
     "read_recording",
     "repair_recording",
     "type_hash",
-    "type_name_of",
 ]

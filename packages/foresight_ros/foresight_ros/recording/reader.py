@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from foresight.ids import REAL_PREFIX
 from foresight.introspection import MalformedTask, ProjectionRow, projection_runs
 from foresight.render import printable
 from foresight.task_tree import TaskTree
@@ -93,7 +94,7 @@ class Recording:
         """Real trees first, then projections, each in recorded order."""
         ids = list(self.events)
         order = {tree_id: i for i, tree_id in enumerate(ids)}
-        return sorted(ids, key=lambda t: (not t.startswith("real"), order[t]))
+        return sorted(ids, key=lambda t: (not t.startswith(REAL_PREFIX), order[t]))
 
     def tree(self, tree_id: str) -> TaskTree:
         """The tree ``tree_id`` rebuilt from its events (RecordingError if unknown)."""

@@ -26,7 +26,6 @@ __all__ = [
     "qos_from_yaml",
     "qos_profiles_yaml",
     "type_hash",
-    "type_name_of",
 ]
 
 EVENT_TYPE = "foresight_interfaces/msg/TaskTreeEvent"
@@ -38,12 +37,6 @@ _PRIMITIVES = {
     "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32",
     "int64", "uint64", "string", "wstring",
 }  # fmt: skip
-
-
-def type_name_of(msg_type: type) -> str:
-    """``pkg/msg/Type`` of a generated message class."""
-    package = msg_type.__module__.split(".", 1)[0]
-    return f"{package}/msg/{msg_type.__name__}"
 
 
 def message_class(type_name: str) -> type:

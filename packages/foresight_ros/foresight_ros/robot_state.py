@@ -1,0 +1,89 @@
+"""The executive's view of the robot: the localization estimate into the belief, the latest joint state.
+
+The base pose goes straight into the belief; a pose published before the last motion's answer
+is dropped (the topic and the service are separate channels, so it may arrive after the answer
+and would move the believed base back). A projection starts from the joint state that follows
+the last real motion (:meth:`RobotState.with_robot_state` waits for it, bounded).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Callable
+from dataclasses import replace
+
+from foresight.belief import BeliefState, Covariance
+from foresight.context import BeliefHolder
+from foresight_world import pr2
+from geometry_msgs.msg import PoseStamped
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from .channels import REAL
+from .conversions import pose_from_stamped, stamp_to_seconds
+from .process_module_client import RosProcessModules
+
+__all__ = ["STATE_WAIT", "RobotState"]
+
+STATE_WAIT = 2.0
+"""Seconds to wait for the robot state that follows the last motion before projecting."""
+
+
+class RobotState:
+    """Subscribes to ``/pr2/base_pose`` and ``/pr2/joint_states`` for the executive.
+
+    Args:
+        node: the executive's node.
+        real: the real backend (its ``state_stamp`` is the robot time of the last motion's answer).
+        belief: the belief the base pose goes into.
+        covariance: the base pose's covariance to put into a projection's belief.
+    """
+
+    def __init__(
+        self, node: Node, real: RosProcessModules, belief: BeliefHolder, covariance: Callable[[], Covariance]
+    ) -> None:
+        self._node = node
+        self._real = real
+        self._belief = belief
+        self._covariance = covariance
+        self._joints: dict[str, float] = {}
+        self._joints_stamp = 0.0
+        self._joints_changed = threading.Condition()
+        group = MutuallyExclusiveCallbackGroup()
+        node.create_subscription(PoseStamped, f"{REAL.motion}/base_pose", self._on_base_pose, 10, callback_group=group)
+        node.create_subscription(JointState, f"{REAL.motion}/joint_states", self._on_joints, 10, callback_group=group)
+
+    def _on_base_pose(self, msg: PoseStamped) -> None:
+        if stamp_to_seconds(msg.header.stamp) < self._real.state_stamp - 1e-9:
+            return
+        self._belief.set_robot_pose(pose_from_stamped(msg))
+
+    def _on_joints(self, msg: JointState) -> None:
+        with self._joints_changed:
+            # The URDF's names on the topic (finger joints), the model's in the belief (gripper gaps).
+            self._joints = pr2.model_joint_positions(
+                dict(zip(msg.name, (float(p) for p in msg.position), strict=False))
+            )
+            self._joints_stamp = stamp_to_seconds(msg.header.stamp)
+            self._joints_changed.notify_all()
+
+    def with_robot_state(self, belief: BeliefState) -> BeliefState:
+        """``belief`` with the joint state that follows the last real motion and the base covariance."""
+        wanted = self._real.state_stamp - 1e-9
+        with self._joints_changed:
+            if not self._joints_changed.wait_for(lambda: self._joints_stamp >= wanted, STATE_WAIT):
+                self._node.get_logger().warn(
+                    f"no /pr2/joint_states after the last motion within {STATE_WAIT:.0f} s; projecting from older ones"
+                )
+            joints = dict(self._joints)
+        return replace(
+            belief, joint_positions={**belief.joint_positions, **joints}, robot_covariance=self._covariance()
+        )
+
+    def restart_clock(self) -> None:
+        """The stand-in's clock starts again at 0 (a scenario reset): forget the stamps of the run before."""
+        self._real.state_stamp = 0.0
+        with self._joints_changed:
+            self._joints_stamp = -math.inf
