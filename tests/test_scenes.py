@@ -88,6 +88,7 @@ def watched(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Transpor
         watcher = SceneWatcher(client)
         assert wait_until(lambda: watcher[REALITY_SCENE_TOPIC] and watcher[ROBOT_DESCRIPTION_TOPIC], 20.0)
         result = client.transport(object_type="cup", target_location="table")
+        assert result.success and len(result.projection) == 4, result.message
         ghosts = lambda: sum(len(watcher[projection_scene_topic(w)]) for w in WORKERS)  # noqa: E731
         assert wait_until(lambda: ghosts() >= len(result.projection), 10.0), "ghost runs missing"
         time.sleep(1.0)  # the last state after the last motion

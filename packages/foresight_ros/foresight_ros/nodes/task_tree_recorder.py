@@ -22,6 +22,7 @@ from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -123,7 +124,9 @@ class TaskTreeRecorderNode(Node):
         for topic, (type_name, qos) in topics.items():
             self._subscribe(topic, type_name, qos)
         if self._patterns:
-            self.create_timer(_DISCOVERY_PERIOD, self._discover, callback_group=self._group)
+            # Steady: with use_sim_time the node's clock (/clock) stands still until the robot moves.
+            steady = Clock(clock_type=ClockType.STEADY_TIME)
+            self.create_timer(_DISCOVERY_PERIOD, self._discover, callback_group=self._group, clock=steady)
         self.get_logger().info(f"recording {', '.join([*topics, *wildcards])} to {path.resolve()}")
 
     def _subscribe(self, topic: str, type_name: str, qos: QoSProfile) -> None:
