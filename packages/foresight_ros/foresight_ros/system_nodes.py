@@ -46,6 +46,8 @@ class SystemOptions:
     layout_seed: int | None = None
     candidate_order: str | None = None
     reach_margin: float | None = None
+    real_time_factor: float | None = None
+    """pr2_motion's pace: 0 as fast as possible, 1 the robot's own (to watch the live view)."""
     scenes: bool | None = None
     """Every scene topic on or off (``reality_scene``, ``projection_scene``, ``belief_scene``)."""
     viewer_port: int | None = None
@@ -90,6 +92,7 @@ def system_nodes(options: SystemOptions) -> list[NodeLaunch]:
     motion: dict[str, ParameterValue] = {"scenario": o.scenario, "seed": o.seed}
     _set(motion, "reality", o.reality)
     _set(motion, "layout_seed", o.layout_seed)
+    _set(motion, "real_time_factor", o.real_time_factor)
     _set(motion, "reality_scene", o.scenes)
     nodes.append(NodeLaunch("pr2_motion", "pr2_motion", motion))  # publishes /clock: never follows it
     perception: dict[str, ParameterValue] = {"scenario": o.scenario, "seed": o.seed + 1}
@@ -157,6 +160,7 @@ LAUNCH_ARGUMENTS: tuple[LaunchArgument, ...] = (
     LaunchArgument("layout_seed", "", "A random layout of the scenario's objects; empty = its own layout"),
     LaunchArgument("candidate_order", "", "sampled | fixed; empty = the executive's default"),
     LaunchArgument("reach_margin", "", "Reach margin of the projection worlds, m; empty = theirs"),
+    LaunchArgument("real_time_factor", "", "pr2_motion's pace: 0 = as fast as possible, 1 = the robot's own"),
     LaunchArgument("scenes", "", "Scene topics on or off (true/false); empty = the nodes' default (on)"),
     LaunchArgument("use_sim_time", "true", "Follow the robot's /clock (task-tree times in robot time)"),
 )
@@ -178,6 +182,13 @@ def _int(name: str, text: str) -> int:
         raise ValueError(f"launch argument {name}: expected an integer, not {text!r}") from e
 
 
+def _float(name: str, text: str | None) -> float | None:
+    try:
+        return None if text is None else float(text)
+    except ValueError as e:
+        raise ValueError(f"launch argument {name}: expected a number, not {text!r}") from e
+
+
 def options_from_launch(values: Mapping[str, str]) -> SystemOptions:
     """The options the launch arguments ``values`` (name → text, as launch gives them) ask for."""
     known = {a.name for a in LAUNCH_ARGUMENTS}
@@ -189,11 +200,7 @@ def options_from_launch(values: Mapping[str, str]) -> SystemOptions:
     def optional(name: str) -> str | None:
         return v[name].strip() or None
 
-    layout_seed, reach_margin = optional("layout_seed"), optional("reach_margin")
-    try:
-        margin = None if reach_margin is None else float(reach_margin)
-    except ValueError as e:
-        raise ValueError(f"launch argument reach_margin: expected metres, not {reach_margin!r}") from e
+    layout_seed = optional("layout_seed")
     return SystemOptions(
         scenario=v["scenario"],
         workers=_int("workers", v["workers"]),
@@ -203,7 +210,8 @@ def options_from_launch(values: Mapping[str, str]) -> SystemOptions:
         reality=optional("reality"),
         layout_seed=None if layout_seed is None else _int("layout_seed", layout_seed),
         candidate_order=optional("candidate_order"),
-        reach_margin=margin,
+        reach_margin=_float("reach_margin", optional("reach_margin")),
+        real_time_factor=_float("real_time_factor", optional("real_time_factor")),
         scenes=None if optional("scenes") is None else _bool("scenes", v["scenes"]),
         viewer_port=_int("viewer_port", v["viewer_port"]) if _bool("viewer", v["viewer"]) else None,
         use_sim_time=_bool("use_sim_time", v["use_sim_time"]),

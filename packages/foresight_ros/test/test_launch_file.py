@@ -104,7 +104,7 @@ class _FakeNodeSet:
         {"workers": "3", "projection_runs": "2", "seed": "7", "recording": "/tmp/t.mcap"},
         {"viewer": "true", "viewer_port": "9001", "reality": "ideal", "layout_seed": "5", "reach_margin": "0.02"},
         {"workers": "0", "use_sim_time": "false", "candidate_order": "fixed", "scenario": "/k/kitchen.yaml"},
-        {"scenes": "false", "workers": "2"},
+        {"scenes": "false", "workers": "2", "real_time_factor": "1.0"},
     ],
 )
 def test_launch_file_starts_what_the_demo_starts(launch_module: types.ModuleType, values: dict[str, str]) -> None:
@@ -123,6 +123,7 @@ def test_launch_file_starts_what_the_demo_starts(launch_module: types.ModuleType
         layout_seed=options.layout_seed,
         candidate_order=options.candidate_order,
         reach_margin=options.reach_margin,
+        real_time_factor=options.real_time_factor,
         scenes=options.scenes,
         viewer_port=options.viewer_port,
         use_sim_time=options.use_sim_time,
@@ -186,7 +187,7 @@ def test_parameter_text() -> None:
     [
         ({"workers": "two"}, "workers: expected an integer"),
         ({"viewer": "maybe"}, "viewer: expected true or false"),
-        ({"reach_margin": "far"}, "reach_margin: expected metres"),
+        ({"reach_margin": "far"}, "reach_margin: expected a number"),
         ({"viewer": "true", "viewer_port": "70000"}, "viewer port must be 0..65535"),
         ({"worker": "2"}, "unknown launch arguments: worker"),
     ],

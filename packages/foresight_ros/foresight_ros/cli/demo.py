@@ -63,6 +63,12 @@ def _parser() -> argparse.ArgumentParser:
         help="reach margin of the projection worlds in metres, 0 = off (default: the workers')",
     )
     parser.add_argument(
+        "--real-time-factor",
+        type=float,
+        default=None,
+        help="the robot's pace: 0 = as fast as possible (the default), 1 = its own (to watch the live view)",
+    )
+    parser.add_argument(
         "--view",
         nargs="?",
         type=int,
@@ -88,6 +94,7 @@ def start_system(
     layout_seed: int | None = None,
     candidate_order: str | None = None,
     reach_margin: float | None = None,
+    real_time_factor: float | None = None,
     scenes: bool | None = None,
     viewer_port: int | None = None,
     use_sim_time: bool = True,
@@ -99,10 +106,10 @@ def start_system(
     rest (e.g. one that is out of date).
 
     ``reality`` (pr2_motion and perception_stub), ``layout_seed`` (pr2_motion), ``candidate_order``
-    (executive) and ``reach_margin`` (projection_world) set those node parameters; None keeps the
-    node's default. ``scenes`` switches every scene topic on or off (``reality_scene``,
-    ``projection_scene``, ``belief_scene``). ``use_sim_time``: every node but pr2_motion follows
-    its /clock."""
+    (executive), ``reach_margin`` (projection_world) and ``real_time_factor`` (pr2_motion's pace)
+    set those node parameters; None keeps the node's default. ``scenes`` switches every scene
+    topic on or off (``reality_scene``, ``projection_scene``, ``belief_scene``). ``use_sim_time``:
+    every node but pr2_motion follows its /clock."""
     options = SystemOptions(
         scenario=scenario,
         workers=workers,
@@ -114,6 +121,7 @@ def start_system(
         layout_seed=layout_seed,
         candidate_order=candidate_order,
         reach_margin=reach_margin,
+        real_time_factor=real_time_factor,
         scenes=scenes,
         viewer_port=viewer_port,
         use_sim_time=use_sim_time,
@@ -166,6 +174,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             layout_seed=args.layout_seed,
             candidate_order=args.order,
             reach_margin=args.reach_margin,
+            real_time_factor=args.real_time_factor,
             viewer_port=args.view,
         )
         if args.view is not None:
