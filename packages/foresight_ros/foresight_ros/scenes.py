@@ -7,15 +7,16 @@ The content comes from :mod:`foresight_world.scene`; this only decides when to p
   changes), with the robot description latched once on ``/pr2/robot_description``;
 - :class:`BeliefScene`: when the executive's belief or its latest joint state changed (a
   quarter-second check of two references, no work while nothing changes);
-- :class:`ProjectionScene`: after each projected run, that run's key frames as ghosts in the
-  namespace ``run-<index>`` (only on ``/projection/<worker>/scene``).
+- :class:`ProjectionScene`: a moment after a projection, each run's key frames as ghosts in the
+  namespaces ``run-<index>/<frame>`` (only on ``/projection/<worker>/scene``).
 """
 
 from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 
 from foresight.belief import BeliefState
 from foresight.context import BeliefHolder
@@ -113,16 +114,18 @@ def run_label(job: ProjectionJob, tree: TaskTree, failure: PlanFailure | None) -
 class ProjectionScene:
     """``/projection/<worker>/scene``: one MarkerArray of ghosts per projected run.
 
-    Building and sending a run's ghosts costs about as much as a tenth of the run, so it is not
-    done while projecting: :meth:`publish` only queues the run, and a timer sends the queue once
-    no run has ended for :attr:`IDLE` seconds (runs of one projection come back to back; the
-    ghosts follow a moment after the projection, while the robot acts).
+    Building and sending a run's ghosts costs about a sixth of the run (measured here), so it is
+    not done while projecting: :meth:`publish` only queues the run, and a timer sends the queue
+    once no run is in progress (:meth:`running`) and none has ended for :attr:`IDLE` seconds (runs
+    of one projection come back to back; the ghosts follow half a second after the projection,
+    while the robot acts).
     """
 
     HISTORY = 16
     """Runs a viewer that joins late still gets (the latched depth)."""
-    IDLE = 0.1
-    """Seconds without a run ending before the queued runs' ghosts are sent."""
+    IDLE = 0.5
+    """Seconds without a run ending before the queued runs' ghosts are sent (a loaded machine's
+    executive may take a tenth of a second between two runs of one projection)."""
 
     def __init__(self, node: Node, worker: str, scenario: Scenario, *, enabled: bool = True) -> None:
         self._scenario = scenario
@@ -131,6 +134,7 @@ class ProjectionScene:
         self._queue: list[tuple[ProjectionJob, TaskTree, PlanFailure | None, list[SceneFrame]]] = []
         self._lock = threading.Lock()
         self._last_run = 0.0
+        self._running = False
         self._namespaces: dict[int, set[str]] = {}
         """Per run index, the namespaces its last ghosts filled (the next run with that index clears them)."""
         if enabled:
@@ -146,6 +150,18 @@ class ProjectionScene:
         """Whether runs are published (the worker records key frames only then)."""
         return self._scene.enabled
 
+    @contextmanager
+    def running(self) -> Iterator[None]:
+        """Around a run: no ghosts are built while it projects."""
+        with self._lock:
+            self._running = True
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._running = False
+                self._last_run = time.monotonic()
+
     def publish(
         self, job: ProjectionJob, tree: TaskTree, failure: PlanFailure | None, frames: list[SceneFrame]
     ) -> None:
@@ -156,9 +172,10 @@ class ProjectionScene:
                 self._last_run = time.monotonic()
 
     def flush(self, *, force: bool = False) -> int:
-        """Send the queued runs if no run ended for :attr:`IDLE` s (``force``: now); how many were sent."""
+        """Send the queued runs if none runs and none ended for :attr:`IDLE` s (``force``: now); how many."""
         with self._lock:
-            if not self._queue or (not force and time.monotonic() - self._last_run < self.IDLE):
+            busy = self._running or time.monotonic() - self._last_run < self.IDLE
+            if not self._queue or (busy and not force):
                 return 0
             runs, self._queue = self._queue, []
         for job, tree, failure, frames in runs:

@@ -68,7 +68,8 @@ class ProjectionWorldNode(Node):
         try:
             job = job_from_request(request)
             checked_belief(job.belief)
-            result = self._worker.project(job)
+            with self._scene.running():  # no ghosts are built while a run projects
+                result = self._worker.project(job)
         except (KeyError, ValueError) as error:  # a bad request or segment, bad arguments, a belief we cannot apply
             response.error = f"{type(error).__name__}: {error}"
             self.get_logger().warn(f"projection request {request.tree_id!r} refused: {response.error}")
