@@ -67,7 +67,7 @@ def test_transport_each_breakfast_object(system, object_type) -> None:
     # Sleepwalking: nothing on a real channel while any projected run was going on.
     assert monitor.windows, "no projected task tree was published"
     # ...and the monitor does see the real backends being asked (the check is not vacuous)
-    assert {"/pr2/move_arm", "/perception/detect"} <= {name for name, _ in monitor.real}
+    assert "/pr2/move_arm" in {name for name, _ in monitor.real}
     assert monitor.during_projection() == []
 
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
 __all__ = [
     "BELIEF_SCENE_TOPIC",
     "PROJECTION_PREFIX",
@@ -22,6 +24,7 @@ __all__ = [
     "REAL",
     "REALITY_SCENE_TOPIC",
     "ROBOT_DESCRIPTION_TOPIC",
+    "ROBOT_STATE_QOS",
     "TASK_TREE_SNAPSHOT_TOPIC",
     "TASK_TREE_TOPIC",
     "Channels",
@@ -39,6 +42,10 @@ BELIEF_SCENE_TOPIC = "/executive/belief_scene"
 ROBOT_DESCRIPTION_TOPIC = "/pr2/robot_description"
 PROJECTION_SCENE_PATTERN = f"{PROJECTION_PREFIX}/*/scene"
 """Every worker's scene topic (``*`` one worker name), e.g. for a recorder that finds them as they appear."""
+ROBOT_STATE_QOS = QoSProfile(
+    depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
+"""``/pr2/base_pose`` and ``/pr2/joint_states``: latched, so a node that joins late gets the current state."""
 
 
 @dataclass(frozen=True)

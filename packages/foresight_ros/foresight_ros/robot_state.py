@@ -2,8 +2,11 @@
 
 The base pose goes straight into the belief; a pose published before the last motion's answer
 is dropped (the topic and the service are separate channels, so it may arrive after the answer
-and would move the believed base back). A projection starts from the joint state that follows
-the last real motion (:meth:`RobotState.with_robot_state` waits for it, bounded).
+and would move the believed base back). Both topics are latched (:data:`ROBOT_STATE_QOS`), so an
+executive that starts after ``pr2_motion`` still learns where the robot is, and a goal waits for
+that (:meth:`RobotState.wait_for_state`, bounded) instead of planning from a default pose. A
+projection starts from the joint state that follows the last real motion
+(:meth:`RobotState.with_robot_state` waits for it, bounded).
 """
 
 from __future__ import annotations
@@ -21,14 +24,17 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from .channels import REAL
+from .channels import REAL, ROBOT_STATE_QOS
 from .conversions import pose_from_stamped, stamp_to_seconds
 from .process_module_client import RosProcessModules
 
-__all__ = ["STATE_WAIT", "RobotState"]
+__all__ = ["FIRST_STATE_WAIT", "STATE_WAIT", "RobotState"]
 
 STATE_WAIT = 2.0
 """Seconds to wait for the robot state that follows the last motion before projecting."""
+
+FIRST_STATE_WAIT = 10.0
+"""Seconds a goal waits for the first robot state (discovering ``pr2_motion`` can take seconds)."""
 
 
 class RobotState:
@@ -49,16 +55,35 @@ class RobotState:
         self._belief = belief
         self._covariance = covariance
         self._joints: dict[str, float] = {}
-        self._joints_stamp = 0.0
+        self._joints_stamp = -math.inf
+        self._pose_heard = False
         self._joints_changed = threading.Condition()
         group = MutuallyExclusiveCallbackGroup()
-        node.create_subscription(PoseStamped, f"{REAL.motion}/base_pose", self._on_base_pose, 10, callback_group=group)
-        node.create_subscription(JointState, f"{REAL.motion}/joint_states", self._on_joints, 10, callback_group=group)
+        for msg_type, topic, callback in (
+            (PoseStamped, "base_pose", self._on_base_pose),
+            (JointState, "joint_states", self._on_joints),
+        ):
+            node.create_subscription(
+                msg_type, f"{REAL.motion}/{topic}", callback, ROBOT_STATE_QOS, callback_group=group
+            )
 
     def _on_base_pose(self, msg: PoseStamped) -> None:
         if stamp_to_seconds(msg.header.stamp) < self._real.state_stamp - 1e-9:
             return
         self._belief.set_robot_pose(pose_from_stamped(msg))
+        with self._joints_changed:
+            self._pose_heard = True
+            self._joints_changed.notify_all()
+
+    def wait_for_state(self) -> None:
+        """Block (at most :data:`FIRST_STATE_WAIT` s) until the robot's pose and joints were heard once."""
+        with self._joints_changed:
+            heard = lambda: self._pose_heard and self._joints_stamp > -math.inf  # noqa: E731
+            if not self._joints_changed.wait_for(heard, FIRST_STATE_WAIT):
+                self._node.get_logger().warn(
+                    f"no robot state on {REAL.motion}/base_pose and joint_states within {FIRST_STATE_WAIT:.0f} s;"
+                    " planning from the belief as it is"
+                )
 
     def _on_joints(self, msg: JointState) -> None:
         with self._joints_changed:

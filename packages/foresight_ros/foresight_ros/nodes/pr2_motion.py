@@ -34,7 +34,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
-from ..channels import REAL
+from ..channels import REAL, ROBOT_STATE_QOS
 from ..conversions import belief_to_msg, furniture_to_msgs, pose_to_msg, pose_to_stamped, seconds_to_stamp
 from ..parameters import declare
 from ..process_module_server import ProcessModuleServer
@@ -84,8 +84,8 @@ class Pr2MotionNode(Node):
             self, "real_time_factor", 0.0, "0 = as fast as possible, 1 = the robot's own pace", float_range=(0.0, 100.0)
         )
         self._reality = build_reality(self._scenario, seed, self._mode, layout_seed=layout_seed)
-        self._joints = self.create_publisher(JointState, f"{REAL.motion}/joint_states", 10)
-        self._base = self.create_publisher(PoseStamped, f"{REAL.motion}/base_pose", LATCHED)
+        self._joints = self.create_publisher(JointState, f"{REAL.motion}/joint_states", ROBOT_STATE_QOS)
+        self._base = self.create_publisher(PoseStamped, f"{REAL.motion}/base_pose", ROBOT_STATE_QOS)
         self._truth = self.create_publisher(BeliefStateMsg, GROUND_TRUTH_TOPIC, LATCHED)
         self._clock_publisher = self.create_publisher(Clock, "/clock", 10)
         self._scene = RealityScene(
