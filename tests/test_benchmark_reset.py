@@ -77,6 +77,9 @@ def test_a_run_after_resets_repeats_the_fresh_nodes_rows(tmp_path: Path) -> None
     finally:
         client.close()
     assert system.restarts == []
+    # each goal found the robot state of its own run at once (the executive is reset before the stand-in)
+    log = (tmp_path / "reset" / "nodes-1" / "executive.log").read_text()
+    assert "no robot state" not in log and "no /pr2/joint_states" not in log, log
     for mode in (WITHOUT, WITH):
         assert _rows(again[mode].objects) == fresh[mode], mode
     assert _rows(repeat.objects) == fresh[WITH]

@@ -86,9 +86,10 @@ def protocol_text(doc: BenchmarkDocument) -> list[str]:
     lines = [
         "## Protocol",
         "",
-        "- **One node set serves every scenario run.** Before each run the benchmark resets the reality stand-in "
-        "(`/reality/reset`: layout, seed, reality mode; the clock restarts), the perception stub (`/perception/reset`: "
-        "seed + 1) and the executive (`/executive/reset`: seed; its belief is cleared), then sends one SetTable goal; "
+        "- **One node set serves every scenario run.** Before each run the benchmark resets the executive "
+        "(`/executive/reset`: seed; its belief is cleared), then the reality stand-in (`/reality/reset`: layout, seed, "
+        "reality mode; the clock restarts) and the perception stub (`/perception/reset`: seed + 1), then sends one "
+        "SetTable goal; "
         "without projection the goal has `projection_runs` 0. Both modes run the same (layout, seed) pairs, "
         "interleaved per pair (without, then with), so the machine's load falls on both alike.",
         f"- **Baseline:** {_ORDERS.get(order, order)}. Base poses are sampled from the costmaps in both modes.",

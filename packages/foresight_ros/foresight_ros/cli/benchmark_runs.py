@@ -208,16 +208,25 @@ class System:
         return [n.name for n in self.nodes.dead()] if self.nodes is not None else []
 
     def reset(self, spec: RunSpec, reality: str) -> None:
-        """The three resets of a scenario run, sent together; raises :class:`NodeSetError` unless all succeed."""
-        requests = {
-            "/reality/reset": Reset.Request(scenario="", layout_seed=spec.layout_seed, seed=spec.seed, reality=reality),
-            "/perception/reset": Reset.Request(
-                scenario="", layout_seed=spec.layout_seed, seed=spec.seed + 1, reality=reality
-            ),
-            "/executive/reset": Reset.Request(
-                scenario="", layout_seed=spec.layout_seed, seed=spec.seed, reality=reality
-            ),
-        }
+        """The three resets of a scenario run; raises :class:`NodeSetError` unless all succeed.
+
+        The executive first: it then expects the stand-in's restarted clock, so the state the stand-in
+        publishes at its reset (stamped 0) is taken, not dropped as older than the last motion.
+        Reality and perception then reset together."""
+        executive = Reset.Request(scenario="", layout_seed=spec.layout_seed, seed=spec.seed, reality=reality)
+        self._reset_together({"/executive/reset": executive})
+        self._reset_together(
+            {
+                "/reality/reset": Reset.Request(
+                    scenario="", layout_seed=spec.layout_seed, seed=spec.seed, reality=reality
+                ),
+                "/perception/reset": Reset.Request(
+                    scenario="", layout_seed=spec.layout_seed, seed=spec.seed + 1, reality=reality
+                ),
+            }
+        )
+
+    def _reset_together(self, requests: dict[str, Reset.Request]) -> None:
         pending = []
         for name, request in requests.items():
             done = threading.Event()
