@@ -149,6 +149,11 @@ class Executive:
         ]
 
     @property
+    def robot(self) -> RobotState:
+        """The robot's state as the executive hears it (base pose into the belief, latest joints)."""
+        return self._robot
+
+    @property
     def config(self) -> ExecutiveConfig:
         """The parameters in force (a goal reads them when it starts an object's transport)."""
         return self._config

@@ -67,6 +67,11 @@ class RobotState:
                 msg_type, f"{REAL.motion}/{topic}", callback, ROBOT_STATE_QOS, callback_group=group
             )
 
+    @property
+    def joints(self) -> dict[str, float]:
+        """The latest joint state in the model's names (a new dict per message: compare by identity)."""
+        return self._joints
+
     def _on_base_pose(self, msg: PoseStamped) -> None:
         if stamp_to_seconds(msg.header.stamp) < self._real.state_stamp - 1e-9:
             return

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 
 from foresight.belief import BeliefState
@@ -32,10 +32,9 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from .channels import BELIEF_SCENE_TOPIC, REAL, REALITY_SCENE_TOPIC, ROBOT_DESCRIPTION_TOPIC, projection_scene_topic
+from .channels import BELIEF_SCENE_TOPIC, REALITY_SCENE_TOPIC, ROBOT_DESCRIPTION_TOPIC, projection_scene_topic
 from .conversions import seconds_to_stamp
 from .scene_markers import ScenePublisher
 
@@ -62,31 +61,35 @@ class RealityScene:
 
 
 class BeliefScene:
-    """``/executive/belief_scene``: the belief, with the joints of the latest ``/pr2/joint_states``."""
+    """``/executive/belief_scene``: the belief, with the executive's latest joint state (``joints()``)."""
 
-    def __init__(self, node: Node, scenario: Scenario, belief: BeliefHolder, *, enabled: bool = True) -> None:
+    def __init__(
+        self,
+        node: Node,
+        scenario: Scenario,
+        belief: BeliefHolder,
+        joints: Callable[[], Mapping[str, float]],
+        *,
+        enabled: bool = True,
+    ) -> None:
         self._scenario = scenario
         self._belief = belief
+        self._joints = joints
         self._clock = node.get_clock()
         self._scene = ScenePublisher(node, BELIEF_SCENE_TOPIC, enabled=enabled)
-        self._joints: dict[str, float] = {}
         self._seen: tuple[object, object] | None = None
         if enabled:
-            group = MutuallyExclusiveCallbackGroup()
-            node.create_subscription(
-                JointState, f"{REAL.motion}/joint_states", self._on_joints, 10, callback_group=group
-            )
             # Steady: with use_sim_time the node's clock (/clock) stands still while the robot does.
             node.create_timer(
-                BELIEF_CHECK_PERIOD, self.update, callback_group=group, clock=Clock(clock_type=ClockType.STEADY_TIME)
+                BELIEF_CHECK_PERIOD,
+                self.update,
+                callback_group=MutuallyExclusiveCallbackGroup(),
+                clock=Clock(clock_type=ClockType.STEADY_TIME),
             )
-
-    def _on_joints(self, msg: JointState) -> None:
-        self._joints = pr2.model_joint_positions(dict(zip(msg.name, msg.position, strict=False)))
 
     def update(self) -> bool:
         """Publish the belief scene if the belief or the joints changed since the last check."""
-        state, joints = self._belief.state, self._joints
+        state, joints = self._belief.state, self._joints()
         if self._seen is not None and self._seen[0] is state and self._seen[1] is joints:
             return False
         self._seen = (state, joints)

@@ -143,7 +143,8 @@ class ExecutiveNode(Node):
         knowledge = GeometricKnowledge(self._world, belief=belief)
         self._executive = Executive(self, config, knowledge, belief, library)
         shown = declare(self, "belief_scene", True, "Publish the believed robot and objects (with uncertainty)")
-        self._belief_scene = BeliefScene(self, spec, belief, enabled=shown)
+        robot = self._executive.robot
+        self._belief_scene = BeliefScene(self, spec, belief, lambda: robot.joints, enabled=shown)
         self.get_logger().info(
             f"executive ready: scenario {scenario}, {runs} projection runs on workers {', '.join(workers)}"
         )
