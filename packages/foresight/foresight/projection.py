@@ -154,7 +154,7 @@ class _Projector:
             # A fresh contextvars.Context per run: runs never see each other's task or context.
             result = contextvars.Context().run(self.backend.project, job)
         except PlanFailure as f:  # e.g. the world could not be reset: a failed run, not a fault
-            return ProjectionRunResult(TaskTree(tree_id, self.ctx.deps.clock), f), 0.0, ""
+            result = ProjectionRunResult(TaskTree(tree_id, self.ctx.deps.clock), f)
         except ProjectionUnavailable as e:  # no worker could make the run: it is missing, not failed
             empty = TaskTree(tree_id, self.ctx.deps.clock)
             return ProjectionRunResult(empty, None), time.perf_counter() - started, str(e)
