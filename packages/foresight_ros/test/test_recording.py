@@ -124,6 +124,23 @@ def test_queued_recorder_flushes_while_running_and_finishes_on_close(scenario: d
     assert recorder.messages == len(scenario["events"])
 
 
+def test_a_topic_that_cannot_be_registered_is_a_write_error_not_a_dead_thread(tmp_path: Path) -> None:
+    """A type without definition found while recording reaches on_error; later messages are dropped."""
+    recorder = McapRecorder(tmp_path / "bad.mcap", META)
+    errors: list[BaseException] = []
+    writer = QueuedRecorder(recorder, flush_interval=0.05, on_error=errors.append)
+    writer.add_topic("/projection/w0/scene", "no_such_pkg/msg/Nothing", TASK_TREE_QOS)
+    deadline = time.monotonic() + 10.0
+    while not errors and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert len(errors) == 1 and isinstance(errors[0], RecordingError) and writer.error is errors[0]
+    assert "no_such_pkg" in str(errors[0])
+    writer.put("/projection/w0/scene", b"\0\1\0\0")
+    assert writer.received == 1 and writer._queue.empty()  # nothing piles up
+    writer.close()
+    assert read_recording(recorder.path).complete
+
+
 def test_a_different_tree_is_not_equal(scenario: dict[str, Any]) -> None:
     rec = read_recording(scenario["path"])
     events = [e for _, e in scenario["events"] if e["tree_id"] == "real/1"]

@@ -694,6 +694,12 @@ BAD_YAML = "name: [\n"
         ("perception_stub", ["-p", "seed:=-5"], "out of range"),
         ("perception_stub", ["-p", "seed:="], "failed to initialize rcl"),
         ("task_tree_recorder", ["-p", "output:=/proc/no/such/dir/x.mcap"], "No such file or directory"),
+        (
+            "task_tree_recorder",
+            ["-p", "context_topics:=['/projection/*/scene:no_such_pkg/msg/X']"],
+            "context topic /projection/*/scene: package no_such_pkg is not in the ament index",
+        ),
+        ("task_tree_recorder", ["-p", "context_topics:=['/x:std_msgs/msg/Nope']"], "Nope is not installed"),
     ],
 )
 def test_a_node_that_cannot_start_prints_one_line_and_exits_2(

@@ -8,7 +8,8 @@ most that much. SIGINT/SIGTERM finish the file with its summary.
 Parameters: ``output`` (file; default ``<run_dir>/task_trees.mcap``), ``run_dir`` (default
 ``runs/<UTC timestamp>``), ``record_context`` and ``context_topics`` (``/topic`` of a known
 type or ``/topic:pkg/msg/Type``; a ``*`` matches one name and such topics are recorded as they
-appear, e.g. every worker's ``/projection/*/scene``), ``seed`` and ``scenario`` (for the metadata record),
+appear, e.g. every worker's ``/projection/*/scene``; a type that is not installed is a startup
+error, for a ``*`` topic too), ``seed`` and ``scenario`` (for the metadata record),
 ``flush_interval``, ``chunk_size``.
 """
 
@@ -35,7 +36,7 @@ from ..channels import (
     TASK_TREE_TOPIC,
 )
 from ..parameters import declare
-from ..recording import EVENT_TYPE, McapRecorder, QueuedRecorder, message_class
+from ..recording import EVENT_TYPE, McapRecorder, QueuedRecorder, RecordingError, message_class, message_definition
 from ..runtime import run_node
 from ..task_tree_publisher import TASK_TREE_QOS
 
@@ -67,6 +68,15 @@ def _version() -> str:
         return "unknown"
 
 
+def _check_type(topic: str, type_name: str) -> None:
+    """ValueError (a startup error) unless ``type_name`` is installed and has a definition to record."""
+    try:
+        message_class(type_name)
+        message_definition(type_name)
+    except RecordingError as e:
+        raise ValueError(f"context topic {topic}: {e}") from None
+
+
 class TaskTreeRecorderNode(Node):
     """Subscribes raw to the task-tree (and context) topics; a thread writes the MCAP file."""
 
@@ -87,18 +97,6 @@ class TaskTreeRecorderNode(Node):
         scenario = declare(self, "scenario", "", "Scenario of the session (metadata only)")
         flush_interval = declare(self, "flush_interval", 0.5, "Seconds between chunk flushes", float_range=(0.01, 60.0))
         chunk_size = declare(self, "chunk_size", 64 * 1024, "Chunk size, bytes", int_range=(1024, 64 * 1024 * 1024))
-        path = Path(output or Path(run_dir) / "task_trees.mcap")
-        recorder = McapRecorder(
-            path,
-            {
-                "seed": str(seed),
-                "scenario": scenario,
-                "version": _version(),
-                "started": datetime.now(UTC).isoformat(),
-                "recorder": "foresight_ros task_tree_recorder",
-            },
-            chunk_size=chunk_size,
-        )
         topics: dict[str, tuple[str, QoSProfile]] = {
             TASK_TREE_TOPIC: (EVENT_TYPE, TASK_TREE_QOS),
             PROJECTION_TASK_TREE_TOPIC: (EVENT_TYPE, TASK_TREE_QOS),
@@ -112,6 +110,20 @@ class TaskTreeRecorderNode(Node):
                     topics[topic] = CONTEXT_TOPICS[topic]
                 else:
                     self.get_logger().warning(f"context topic {topic}: unknown type, give it as {topic}:pkg/msg/Type")
+        for topic, (type_name, _) in topics.items():
+            _check_type(topic, type_name)  # a ``*`` topic too: its type is needed only once one appears
+        path = Path(output or Path(run_dir) / "task_trees.mcap")
+        recorder = McapRecorder(
+            path,
+            {
+                "seed": str(seed),
+                "scenario": scenario,
+                "version": _version(),
+                "started": datetime.now(UTC).isoformat(),
+                "recorder": "foresight_ros task_tree_recorder",
+            },
+            chunk_size=chunk_size,
+        )
         wildcards = [t for t in topics if "*" in t]
         # ``*`` stands for one name (``/projection/*/scene``: every worker's scene).
         self._patterns = {re.compile(re.escape(t).replace(r"\*", "[^/]+")): v for t, v in topics.items() if "*" in t}

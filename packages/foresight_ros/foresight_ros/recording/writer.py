@@ -25,6 +25,7 @@ from typing import IO
 from mcap.writer import CompressionType, Writer
 from rclpy.qos import QoSProfile
 
+from .records import RecordingError
 from .schema import SCHEMA_ENCODING, message_definition, qos_profiles_yaml, type_hash
 
 __all__ = ["METADATA_NAME", "McapRecorder", "QueuedRecorder"]
@@ -114,7 +115,8 @@ class QueuedRecorder:
         recorder: the file, its topics registered (:meth:`McapRecorder.add_topic`).
         flush_interval: seconds between chunk flushes (what a kill -9 may lose at most).
         on_error: called once from the writer thread when writing fails (a full disk, a closed
-            file); the thread then stops writing, the process stays up.
+            file, a topic whose type has no definition); the thread then stops writing and later
+            messages are dropped (still counted in :attr:`received`), the process stays up.
     """
 
     def __init__(
@@ -139,8 +141,9 @@ class QueuedRecorder:
 
     def put(self, topic: str, data: bytes, log_time_ns: int | None = None) -> None:
         """Queue CDR bytes received on ``topic`` (default log time: now); safe from any thread."""
-        self._queue.put((topic, data, time.time_ns() if log_time_ns is None else log_time_ns))
         self.received += 1
+        if self.error is None:  # after a write error nobody drains the queue
+            self._queue.put((topic, data, time.time_ns() if log_time_ns is None else log_time_ns))
 
     def _write_loop(self) -> None:
         last_flush = time.monotonic()
@@ -165,7 +168,8 @@ class QueuedRecorder:
                     pending = 0
                 if time.monotonic() - last_flush >= self._flush_interval:
                     last_flush = time.monotonic()
-        except (OSError, ValueError) as e:  # a full disk or a closed file: say so, keep the process up
+        # A full disk, a closed file, a type without definition: say so, keep the process up.
+        except (OSError, ValueError, RecordingError) as e:
             self.error = e
             if self._on_error is not None:
                 self._on_error(e)
