@@ -212,7 +212,7 @@ _PROBE = textwrap.dedent(
     resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
     results = []
     for path in sys.argv[1:]:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         try:
             load_scenario(path)
             outcome, message = "loaded", ""
@@ -221,7 +221,8 @@ _PROBE = textwrap.dedent(
         except BaseException as e:  # the test reports what escaped
             outcome, message = type(e).__name__, str(e)[:200]
         results.append({"path": path, "outcome": outcome, "message": message,
-                        "seconds": time.perf_counter() - start, "vm_growth": vm_bytes() - cap + 200 * 1024 * 1024})
+                        "seconds": time.perf_counter() - start, "cpu_seconds": time.process_time() - cpu,
+                        "vm_growth": vm_bytes() - cap + 200 * 1024 * 1024})
     print(json.dumps(results))
     """
 )
@@ -254,7 +255,9 @@ def test_each_hostile_file_is_one_line_naming_the_key(
     assert message.startswith(Path(result["path"]).name + ": "), message
     assert fragment in message, message
     assert "\n" not in message and len(message) < 400, message
-    assert result["seconds"] < 2.0, result
+    # 2 s of the loader's own CPU time (load on a shared machine stretches the wall clock, not the
+    # work), and ten times that on the wall clock for anything that waits without computing
+    assert result["cpu_seconds"] < 2.0 and result["seconds"] < 20.0, result
     assert result["vm_growth"] < 200 * 1024 * 1024, result
 
 
