@@ -14,12 +14,17 @@ from dataclasses import dataclass, field
 
 __all__ = [
     "DEFAULT_VIEWER_PORT",
+    "EXECUTIVE_REQUEST_TIMEOUT",
     "LAUNCH_ARGUMENTS",
+    "LONGEST_MOTION",
+    "MIN_REAL_TIME_FACTOR",
+    "PERCEPTION_REQUEST_TIMEOUT",
     "LaunchArgument",
     "NodeLaunch",
     "ParameterValue",
     "SystemOptions",
     "options_from_launch",
+    "paced_timeout",
     "parameter_text",
     "ros_args",
     "system_nodes",
@@ -28,6 +33,27 @@ __all__ = [
 ParameterValue = bool | int | float | str | Sequence[str]
 DEFAULT_VIEWER_PORT = 8765
 """The Foxglove WebSocket port the viewer serves by default (the Foxglove app's default too)."""
+EXECUTIVE_REQUEST_TIMEOUT = 10.0
+"""s the executive lets a backend take to answer (its ``request_timeout`` default, config/foresight.yaml)."""
+PERCEPTION_REQUEST_TIMEOUT = 5.0
+"""s perception_stub lets the ground truth take (its ``request_timeout`` default)."""
+LONGEST_MOTION = 60.0
+"""Robot time (s) the longest single motion or observation takes, with a margin: a full torso
+stroke is 24 s, a ground-truth observation at most pr2_motion's ``MAX_OBSERVATION``, 60 s."""
+MIN_REAL_TIME_FACTOR = 0.125
+"""The slowest pace the table starts: at it the paced timeouts stay within the nodes' 600 s limit."""
+
+
+def paced_timeout(timeout: float, real_time_factor: float | None) -> float | None:
+    """``timeout`` plus the wall time of the longest motion at pr2_motion's pace; None unpaced (the node's default).
+
+    pr2_motion answers a motion only after its robot time has passed at ``real_time_factor``
+    (a torso move of 11.5 s, at 0.5, after 23 s), so the executive's and perception's waits for an
+    answer get :data:`LONGEST_MOTION` / ``real_time_factor`` more than their defaults.
+    """
+    if not real_time_factor:
+        return None
+    return timeout + LONGEST_MOTION / real_time_factor
 
 
 @dataclass(frozen=True)
@@ -58,6 +84,9 @@ class SystemOptions:
     def __post_init__(self) -> None:
         if self.workers < 0:
             raise ValueError(f"workers must be >= 0, not {self.workers}")
+        rtf = self.real_time_factor
+        if rtf is not None and rtf != 0.0 and not MIN_REAL_TIME_FACTOR <= rtf <= 100.0:
+            raise ValueError(f"real_time_factor must be 0 or {MIN_REAL_TIME_FACTOR}..100, not {rtf}")
         if self.viewer_port is not None and not 0 <= self.viewer_port <= 65535:
             raise ValueError(f"viewer port must be 0..65535, not {self.viewer_port}")
 
@@ -97,6 +126,7 @@ def system_nodes(options: SystemOptions) -> list[NodeLaunch]:
     nodes.append(NodeLaunch("pr2_motion", "pr2_motion", motion))  # publishes /clock: never follows it
     perception: dict[str, ParameterValue] = {"scenario": o.scenario, "seed": o.seed + 1}
     _set(perception, "reality", o.reality)
+    _set(perception, "request_timeout", paced_timeout(PERCEPTION_REQUEST_TIMEOUT, o.real_time_factor))
     nodes.append(NodeLaunch("perception_stub", "perception_stub", {**perception, **sim}))
     workers = [f"w{i}" for i in range(o.workers)]
     for worker in workers:
@@ -111,6 +141,7 @@ def system_nodes(options: SystemOptions) -> list[NodeLaunch]:
         "projection_workers": workers,
     }
     _set(executive, "candidate_order", o.candidate_order)
+    _set(executive, "request_timeout", paced_timeout(EXECUTIVE_REQUEST_TIMEOUT, o.real_time_factor))
     _set(executive, "recording", o.recording)
     _set(executive, "belief_scene", o.scenes)
     nodes.append(NodeLaunch("executive", "executive", {**executive, **sim}))
@@ -160,7 +191,11 @@ LAUNCH_ARGUMENTS: tuple[LaunchArgument, ...] = (
     LaunchArgument("layout_seed", "", "A random layout of the scenario's objects; empty = its own layout"),
     LaunchArgument("candidate_order", "", "sampled | fixed; empty = the executive's default"),
     LaunchArgument("reach_margin", "", "Reach margin of the projection worlds, m; empty = theirs"),
-    LaunchArgument("real_time_factor", "", "pr2_motion's pace: 0 = as fast as possible, 1 = the robot's own"),
+    LaunchArgument(
+        "real_time_factor",
+        "",
+        "pr2_motion's pace: 0 = as fast as possible, 1 = the robot's own (the request timeouts grow by 60 s / it)",
+    ),
     LaunchArgument("scenes", "", "Scene topics on or off (true/false); empty = the nodes' default (on)"),
     LaunchArgument("use_sim_time", "true", "Follow the robot's /clock (task-tree times in robot time)"),
 )

@@ -13,9 +13,12 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 from foresight_ros.cli.demo import start_system
 from foresight_ros.system_nodes import (
+    EXECUTIVE_REQUEST_TIMEOUT,
     LAUNCH_ARGUMENTS,
+    PERCEPTION_REQUEST_TIMEOUT,
     NodeLaunch,
     SystemOptions,
     options_from_launch,
@@ -25,6 +28,7 @@ from foresight_ros.system_nodes import (
 )
 
 LAUNCH_FILE = Path(__file__).resolve().parents[1] / "launch" / "foresight.launch.py"
+CONFIG_FILE = Path(__file__).resolve().parents[1] / "config" / "foresight.yaml"
 
 
 class _Recorded:
@@ -190,8 +194,39 @@ def test_parameter_text() -> None:
         ({"reach_margin": "far"}, "reach_margin: expected a number"),
         ({"viewer": "true", "viewer_port": "70000"}, "viewer port must be 0..65535"),
         ({"worker": "2"}, "unknown launch arguments: worker"),
+        ({"real_time_factor": "0.01"}, "real_time_factor must be 0 or 0.125..100"),
+        ({"real_time_factor": "-1"}, "real_time_factor must be 0 or 0.125..100"),
     ],
 )
 def test_bad_launch_arguments_are_refused(values: dict[str, str], message: str) -> None:
     with pytest.raises(ValueError, match=message):
         options_from_launch(values)
+
+
+def _parameters(options: SystemOptions) -> dict[str, dict[str, object]]:
+    return {n.name: dict(n.parameters) for n in system_nodes(options)}
+
+
+@pytest.mark.parametrize(("factor", "executive", "perception"), [(1.0, 70.0, 65.0), (0.5, 130.0, 125.0)])
+def test_a_paced_robot_gets_timeouts_that_cover_its_longest_motion(
+    factor: float, executive: float, perception: float
+) -> None:
+    """At real_time_factor > 0 pr2_motion answers a motion after its robot time (a torso move:
+    11.5 s); the executive's 10 s default gave up on it. Each wait grows by 60 s / factor."""
+    nodes = _parameters(options_from_launch({"real_time_factor": str(factor)}))
+    assert nodes["pr2_motion"]["real_time_factor"] == factor
+    assert nodes["executive"]["request_timeout"] == executive
+    assert nodes["perception_stub"]["request_timeout"] == perception
+    assert executive > 11.5 / factor
+
+
+@pytest.mark.parametrize("factor", [None, 0.0])
+def test_an_unpaced_robot_keeps_the_nodes_default_timeouts(factor: float | None) -> None:
+    nodes = _parameters(SystemOptions(real_time_factor=factor))
+    assert "request_timeout" not in nodes["executive"] and "request_timeout" not in nodes["perception_stub"]
+
+
+def test_the_base_timeouts_are_the_nodes_defaults() -> None:
+    config = yaml.safe_load(CONFIG_FILE.read_text())
+    assert config["executive"]["ros__parameters"]["request_timeout"] == EXECUTIVE_REQUEST_TIMEOUT
+    assert config["perception_stub"]["ros__parameters"]["request_timeout"] == PERCEPTION_REQUEST_TIMEOUT

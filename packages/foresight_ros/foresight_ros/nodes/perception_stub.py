@@ -92,7 +92,7 @@ class PerceptionStubNode(Node):
         seed = declare(self, "seed", 0, "Seed of the perception noise", int_range=SEED_RANGE)
         self._mode = declare(self, "reality", DEFAULT_REALITY, REALITY_DESCRIPTION)
         timeout = declare(
-            self, "request_timeout", 5.0, "Seconds the stand-in may take for its ground truth", float_range=(0.1, 60.0)
+            self, "request_timeout", 5.0, "Seconds the stand-in may take for its ground truth", float_range=(0.1, 600.0)
         )
         model = reality_model(self._mode)
         self._world_scenario = self._scenario
