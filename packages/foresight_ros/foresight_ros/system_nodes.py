@@ -82,8 +82,8 @@ class SystemOptions:
     """Every node but the clock's source (pr2_motion) follows /clock: one time base."""
 
     def __post_init__(self) -> None:
-        if self.workers < 0:
-            raise ValueError(f"workers must be >= 0, not {self.workers}")
+        if self.workers < 1:  # the executive needs one (projection_runs 0 turns projection off)
+            raise ValueError(f"workers must be at least 1 (projection off: projection_runs 0), not {self.workers}")
         rtf = self.real_time_factor
         if rtf is not None and rtf != 0.0 and not MIN_REAL_TIME_FACTOR <= rtf <= 100.0:
             raise ValueError(f"real_time_factor must be 0 or {MIN_REAL_TIME_FACTOR}..100, not {rtf}")

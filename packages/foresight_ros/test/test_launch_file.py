@@ -107,7 +107,7 @@ class _FakeNodeSet:
         {},
         {"workers": "3", "projection_runs": "2", "seed": "7", "recording": "/tmp/t.mcap"},
         {"viewer": "true", "viewer_port": "9001", "reality": "ideal", "layout_seed": "5", "reach_margin": "0.02"},
-        {"workers": "0", "use_sim_time": "false", "candidate_order": "fixed", "scenario": "/k/kitchen.yaml"},
+        {"workers": "1", "use_sim_time": "false", "candidate_order": "fixed", "scenario": "/k/kitchen.yaml"},
         {"scenes": "false", "workers": "2", "real_time_factor": "1.0"},
     ],
 )
@@ -194,6 +194,7 @@ def test_parameter_text() -> None:
         ({"reach_margin": "far"}, "reach_margin: expected a number"),
         ({"viewer": "true", "viewer_port": "70000"}, "viewer port must be 0..65535"),
         ({"worker": "2"}, "unknown launch arguments: worker"),
+        ({"workers": "0"}, "workers must be at least 1"),
         ({"real_time_factor": "0.01"}, "real_time_factor must be 0 or 0.125..100"),
         ({"real_time_factor": "-1"}, "real_time_factor must be 0 or 0.125..100"),
     ],
@@ -230,3 +231,10 @@ def test_the_base_timeouts_are_the_nodes_defaults() -> None:
     config = yaml.safe_load(CONFIG_FILE.read_text())
     assert config["executive"]["ros__parameters"]["request_timeout"] == EXECUTIVE_REQUEST_TIMEOUT
     assert config["perception_stub"]["ros__parameters"]["request_timeout"] == PERCEPTION_REQUEST_TIMEOUT
+
+
+def test_no_projection_worker_is_refused() -> None:
+    """The executive's projection needs a worker (RosProjection refuses none); projection off is projection_runs 0."""
+    with pytest.raises(ValueError, match="workers must be at least 1"):
+        SystemOptions(workers=0)
+    assert _parameters(SystemOptions(workers=1, projection_runs=0))["executive"]["projection_runs"] == 0
