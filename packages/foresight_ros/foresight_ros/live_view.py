@@ -78,6 +78,8 @@ class ServedTopic:
     channel: foxglove.Channel
     recent: deque[bytes] = field(default_factory=deque)
     messages: int = 0
+    lock: threading.Lock = field(default_factory=threading.Lock)
+    """Held while a message of this topic is kept and goes out: a live one never overtakes a replay."""
 
 
 def subscription_qos(offered: Sequence[QoSProfile]) -> QoSProfile | None:
@@ -172,10 +174,10 @@ class LiveView:
 
     def _forward(self, served: ServedTopic) -> Callable[[bytes], None]:
         def on_message(data: bytes) -> None:
-            with self._lock:
+            with served.lock:  # after a replay under way, never amid it
                 served.recent.append(data)  # a volatile topic's is 0 long
                 served.messages += 1
-            served.channel.log(data, log_time=time.time_ns())
+                served.channel.log(data, log_time=time.time_ns())
 
         return on_message
 
@@ -183,11 +185,11 @@ class LiveView:
         """Send a latched topic's kept messages again (to the channel's subscribers), oldest first."""
         with self._lock:
             served = self._by_channel.get(channel_id)
-            if served is None:
-                return
-            kept = list(served.recent)
-        for data in kept:
-            served.channel.log(data, log_time=time.time_ns())
+        if served is None:
+            return
+        with served.lock:  # a live message waits: a late client's last message is the newest
+            for data in list(served.recent):
+                served.channel.log(data, log_time=time.time_ns())
 
     def close(self) -> None:
         """Stop the server (its clients are disconnected)."""

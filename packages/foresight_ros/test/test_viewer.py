@@ -7,14 +7,15 @@ import os
 import re
 import threading
 import time
-from collections.abc import Iterator
+from collections import deque
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
 import rclpy
 from foresight_interfaces.msg import TaskTreeEvent, TaskTreeSnapshot
 from foresight_ros.channels import TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC
-from foresight_ros.live_view import VIEWED_TOPICS, LiveView, subscription_qos
+from foresight_ros.live_view import VIEWED_TOPICS, LiveView, ServedTopic, subscription_qos
 from foresight_ros.recording import message_definition
 from foresight_ros.task_tree_publisher import SNAPSHOT_QOS, TASK_TREE_QOS, TaskTreePublisher
 from foxglove_client import FoxgloveClient  # tests/, on pytest's pythonpath
@@ -144,6 +145,40 @@ def test_a_late_client_gets_a_latched_topics_whole_history(spun: _Spun) -> None:
             assert [r.markers[0].id for r in received] == [1, 2, 3]
         finally:
             client.close()
+    finally:
+        view.close()
+
+
+class _SlowChannel:
+    """A channel stand-in that records what goes out; while it sends ``b"old-1"`` a live message arrives."""
+
+    def __init__(self) -> None:
+        self.sent: list[bytes] = []
+        self.live: Callable[[], None] = lambda: None
+
+    def log(self, data: bytes, log_time: int) -> None:
+        self.sent.append(data)
+        if data == b"old-1":
+            arrival = threading.Thread(target=self.live)
+            arrival.start()
+            arrival.join(timeout=1.0)  # time enough to overtake the replay, if it may
+
+
+def test_a_live_message_never_overtakes_a_replay(spun: _Spun) -> None:
+    """A message that arrives while a late client's replay goes out follows the replayed ones, so the
+    client's last message of a scene is the newest (before, it went out between them)."""
+    view = LiveView(spun.node("viewer_race"), VIEWED_TOPICS, port=0)
+    try:
+        channel = _SlowChannel()
+        served = ServedTopic("/reality/scene", "visualization_msgs/msg/MarkerArray", True, channel, deque(maxlen=16))  # type: ignore[arg-type]
+        served.recent.extend([b"old-1", b"old-2"])
+        view._by_channel[7] = served  # what _add registers, without a ROS subscription
+        on_message = view._forward(served)
+        channel.live = lambda: on_message(b"new")
+        view.replay(7)
+        _wait(lambda: len(channel.sent) == 3)
+        assert channel.sent == [b"old-1", b"old-2", b"new"]
+        assert list(served.recent) == [b"old-1", b"old-2", b"new"]
     finally:
         view.close()
 
