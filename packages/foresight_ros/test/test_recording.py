@@ -181,6 +181,20 @@ def test_mcap_reader_sees_rosbag2_schemas_encodings_and_qos(scenario: dict[str, 
     assert decoded[0].tree_id == first["tree_id"] and decoded[0].path == first["path"]
 
 
+def test_robot_state_is_recorded_with_the_qos_its_publisher_offers() -> None:
+    """pr2_motion and the executive use ROBOT_STATE_QOS; ``ros2 bag play`` replays what the metadata says."""
+    from foresight_ros.channels import REAL, ROBOT_STATE_QOS
+    from foresight_ros.nodes.task_tree_recorder import CONTEXT_TOPICS
+
+    for name in ("joint_states", "base_pose"):
+        offered = qos_from_yaml(qos_profiles_yaml(CONTEXT_TOPICS[f"{REAL.motion}/{name}"][1]))
+        assert (offered.durability, offered.reliability, offered.depth) == (
+            ROBOT_STATE_QOS.durability,
+            ROBOT_STATE_QOS.reliability,
+            ROBOT_STATE_QOS.depth,
+        ), name
+
+
 def test_rosbags_reads_the_bare_mcap(scenario: dict[str, Any]) -> None:
     from rosbags.highlevel import AnyReader
     from rosbags.interfaces import QosDurability, QosReliability

@@ -15,10 +15,10 @@ from typing import Any
 import pytest
 import rclpy
 from foresight_interfaces.msg import TaskTreeEvent
-from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC, TASK_TREE_TOPIC
+from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC, ROBOT_STATE_QOS, TASK_TREE_TOPIC
 from foresight_ros.conversions import event_to_msg
 from foresight_ros.dds import dds_environment
-from foresight_ros.recording import METADATA_NAME, read_recording
+from foresight_ros.recording import METADATA_NAME, qos_from_yaml, read_recording
 from foresight_ros.task_tree_publisher import TASK_TREE_QOS
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -56,7 +56,7 @@ def publisher_node() -> Iterator[tuple[Node, Any, Any, Any]]:
     node = Node("recorder_test_publisher", context=context)
     real = node.create_publisher(TaskTreeEvent, TASK_TREE_TOPIC, TASK_TREE_QOS)
     projected = node.create_publisher(TaskTreeEvent, PROJECTION_TASK_TREE_TOPIC, TASK_TREE_QOS)
-    joints = node.create_publisher(JointState, "/pr2/joint_states", 100)
+    joints = node.create_publisher(JointState, "/pr2/joint_states", ROBOT_STATE_QOS)  # as pr2_motion
     try:
         yield node, real, projected, joints
     finally:
@@ -139,6 +139,8 @@ def test_sigint_gives_a_complete_file_with_every_event(
         assert rec.tree(f"{tree_id}#4") != tree  # other id, otherwise equal
         assert rec.gaps(f"{tree_id}#4") == []
     assert rec.topics["/pr2/joint_states"].messages == 1
+    offered = qos_from_yaml(rec.topics["/pr2/joint_states"].metadata["offered_qos_profiles"])
+    assert offered.durability == ROBOT_STATE_QOS.durability and offered.depth == ROBOT_STATE_QOS.depth
     assert rec.metadata[METADATA_NAME]["seed"] == "11"
     assert rec.metadata[METADATA_NAME]["scenario"] == "fake-kitchen"
     from mcap.reader import make_reader

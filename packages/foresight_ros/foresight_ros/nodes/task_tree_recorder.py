@@ -33,6 +33,7 @@ from ..channels import (
     PROJECTION_TASK_TREE_TOPIC,
     REALITY_SCENE_TOPIC,
     ROBOT_DESCRIPTION_TOPIC,
+    ROBOT_STATE_QOS,
     TASK_TREE_TOPIC,
 )
 from ..parameters import declare
@@ -50,8 +51,8 @@ _DISCOVERY_PERIOD = 1.0
 """Seconds between looks for new topics matching a ``*`` pattern."""
 
 CONTEXT_TOPICS: dict[str, tuple[str, QoSProfile]] = {
-    "/pr2/joint_states": ("sensor_msgs/msg/JointState", _SENSOR),
-    "/pr2/base_pose": ("geometry_msgs/msg/PoseStamped", _LATCHED),
+    "/pr2/joint_states": ("sensor_msgs/msg/JointState", ROBOT_STATE_QOS),
+    "/pr2/base_pose": ("geometry_msgs/msg/PoseStamped", ROBOT_STATE_QOS),
     "/reality/ground_truth": ("foresight_interfaces/msg/BeliefState", _LATCHED),
     ROBOT_DESCRIPTION_TOPIC: ("std_msgs/msg/String", _LATCHED),
     REALITY_SCENE_TOPIC: ("visualization_msgs/msg/MarkerArray", _SCENES),
