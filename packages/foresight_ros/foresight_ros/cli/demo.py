@@ -28,6 +28,17 @@ from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
 __all__ = ["main", "results_table", "start_system"]
 
 
+def _port(text: str) -> int:
+    """A viewer port the demo can print: 1..65535 (port 0, any free one, is the viewer node's own option)."""
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
+    if not 1 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"port must be 1..65535, not {port}")
+    return port
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="demo", description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="breakfast", help="scenario name or YAML file")
@@ -71,7 +82,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--view",
         nargs="?",
-        type=int,
+        type=_port,
         const=DEFAULT_VIEWER_PORT,
         default=None,
         metavar="PORT",
@@ -155,7 +166,12 @@ def results_table(rows: Sequence[ObjectRow], execution_time: float) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point."""
-    args = _parser().parse_args(list(argv) if argv is not None else sys.argv[1:])
+    parser = _parser()
+    args = parser.parse_args(list(argv) if argv is not None else sys.argv[1:])
+    try:  # what the node table refuses, refused before any node starts
+        SystemOptions(workers=args.workers, real_time_factor=args.real_time_factor, viewer_port=args.view)
+    except ValueError as error:
+        parser.error(str(error))
     root = Path(os.environ.get("FORESIGHT_ROOT", "."))
     run_dir = args.run_dir or root / "runs" / datetime.now().strftime("%Y%m%d-%H%M%S")
     nodes = NodeSet(run_dir / "logs")
@@ -207,15 +223,15 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"demo: {error}" + (f" (nodes that died: {dead}; see {nodes.log_dir})" if dead else ""), file=sys.stderr
             )
             return 2
-        if args.view is not None and sys.stdin.isatty():
-            input(f"demo: {result.message}; the live view stays up until you press Enter ")
-    rows = [object_row_from_msg(r) for r in result.objects]
-    print()
-    print(results_table(rows, result.execution_time))
-    print()
-    print(f"{result.message}; wall time {time.monotonic() - started:.1f} s; logs in {nodes.log_dir}")
-    print(f"task trees: {result.recording} (task_tree projections {result.recording} --object milk)")
-    (run_dir / "results.json").write_text(json.dumps([r.to_json() for r in rows], indent=2) + "\n")
+        rows = [object_row_from_msg(r) for r in result.objects]
+        print()
+        print(results_table(rows, result.execution_time))
+        print()
+        print(f"{result.message}; wall time {time.monotonic() - started:.1f} s; logs in {nodes.log_dir}")
+        print(f"task trees: {result.recording} (task_tree projections {result.recording} --object milk)", flush=True)
+        (run_dir / "results.json").write_text(json.dumps([r.to_json() for r in rows], indent=2) + "\n")
+        if args.view is not None and sys.stdin.isatty():  # the results are out: now look at the view
+            input("demo: the live view stays up until you press Enter ")
     return 0 if result.success else 1
 
 

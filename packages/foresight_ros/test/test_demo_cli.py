@@ -1,0 +1,85 @@
+"""``demo``'s command line: what it refuses up front and when it prints the results (no nodes started)."""
+
+from __future__ import annotations
+
+import builtins
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import pytest
+from foresight_interfaces.action import SetTable
+from foresight_interfaces.msg import ObjectResult
+from foresight_ros.cli import demo
+from foresight_ros.system_nodes import NodeLaunch
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--view", "0"], "port must be 1..65535, not 0"),
+        (["--view", "70000"], "port must be 1..65535"),
+        (["--workers", "0"], "workers must be at least 1"),
+        (["--real-time-factor", "0.01"], "real_time_factor must be 0 or 0.125..100"),
+    ],
+)
+def test_the_demo_refuses_what_it_cannot_run(
+    argv: list[str], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        demo.main([*argv, "--run-dir", str(tmp_path)])
+    assert exit_.value.code == 2
+    assert message in capsys.readouterr().err
+    assert not list(tmp_path.iterdir()), "nothing started"
+
+
+class _Nodes:
+    """A NodeSet stand-in: records the nodes, starts none."""
+
+    def __init__(self, log_dir: Path) -> None:
+        self.log_dir = log_dir
+        self.started: list[NodeLaunch] = []
+
+    def launch(self, node: NodeLaunch) -> None:
+        self.started.append(node)
+
+    def dead(self) -> list[Any]:
+        return []
+
+    @contextmanager
+    def running(self) -> Iterator[_Nodes]:
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        yield self
+
+
+def test_with_the_view_the_results_come_before_the_wait_for_enter(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The nodes stay up after the results: the table is printed while the view still runs."""
+    started: list[_Nodes] = []
+
+    def nodes(log_dir: Path) -> _Nodes:
+        started.append(_Nodes(log_dir))
+        return started[-1]
+
+    @contextmanager
+    def spinning_node(_name: str) -> Iterator[None]:
+        yield None
+
+    milk = ObjectResult(object_type="milk", success=True, arm="left", grasp="top")
+    result = SetTable.Result(success=True, message="table set", objects=[milk], execution_time=76.9, recording="t.mcap")
+    monkeypatch.setattr(demo, "NodeSet", nodes)
+    monkeypatch.setattr(demo, "spinning_node", spinning_node)
+    monkeypatch.setattr(demo, "send_goal", lambda *_a, **_k: result)
+    monkeypatch.setattr(demo.sys.stdin, "isatty", lambda: True)
+    before_enter: list[str] = []
+    monkeypatch.setattr(builtins, "input", lambda prompt="": before_enter.append(capsys.readouterr().out + prompt))
+
+    assert demo.main(["--view", "9001", "--workers", "1", "--run-dir", str(tmp_path)]) == 0
+    (out,) = before_enter
+    assert "| milk | yes | 0 | left | top |" in out and "| **total** | 1 of 1 |" in out
+    assert out.index("| milk |") < out.index("stays up until you press Enter")
+    assert "live view on ws://127.0.0.1:9001" in out
+    assert (tmp_path / "results.json").exists()
+    assert [n.name for n in started[0].started][-1] == "viewer"
