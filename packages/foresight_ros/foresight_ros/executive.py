@@ -312,7 +312,8 @@ class Executive:
         samples = self._config.belief_samples if request.belief_samples is None else request.belief_samples
         # At most K x M runs per projection (fewer when nominal runs fail; more with re-projections).
         progress = TransportProgress(runs * samples, feedback)
-        self._robot.wait_for_state()  # a goal right after start-up must not plan from a default pose
+        # a goal right after start-up must not plan from a default pose
+        self._robot.wait_for_state(self._config.request_timeout)
         remove = tree.add_listener(progress.on_real_event)
         robot_time = self._real.robot_time
         ctx = PlanContext(

@@ -28,13 +28,10 @@ from .channels import REAL, ROBOT_STATE_QOS
 from .conversions import pose_from_stamped, stamp_to_seconds
 from .process_module_client import RosProcessModules
 
-__all__ = ["FIRST_STATE_WAIT", "STATE_WAIT", "RobotState"]
+__all__ = ["STATE_WAIT", "RobotState"]
 
 STATE_WAIT = 2.0
 """Seconds to wait for the robot state that follows the last motion before projecting."""
-
-FIRST_STATE_WAIT = 10.0
-"""Seconds a goal waits for the first robot state (discovering ``pr2_motion`` can take seconds)."""
 
 
 class RobotState:
@@ -80,13 +77,14 @@ class RobotState:
             self._pose_heard = True
             self._joints_changed.notify_all()
 
-    def wait_for_state(self) -> None:
-        """Block (at most :data:`FIRST_STATE_WAIT` s) until the robot's pose and joints were heard once."""
+    def wait_for_state(self, timeout: float) -> None:
+        """Block (at most ``timeout`` s, the backends' request timeout: discovering ``pr2_motion`` can
+        take seconds) until the robot's pose and joints were heard at least once."""
         with self._joints_changed:
             heard = lambda: self._pose_heard and self._joints_stamp > -math.inf  # noqa: E731
-            if not self._joints_changed.wait_for(heard, FIRST_STATE_WAIT):
+            if not self._joints_changed.wait_for(heard, timeout):
                 self._node.get_logger().warn(
-                    f"no robot state on {REAL.motion}/base_pose and joint_states within {FIRST_STATE_WAIT:.0f} s;"
+                    f"no robot state on {REAL.motion}/base_pose and joint_states within {timeout:g} s;"
                     " planning from the belief as it is"
                 )
 

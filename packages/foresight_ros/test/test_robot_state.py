@@ -80,7 +80,7 @@ def test_an_executive_started_late_knows_the_robot_pose(pr2_motion: NodeSet) -> 
         late = _Spun("late_executive")
         belief = BeliefHolder()
         robot = RobotState(late.node, SimpleNamespace(state_stamp=0.0), belief, lambda: NO_COVARIANCE)  # type: ignore[arg-type]
-        robot.wait_for_state()  # the first state, bounded; without latching it never comes without a motion
+        robot.wait_for_state(10.0)  # the first state, bounded; without latching it never comes without a motion
         assert belief.state.robot_pose.distance_to(published) < 1e-9
         assert robot.with_robot_state(belief.state).joint_positions, "no joint state was heard"
     finally:
