@@ -51,6 +51,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.configuration import set_hypothesis_home_dir
 from rclpy.serialization import serialize_message
+from std_msgs.msg import String
 
 set_hypothesis_home_dir(Path(tempfile.gettempdir()) / "foresight-hypothesis")  # not .hypothesis/ in the checkout
 
@@ -180,6 +181,8 @@ def _flipped_zstd() -> bytes:
 
 
 ESC = "\x1b]0;owned\x07\x1b[2J\x1b[31m"
+MARKERS = "visualization_msgs/msg/MarkerArray"
+STRING_CDR = bytes(serialize_message(String(data="x" * 50)))
 CHAIN_5000 = [("n0", "")] + [(f"n{i}", f"n{i - 1}") for i in range(1, 5000)]
 CHAIN_900 = [("n0", "")] + [(f"n{i}", f"n{i - 1}") for i in range(1, 900)]
 
@@ -408,6 +411,44 @@ def test_odd_but_valid_recordings_are_shown_safely(
         assert result["vm_growth"] < 200 * 2**20, where
     listed = results[0]["stdout"] + results[1]["stdout"]
     assert all(f in listed for f in fragments), (case, listed[-1500:])
+
+
+def _scene_file(topic: str, type_name: str, data: bytes, tree_id: str = "real/1") -> bytes:
+    """One event of ``tree_id`` and, before it, one message of ``type_name`` on the scene topic ``topic``."""
+    scene_schema = schema(2, type_name, message_definition(type_name).encode())
+    scene_channel = rec(0x04, struct.pack("<HH", 1, 2) + _s(topic) + _s("cdr") + _map({}))
+    records = schema() + channel() + scene_schema + scene_channel
+    return MAGIC + header() + chunk(records + message(data, 1, log_time=1) + message(event(tree_id=tree_id))) + footer()
+
+
+@pytest.mark.parametrize(
+    ("topic", "type_name", "data", "tree_id", "fragment"),
+    [
+        ("/reality/scene", MARKERS, b"\x00\x01\x00\x00" + b"\xff" * 40, "real/1", "not a MarkerArray"),
+        ("/reality/scene", MARKERS, b"\x00\x01\x00\x00\x05\x00\x00\x00", "real/1", "not a MarkerArray"),
+        ("/projection/w0/scene", MARKERS, b"\x00\x01\x00\x00" + b"\xff" * 40, "projection/1-1/0", "not a MarkerArray"),
+        ("/reality/scene", "std_msgs/msg/String", STRING_CDR, "real/1", "no /reality/scene recorded before"),
+        ("/projection/w0/scene", "std_msgs/msg/String", STRING_CDR, "projection/1-1/0", "no ghost scene of tree"),
+        ("/reality/scene_debug", MARKERS, b"\x00\x01\x00\x00" + b"\xff" * 40, "real/1", "no /reality/scene recorded"),
+    ],
+    ids=["garbage CDR", "truncated CDR", "garbage ghosts", "String scene", "String ghosts", "other topic"],
+)
+def test_render_of_a_corrupt_or_mistyped_scene_is_one_line_and_exit_1(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    topic: str,
+    type_name: str,
+    data: bytes,
+    tree_id: str,
+    fragment: str,
+) -> None:
+    """``task_tree render`` reads only MarkerArray channels as scenes; one that does not deserialize is an error."""
+    path = tmp_path / "scene.mcap"
+    path.write_bytes(_scene_file(topic, type_name, data, tree_id))
+    assert main(["task_tree", "render", str(path), "--tree", tree_id, "-o", str(tmp_path / "x.png")]) == 1
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"task_tree: {path}: ") and fragment in lines[0], lines
+    assert not (tmp_path / "x.png").exists()
 
 
 def test_the_installed_cli_under_a_memory_cap(tmp_path: Path) -> None:
