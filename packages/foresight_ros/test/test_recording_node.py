@@ -38,15 +38,23 @@ def _sibling(name: str) -> ModuleType:
 _run_scenario = _sibling("test_recording")._run_scenario
 ROOT = Path(os.environ.get("FORESIGHT_ROOT", Path(__file__).resolve().parents[3]))
 RECORDER = ROOT / "install/foresight_ros/lib/foresight_ros/task_tree_recorder"
-DOMAIN = str(1 + os.getpid() % 40)  # ≤ 101: higher IDs map DDS ports into the ephemeral range
+# ≤ 101: higher IDs map DDS ports into the ephemeral range.
+DOMAIN = os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or str(1 + os.getpid() % 40)
+_STARTED: list[subprocess.Popen[bytes]] = []
 
 
 @pytest.fixture()
-def env() -> dict[str, str]:
+def env() -> Iterator[dict[str, str]]:
+    """The recorder's environment; a recorder a failed test left running is killed afterwards."""
     if not RECORDER.exists():
         pytest.skip(f"{RECORDER} not built (run scripts/setup)")
     os.environ["ROS_DOMAIN_ID"] = DOMAIN
-    return dds_environment(os.environ)
+    yield dds_environment(os.environ)
+    while _STARTED:
+        proc = _STARTED.pop()
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
 
 
 @pytest.fixture()
@@ -67,7 +75,9 @@ def publisher_node() -> Iterator[tuple[Node, Any, Any, Any]]:
 def _start(env: dict[str, str], path: Path, *extra: str) -> subprocess.Popen[bytes]:
     args = [str(RECORDER), "--ros-args", "-p", f"output:={path}", "-p", "seed:=11", "-p", "scenario:=fake-kitchen"]
     args += [a for e in extra for a in ("-p", e)]
-    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    proc = subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    _STARTED.append(proc)
+    return proc
 
 
 def _wait_matched(node: Node, publishers: list[Any], proc: subprocess.Popen[bytes], timeout: float = 20.0) -> None:
