@@ -24,6 +24,7 @@ from foresight_ros.cli import task_tree
 from foresight_ros.recording import read_recording
 from foresight_world import pr2
 from system import running_system, wait_until
+from visualization_msgs.msg import MarkerArray
 
 pytestmark = pytest.mark.system
 
@@ -46,8 +47,15 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Path, o
         # The task-tree topics are volatile: a goal sent before the recorder matched the executive loses
         # the tree's first events (the demo has the same race; the recorder needs a moment after start).
         assert wait_until(lambda: client.node.count_subscribers("/executive/task_tree") >= 1, 30.0)
+        ghosts: list[MarkerArray] = []
+        for worker in ("w0", "w1"):
+            client.node.create_subscription(MarkerArray, projection_scene_topic(worker), ghosts.append, 64)
         time.sleep(2.0)
         result = client.transport(object_type="milk", target_location="table")
+        # A worker sends its ghosts once it is idle (ProjectionScene.IDLE): the last projection's may
+        # still be on their way when the goal ends; stopping the nodes then would lose them.
+        assert wait_until(lambda: len(ghosts) >= len(result.projection), 30.0), (len(ghosts), len(result.projection))
+        time.sleep(1.0)  # and the recorder has written what this node has seen
     # The nodes are stopped: the recorder has finished the file.
     yield path, result
 
