@@ -13,7 +13,7 @@ from rclpy.action import ActionClient
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-__all__ = ["GoalRejected", "GoalTimeout", "send_goal", "spinning_node"]
+__all__ = ["GoalRejected", "GoalTimeout", "LockedActionClient", "send_goal", "spinning_node"]
 
 _ANSWER_WAIT = 10.0
 """Seconds to wait for a goal response before sending the goal again. Long enough that a slow
@@ -29,6 +29,42 @@ class GoalRejected(RuntimeError):
 
 class GoalTimeout(TimeoutError):
     """No server, no answer or no result in time."""
+
+
+class LockedActionClient(ActionClient):  # type: ignore[misc]
+    """An ``ActionClient`` whose requests cannot lose their answers to the executor thread.
+
+    rclpy 7.1.6 (Jazzy's newest) sends a goal, cancel or result request and only then records its
+    sequence number. When the executor thread takes the answer in between, the answer is dropped
+    ("Ignoring unexpected goal response") and the future never completes: ros2/rclpy#1123, fixed
+    upstream by the same lock (ros2/rclpy#1308) but not in this release. Seen here as a goal that
+    ran, sent feedback and never reported its acceptance, on a loaded machine.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self._requests_lock = threading.RLock()
+        super().__init__(*args, **kwargs)
+
+    def send_goal_async(self, *args: Any, **kwargs: Any) -> Any:
+        with self._requests_lock:
+            return super().send_goal_async(*args, **kwargs)
+
+    def _cancel_goal_async(self, goal_handle: Any) -> Any:
+        with self._requests_lock:
+            return super()._cancel_goal_async(goal_handle)
+
+    def _get_result_async(self, goal_handle: Any) -> Any:
+        with self._requests_lock:
+            return super()._get_result_async(goal_handle)
+
+    async def execute(self, taken_data: dict[str, Any]) -> None:
+        answers = {k: v for k, v in taken_data.items() if k in ("goal", "cancel", "result")}
+        if answers:
+            with self._requests_lock:  # the answers' bookkeeping awaits nothing: no await under the lock
+                await super().execute(answers)
+        rest = {k: v for k, v in taken_data.items() if k not in answers}
+        if rest:
+            await super().execute(rest)
 
 
 @contextmanager
@@ -87,11 +123,11 @@ def send_goal(
     return result_future.result().result
 
 
-_CLIENTS: dict[tuple[int, str], ActionClient] = {}
+_CLIENTS: dict[tuple[int, str], LockedActionClient] = {}
 _CLIENTS_LOCK = threading.Lock()
 
 
-def _client(node: Node, action_type: Any, name: str) -> tuple[ActionClient, bool]:
+def _client(node: Node, action_type: Any, name: str) -> tuple[LockedActionClient, bool]:
     """One action client per node and action, kept for the node's life; True if just created.
 
     Destroying a client while the node's executor spins in another thread can make that
@@ -101,11 +137,11 @@ def _client(node: Node, action_type: Any, name: str) -> tuple[ActionClient, bool
         key = (id(node), name)
         fresh = key not in _CLIENTS
         if fresh:
-            _CLIENTS[key] = ActionClient(node, action_type, name)
+            _CLIENTS[key] = LockedActionClient(node, action_type, name)
         return _CLIENTS[key], fresh
 
 
-def _send(client: ActionClient, goal: Any, feedback: Callable[[Any], None] | None, timeout: float) -> Any:
+def _send(client: LockedActionClient, goal: Any, feedback: Callable[[Any], None] | None, timeout: float) -> Any:
     """Send the goal; resend when no answer comes.
 
     ``wait_for_server`` only says the client sees the server; the server may not see the
