@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 from foresight_ros.dds import dds_environment
+from spun import TEST_DOMAIN
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -18,8 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="session", autouse=True)
 def private_ros_domain() -> Iterator[str]:
     """Keep DDS on loopback and on a domain of this test run only."""
-    # IDs above 101 put DDS ports into the ephemeral port range (random discovery failures).
-    domain = os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or str(51 + os.getpid() % 50)
+    domain = str(TEST_DOMAIN)
     os.environ["ROS_DOMAIN_ID"] = domain
     dds = dds_environment(os.environ)
     os.environ.clear()

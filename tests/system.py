@@ -10,7 +10,6 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-import rclpy
 from foresight_interfaces.action import SetTable, Transport
 from foresight_interfaces.msg import BeliefState, TaskTreeEvent
 from foresight_interfaces.srv import Detect, Gripper, LookAt, MoveArm, MoveTorso, Navigate
@@ -19,7 +18,6 @@ from foresight_ros.cli.action_client import send_goal
 from foresight_ros.cli.demo import start_system
 from foresight_ros.conversions import event_from_msg
 from foresight_ros.launcher import NodeSet
-from foresight_ros.runtime import YieldingExecutor
 from foresight_ros.task_tree_publisher import TASK_TREE_QOS
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
@@ -27,21 +25,16 @@ from rclpy.qos import qos_profile_system_default
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from service_msgs.msg import ServiceEventInfo
+from spun import SpunContext
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 
-class Client:
+class Client(SpunContext):
     """A test-side node spun in a background thread."""
 
     def __init__(self, name: str = "system_test_client") -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node: Node = rclpy.create_node(name, context=self.context)
-        self.executor = YieldingExecutor(num_threads=4, context=self.context)
-        self.executor.add_node(self.node)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self._thread.start()
+        super().__init__(name, threads=4)
 
     def transport(self, timeout: float = 180.0, **fields: Any) -> Transport.Result:
         """Send one Transport goal and wait for its result."""
@@ -50,11 +43,6 @@ class Client:
     def set_table(self, timeout: float = 600.0, **fields: Any) -> SetTable.Result:
         """Send one SetTable goal and wait for its result."""
         return send_goal(self.node, SetTable, "/executive/set_table", SetTable.Goal(**fields), timeout=timeout)
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 REAL_SERVICES = {

@@ -8,41 +8,17 @@ taken, then lets the client record the request.
 
 from __future__ import annotations
 
-import os
 import threading
 from collections.abc import Iterator
 from typing import Any
 
 import pytest
-import rclpy
 from foresight_interfaces.action import Transport
 from foresight_ros.cli.action_client import LockedActionClient
 from rclpy.action import ActionClient, ActionServer
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
+from spun import SpunContext
 
-DOMAIN = int(os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or 1 + (os.getpid() + 17) % 40)
 ACTION = "/action_client_test/transport"
-
-
-class _Spun:
-    """A node of its own context, spun in a thread."""
-
-    def __init__(self, name: str) -> None:
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN)
-        self.node = Node(name, context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self._thread.start()
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self._thread.join(5.0)
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 class _AnswerFirst:
@@ -70,7 +46,7 @@ class _AnswerFirst:
 
 @pytest.fixture(scope="module")
 def server() -> Iterator[None]:
-    spun = _Spun("action_client_test_server")
+    spun = SpunContext("action_client_test_server")
 
     def execute(handle: Any) -> Transport.Result:
         handle.succeed()
@@ -85,7 +61,7 @@ def server() -> Iterator[None]:
 
 def _goal_answered(client_type: type[ActionClient]) -> bool:
     """Send one goal through ``client_type`` with the race window forced open; True if it is answered."""
-    spun = _Spun("action_client_test_client")
+    spun = SpunContext("action_client_test_client")
     try:
         client = client_type(spun.node, Transport, ACTION)
         assert client.wait_for_server(timeout_sec=60.0), "no test action server"

@@ -4,14 +4,12 @@ from __future__ import annotations
 
 import math
 import os
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
-import rclpy
 from foresight.geometry import Pose
 from foresight_interfaces.srv import Detect, GroundTruth, LookAt, Navigate, Reset
 from foresight_ros.conversions import (
@@ -25,41 +23,21 @@ from foresight_ros.conversions import (
 from foresight_ros.dds import dds_environment
 from foresight_ros.launcher import NodeSet, executable
 from foresight_ros.nodes.pr2_motion import LATCHED
-from foresight_ros.runtime import YieldingExecutor
 from foresight_world.scenario import load_scenario
 from geometry_msgs.msg import PoseStamped
-from rclpy.context import Context
-from rclpy.node import Node
+from spun import TEST_DOMAIN, SpunContext
 
-DOMAIN = os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or str(41 + os.getpid() % 40)  # ≤ 101, see DESIGN §4
 PICK_BASE = Pose.from_xy_yaw(1.05, 2.99, math.pi / 2)  # faces the breakfast counter
 SCENARIO = load_scenario("breakfast")
-CALL_TIMEOUT = 30.0  # s; a reset with a random layout builds it (about 3 s here)
 
 
-class _Client:
-    """A test-side node spun in a background thread; every call is bounded by a deadline."""
+class _Client(SpunContext):
+    """A test-side node that hears the base pose; every call is bounded by a deadline."""
 
     def __init__(self) -> None:
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=int(DOMAIN))
-        self.node = Node("reality_reset_test", context=self.context)
-        self.executor = YieldingExecutor(num_threads=2, context=self.context)
-        self.executor.add_node(self.node)
-        self._clients: dict[str, Any] = {}
+        super().__init__("reality_reset_test")
         self.base_poses: list[PoseStamped] = []
         self.node.create_subscription(PoseStamped, "/pr2/base_pose", self.base_poses.append, LATCHED)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self._thread.start()
-
-    def call(self, srv_type: Any, name: str, request: Any, timeout: float = CALL_TIMEOUT) -> Any:
-        client = self._clients.get(name) or self._clients.setdefault(name, self.node.create_client(srv_type, name))
-        assert client.wait_for_service(timeout_sec=timeout), f"{name} never came up"
-        done = threading.Event()
-        future = client.call_async(request)
-        future.add_done_callback(lambda _: done.set())
-        assert done.wait(timeout), f"{name} did not answer within {timeout} s"
-        return future.result()
 
     def truth(self) -> GroundTruth.Response:
         return self.call(GroundTruth, "/reality/get_ground_truth", GroundTruth.Request())
@@ -72,11 +50,6 @@ class _Client:
         assert response.outcome.success, response.outcome.message
         return response
 
-    def close(self) -> None:
-        self.executor.shutdown(timeout_sec=2.0)
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
 
 @pytest.fixture()
 def nodes(tmp_path: Path) -> Iterator[NodeSet]:
@@ -85,7 +58,7 @@ def nodes(tmp_path: Path) -> Iterator[NodeSet]:
         executable("pr2_motion")
     except Exception as error:  # not built
         pytest.skip(str(error))
-    env = dds_environment({**os.environ, "ROS_DOMAIN_ID": DOMAIN})
+    env = dds_environment({**os.environ, "ROS_DOMAIN_ID": str(TEST_DOMAIN)})
     node_set = NodeSet(tmp_path / "logs", env)
     with node_set.running():
         yield node_set

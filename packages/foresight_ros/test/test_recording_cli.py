@@ -15,6 +15,7 @@ import pytest
 from foresight_ros.cli.task_tree import main
 from foresight_ros.dds import dds_environment
 from foresight_ros.recording import read_recording
+from spun import TEST_DOMAIN
 
 
 def _sibling(name: str) -> ModuleType:
@@ -102,8 +103,7 @@ def test_errors_and_exit_codes(recorded: dict[str, Any], capsys: pytest.CaptureF
 def test_play_is_seen_by_watch(recorded: dict[str, Any]) -> None:
     if not BIN.exists():
         pytest.skip(f"{BIN} not built")
-    domain = str(1 + (os.getpid() + 7) % 40)  # ≤ 101, see test_recording_node.py
-    env = dds_environment({**os.environ, "ROS_DOMAIN_ID": domain})
+    env = dds_environment({**os.environ, "ROS_DOMAIN_ID": str(TEST_DOMAIN)})
     watch = subprocess.Popen(
         [str(BIN), "watch", "--duration", "5", "--no-parameters", "--period", "0.1"],
         env=env,

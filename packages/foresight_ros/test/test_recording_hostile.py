@@ -33,6 +33,7 @@ from foresight_interfaces.msg import TaskTreeEvent
 from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC, TASK_TREE_TOPIC
 from foresight_ros.cli.task_tree import main
 from foresight_ros.conversions import event_to_msg
+from foresight_ros.dds import dds_environment
 from foresight_ros.recording import (
     EVENT_TYPE,
     MAX_JSON_DEPTH,
@@ -51,6 +52,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.configuration import set_hypothesis_home_dir
 from rclpy.serialization import serialize_message
+from spun import TEST_DOMAIN
 from std_msgs.msg import String
 
 set_hypothesis_home_dir(Path(tempfile.gettempdir()) / "foresight-hypothesis")  # not .hypothesis/ in the checkout
@@ -714,7 +716,7 @@ def _start(node: str, *ros_args: str, timeout: float = 60.0) -> subprocess.Compl
     exe = BIN / node
     if not exe.exists():
         pytest.skip(f"{exe} not built")
-    env = {**os.environ, "ROS_DOMAIN_ID": str(os.environ.get("ROS_DOMAIN_ID", "61"))}
+    env = dds_environment({**os.environ, "ROS_DOMAIN_ID": str(TEST_DOMAIN)})
     return subprocess.run(
         [str(exe), "--ros-args", *ros_args], capture_output=True, text=True, timeout=timeout, check=False, env=env
     )

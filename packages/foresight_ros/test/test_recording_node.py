@@ -24,6 +24,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
+from spun import TEST_DOMAIN
 
 
 def _sibling(name: str) -> ModuleType:
@@ -38,8 +39,7 @@ def _sibling(name: str) -> ModuleType:
 _run_scenario = _sibling("test_recording")._run_scenario
 ROOT = Path(os.environ.get("FORESIGHT_ROOT", Path(__file__).resolve().parents[3]))
 RECORDER = ROOT / "install/foresight_ros/lib/foresight_ros/task_tree_recorder"
-# ≤ 101: higher IDs map DDS ports into the ephemeral range.
-DOMAIN = os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or str(1 + os.getpid() % 40)
+DOMAIN = str(TEST_DOMAIN)
 _STARTED: list[subprocess.Popen[bytes]] = []
 
 

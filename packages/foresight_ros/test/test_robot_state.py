@@ -8,14 +8,12 @@ motion, so on a loaded machine a fresh system's first projection could choose an
 from __future__ import annotations
 
 import os
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
-import rclpy
 from foresight.belief import NO_COVARIANCE
 from foresight.context import BeliefHolder
 from foresight.geometry import Pose
@@ -24,12 +22,8 @@ from foresight_ros.conversions import pose_from_stamped
 from foresight_ros.dds import dds_environment
 from foresight_ros.launcher import NodeSet, executable
 from foresight_ros.robot_state import RobotState
-from foresight_ros.runtime import YieldingExecutor
 from geometry_msgs.msg import PoseStamped
-from rclpy.context import Context
-from rclpy.node import Node
-
-DOMAIN = os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or str(41 + os.getpid() % 40)  # ≤ 101, see DESIGN §4
+from spun import TEST_DOMAIN, SpunContext
 
 
 @pytest.fixture()
@@ -39,32 +33,14 @@ def pr2_motion(tmp_path: Path) -> Iterator[NodeSet]:
         executable("pr2_motion")
     except FileNotFoundError as error:
         pytest.fail(str(error))
-    nodes = NodeSet(tmp_path / "logs", dds_environment({**os.environ, "ROS_DOMAIN_ID": DOMAIN}))
+    nodes = NodeSet(tmp_path / "logs", dds_environment({**os.environ, "ROS_DOMAIN_ID": str(TEST_DOMAIN)}))
     with nodes.running():
         nodes.start("pr2_motion", ros_args=["-p", "scenario:=breakfast", "-p", "layout_seed:=7"])
         yield nodes
 
 
-class _Spun:
-    """A node of its own context, spun in a background thread."""
-
-    def __init__(self, name: str) -> None:
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=int(DOMAIN))
-        self.node = Node(name, context=self.context)
-        self.executor = YieldingExecutor(num_threads=2, context=self.context)
-        self.executor.add_node(self.node)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self._thread.start()
-
-    def close(self) -> None:
-        self.executor.shutdown(timeout_sec=2.0)
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
-
 def test_an_executive_started_late_knows_the_robot_pose(pr2_motion: NodeSet) -> None:
-    watcher = _Spun("robot_state_watcher")
+    watcher = SpunContext("robot_state_watcher")
     late = None
     try:
         poses: list[PoseStamped] = []
@@ -77,7 +53,7 @@ def test_an_executive_started_late_knows_the_robot_pose(pr2_motion: NodeSet) -> 
         published = pose_from_stamped(poses[-1])
         assert published.distance_to(Pose()) > 0.1, "the test needs a start pose away from the default"
 
-        late = _Spun("late_executive")
+        late = SpunContext("late_executive")
         belief = BeliefHolder()
         robot = RobotState(late.node, SimpleNamespace(state_stamp=0.0), belief, lambda: NO_COVARIANCE)  # type: ignore[arg-type]
         robot.wait_for_state(10.0)  # the first state, bounded; without latching it never comes without a motion

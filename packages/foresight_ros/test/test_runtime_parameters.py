@@ -3,62 +3,36 @@
 from __future__ import annotations
 
 import os
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
-import rclpy
 from foresight_interfaces.action import Transport
 from foresight_ros.cli.action_client import send_goal
 from foresight_ros.launcher import NodeSet, executable
 from rcl_interfaces.srv import GetParameters, SetParameters
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.parameter import Parameter, parameter_value_to_python
+from spun import TEST_DOMAIN, SpunContext
 
-DOMAIN = int(os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or 1 + (os.getpid() + 13) % 40)
 
-
-class _Caller:
-    """A client node of its own context, spun in a thread."""
+class _Caller(SpunContext):
+    """A client of the executive's parameter services."""
 
     def __init__(self) -> None:
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN)
-        self.node = Node("param_test_client", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self._thread.start()
-        self.set_client = self.node.create_client(SetParameters, "/executive/set_parameters")
-        self.get_client = self.node.create_client(GetParameters, "/executive/get_parameters")
-
-    def _call(self, client: Any, request: Any) -> Any:
-        assert client.wait_for_service(timeout_sec=60.0), "the executive did not come up"
-        done = threading.Event()
-        future = client.call_async(request)
-        future.add_done_callback(lambda _f: done.set())
-        assert done.wait(20.0), "no answer"
-        return future.result()
+        super().__init__("param_test_client")
 
     def set(self, name: str, value: Any) -> tuple[bool, str]:
         """SetParameters with one parameter: (successful, reason)."""
         request = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
-        (result,) = self._call(self.set_client, request).results
+        (result,) = self.call(SetParameters, "/executive/set_parameters", request, timeout=60.0).results
         return result.successful, result.reason
 
     def get(self, name: str) -> Any:
-        (value,) = self._call(self.get_client, GetParameters.Request(names=[name])).values
+        request = GetParameters.Request(names=[name])
+        (value,) = self.call(GetParameters, "/executive/get_parameters", request, timeout=60.0).values
         return parameter_value_to_python(value)
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 @pytest.fixture()
@@ -68,7 +42,7 @@ def executive(tmp_path: Path) -> Iterator[_Caller]:
         executable("executive")
     except FileNotFoundError as e:
         pytest.skip(str(e))
-    os.environ["ROS_DOMAIN_ID"] = str(DOMAIN)
+    os.environ["ROS_DOMAIN_ID"] = str(TEST_DOMAIN)
     nodes = NodeSet(tmp_path)
     with nodes.running():
         nodes.start("executive", ros_args=["-p", "projection_runs:=4"])

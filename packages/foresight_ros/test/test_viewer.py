@@ -12,52 +12,23 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
-import rclpy
 from foresight_interfaces.msg import TaskTreeEvent, TaskTreeSnapshot
 from foresight_ros.channels import TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC
 from foresight_ros.live_view import VIEWED_TOPICS, LiveView, ServedTopic, subscription_qos
 from foresight_ros.recording import message_definition
 from foresight_ros.task_tree_publisher import SNAPSHOT_QOS, TASK_TREE_QOS, TaskTreePublisher
 from foxglove_client import FoxgloveClient  # tests/, on pytest's pythonpath
-from rclpy.context import Context
-from rclpy.executors import MultiThreadedExecutor
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from spun import TEST_DOMAIN, SpunContext
 from visualization_msgs.msg import Marker, MarkerArray
 
-DOMAIN = int(os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or 1 + (os.getpid() + 7) % 40)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-class _Spun:
-    """Nodes of one private context, spun in a background thread."""
-
-    def __init__(self) -> None:
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN)
-        self.executor = MultiThreadedExecutor(num_threads=2, context=self.context)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.nodes: list[Node] = []
-
-    def node(self, name: str) -> Node:
-        node = Node(name, context=self.context)
-        self.nodes.append(node)
-        self.executor.add_node(node)
-        if not self._thread.is_alive():
-            self._thread.start()
-        return node
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        for node in self.nodes:
-            node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
-
 @pytest.fixture()
-def spun() -> Iterator[_Spun]:
-    nodes = _Spun()
+def spun() -> Iterator[SpunContext]:
+    nodes = SpunContext()
     try:
         yield nodes
     finally:
@@ -80,13 +51,13 @@ def _wait(condition: object, timeout: float = 20.0) -> None:
     assert condition(), "timed out"  # type: ignore[operator]
 
 
-def test_a_late_client_decodes_the_latched_scene_and_live_events(spun: _Spun) -> None:
-    source = spun.node("scene_source")
+def test_a_late_client_decodes_the_latched_scene_and_live_events(spun: SpunContext) -> None:
+    source = spun.add_node("scene_source")
     scene = source.create_publisher(MarkerArray, "/reality/scene", LATCHED)
     events = source.create_publisher(TaskTreeEvent, TASK_TREE_TOPIC, TASK_TREE_QOS)
     source.create_publisher(MarkerArray, "/not/viewed", LATCHED)
     scene.publish(_scene())  # before the viewer and long before the client: latched
-    view = LiveView(spun.node("viewer_under_test"), VIEWED_TOPICS, port=0)
+    view = LiveView(spun.add_node("viewer_under_test"), VIEWED_TOPICS, port=0)
     try:
         _wait(lambda: {"/reality/scene", TASK_TREE_TOPIC} <= set(view.discover()) | set(view.topics))
         assert "/not/viewed" not in view.topics
@@ -121,16 +92,16 @@ def test_a_late_client_decodes_the_latched_scene_and_live_events(spun: _Spun) ->
         view.close()
 
 
-def test_a_late_client_gets_a_latched_topics_whole_history(spun: _Spun) -> None:
+def test_a_late_client_gets_a_latched_topics_whole_history(spun: SpunContext) -> None:
     """A worker's scene keeps one message per run (latched, depth 16): a late client gets every one, in order."""
-    source = spun.node("ghost_source")
+    source = spun.add_node("ghost_source")
     history = QoSProfile(depth=3, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     ghosts = source.create_publisher(MarkerArray, "/projection/w7/scene", history)
     for run in range(4):  # the first falls out of the publisher's history of 3
         scene = _scene()
         scene.markers[0].id = run
         ghosts.publish(scene)
-    view = LiveView(spun.node("viewer_history"), VIEWED_TOPICS, port=0)
+    view = LiveView(spun.add_node("viewer_history"), VIEWED_TOPICS, port=0)
     try:
         _wait(lambda: "/projection/w7/scene" in view.discover() or "/projection/w7/scene" in view.topics)
         _wait(lambda: view.topics["/projection/w7/scene"].messages == 3)
@@ -164,10 +135,10 @@ class _SlowChannel:
             arrival.join(timeout=1.0)  # time enough to overtake the replay, if it may
 
 
-def test_a_live_message_never_overtakes_a_replay(spun: _Spun) -> None:
+def test_a_live_message_never_overtakes_a_replay(spun: SpunContext) -> None:
     """A message that arrives while a late client's replay goes out follows the replayed ones, so the
     client's last message of a scene is the newest (before, it went out between them)."""
-    view = LiveView(spun.node("viewer_race"), VIEWED_TOPICS, port=0)
+    view = LiveView(spun.add_node("viewer_race"), VIEWED_TOPICS, port=0)
     try:
         channel = _SlowChannel()
         served = ServedTopic("/reality/scene", "visualization_msgs/msg/MarkerArray", True, channel, deque(maxlen=16))  # type: ignore[arg-type]
@@ -183,14 +154,14 @@ def test_a_live_message_never_overtakes_a_replay(spun: _Spun) -> None:
         view.close()
 
 
-def test_the_snapshot_holds_the_whole_tree_for_a_late_subscriber(spun: _Spun) -> None:
-    publisher = TaskTreePublisher(spun.node("tree_source"), TASK_TREE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC, 3600.0)
+def test_the_snapshot_holds_the_whole_tree_for_a_late_subscriber(spun: SpunContext) -> None:
+    publisher = TaskTreePublisher(spun.add_node("tree_source"), TASK_TREE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC, 3600.0)
     assert not publisher.publish_snapshot()  # nothing yet
     for path, status in (("transporting", 1), ("transporting/searching", 1), ("transporting/searching", 2)):
         publisher.publish(TaskTreeEvent(tree_id="real/1", path=path, status=status, started_at=math.nan))
     assert publisher.publish_snapshot() and not publisher.publish_snapshot()  # only when changed
 
-    late = spun.node("late_subscriber")
+    late = spun.add_node("late_subscriber")
     snapshots: list[TaskTreeSnapshot] = []
     late.create_subscription(TaskTreeSnapshot, TASK_TREE_SNAPSHOT_TOPIC, snapshots.append, SNAPSHOT_QOS)
     _wait(lambda: len(snapshots) == 1)
@@ -221,7 +192,7 @@ def test_the_viewer_executable_serves_on_its_port(tmp_path: Path) -> None:
     """``viewer`` as a process: port 0 takes a free one, the log says which, a client gets the server info."""
     from foresight_ros.launcher import NodeSet
 
-    os.environ["ROS_DOMAIN_ID"] = str(DOMAIN)
+    os.environ["ROS_DOMAIN_ID"] = str(TEST_DOMAIN)
     nodes = NodeSet(tmp_path)
     with nodes.running():
         viewer = nodes.start("viewer", ros_args=["-p", "port:=0"])
@@ -252,7 +223,7 @@ def test_a_port_in_use_is_a_startup_error(tmp_path: Path) -> None:
         taken.bind(("127.0.0.1", 0))
         taken.listen()
         port = taken.getsockname()[1]
-        env = dds_environment({**os.environ, "ROS_DOMAIN_ID": str(DOMAIN)})
+        env = dds_environment({**os.environ, "ROS_DOMAIN_ID": str(TEST_DOMAIN)})
         done = subprocess.run(
             [str(executable("viewer")), "--ros-args", "-p", f"port:={port}"],
             env=env,

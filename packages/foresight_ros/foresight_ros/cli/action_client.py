@@ -123,22 +123,21 @@ def send_goal(
     return result_future.result().result
 
 
-_CLIENTS: dict[tuple[int, str], LockedActionClient] = {}
 _CLIENTS_LOCK = threading.Lock()
 
 
 def _client(node: Node, action_type: Any, name: str) -> tuple[LockedActionClient, bool]:
-    """One action client per node and action, kept for the node's life; True if just created.
+    """One action client per node and action, kept on the node for its life; True if just created.
 
     Destroying a client while the node's executor spins in another thread can make that
     executor fail on the client's pending feedback, so clients are reused instead.
     """
     with _CLIENTS_LOCK:
-        key = (id(node), name)
-        fresh = key not in _CLIENTS
+        clients: dict[str, LockedActionClient] = node.__dict__.setdefault("_foresight_action_clients", {})
+        fresh = name not in clients
         if fresh:
-            _CLIENTS[key] = LockedActionClient(node, action_type, name)
-        return _CLIENTS[key], fresh
+            clients[name] = LockedActionClient(node, action_type, name)
+        return clients[name], fresh
 
 
 def _send(client: LockedActionClient, goal: Any, feedback: Callable[[Any], None] | None, timeout: float) -> Any:

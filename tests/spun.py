@@ -1,0 +1,70 @@
+"""A test-side ROS context of its own: nodes spun in a background thread, calls bounded by a deadline.
+
+Importable from every test (``pythonpath = ["tests"]`` in pyproject.toml).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from typing import Any
+
+import rclpy
+from foresight_ros.runtime import YieldingExecutor
+from rclpy.context import Context
+from rclpy.node import Node
+
+TEST_DOMAIN = int(os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or 51 + os.getpid() % 50)
+"""This test run's ROS domain: ``scripts/test`` sets FORESIGHT_TEST_DOMAIN_ID (one per run, so
+concurrent runs never see each other). IDs above 101 map DDS ports into the ephemeral range."""
+
+
+class SpunContext:
+    """An rclpy context on :data:`TEST_DOMAIN` whose nodes a background executor spins."""
+
+    def __init__(self, *names: str, threads: int = 2) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=TEST_DOMAIN)
+        self.executor = YieldingExecutor(num_threads=threads, context=self.context)
+        self.nodes: list[Node] = []
+        self._clients: dict[str, Any] = {}
+        for name in names:
+            self.add_node(name)
+        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self._thread.start()
+
+    @property
+    def node(self) -> Node:
+        """The first node."""
+        return self.nodes[0]
+
+    def add_node(self, name: str) -> Node:
+        """A new node of this context, spun from now on."""
+        node = Node(name, context=self.context)
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def call(self, srv_type: Any, name: str, request: Any, timeout: float = 30.0) -> Any:
+        """Call service ``name`` (its client is kept); fails the test when it is not up or does not answer."""
+        client = self._clients.get(name) or self._clients.setdefault(name, self.node.create_client(srv_type, name))
+        assert client.wait_for_service(timeout_sec=timeout), f"{name} never came up"
+        done = threading.Event()
+        future = client.call_async(request)
+        future.add_done_callback(lambda _f: done.set())
+        assert done.wait(timeout), f"{name} did not answer within {timeout} s"
+        return future.result()
+
+    def close(self) -> None:
+        """Stop spinning, destroy the nodes, shut the context down."""
+        self.executor.shutdown(timeout_sec=2.0)
+        self._thread.join(5.0)  # a spin thread still in rcl at interpreter exit aborts the process
+        for node in self.nodes:
+            node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+    def __enter__(self) -> SpunContext:
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()
