@@ -89,7 +89,7 @@ def protocol_text(doc: BenchmarkDocument) -> list[str]:
         "- **One node set serves every scenario run.** Before each run the benchmark resets the executive "
         "(`/executive/reset`: seed; its belief is cleared), then the reality stand-in (`/reality/reset`: layout, seed, "
         "reality mode; the clock restarts) and the perception stub (`/perception/reset`: seed + 1), then sends one "
-        "SetTable goal; "
+        "SetTable goal, which first waits for the stand-in's reset pose and joints; "
         "without projection the goal has `projection_runs` 0. Both modes run the same (layout, seed) pairs, "
         "interleaved per pair (without, then with), so the machine's load falls on both alike.",
         f"- **Baseline:** {_ORDERS.get(order, order)}. Base poses are sampled from the costmaps in both modes.",

@@ -186,8 +186,9 @@ class Executive:
     def reset(self, request: Reset.Request) -> tuple[bool, str]:
         """Start a new scenario run: forget the belief and the goal count, take ``request.seed``.
 
-        The robot's pose and joints are kept (the stand-in publishes its own reset state);
-        refused while a goal runs or for another scenario than the node's.
+        The robot's pose and joints are kept until the stand-in's reset state arrives, which the
+        next goal waits for (at most ``request_timeout``); refused while a goal runs or for
+        another scenario than the node's.
         """
         if request.scenario and request.scenario != self._config.scenario:
             return (

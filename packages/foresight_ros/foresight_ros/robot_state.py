@@ -111,7 +111,13 @@ class RobotState:
         )
 
     def restart_clock(self) -> None:
-        """The stand-in's clock starts again at 0 (a scenario reset): forget the stamps of the run before."""
+        """The stand-in's clock starts again at 0 (a scenario reset): forget the stamps of the run before.
+
+        The next goal then waits for the stand-in's reset state, pose and joints alike: pose and
+        joints come on separate topics, so the joints alone could arrive first, and the goal
+        would plan from the run before's final pose.
+        """
         self._real.state_stamp = 0.0
         with self._joints_changed:
             self._joints_stamp = -math.inf
+            self._pose_heard = False

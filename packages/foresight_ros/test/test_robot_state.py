@@ -8,6 +8,7 @@ motion, so on a loaded machine a fresh system's first projection could choose an
 from __future__ import annotations
 
 import os
+import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,11 +19,12 @@ from foresight.belief import NO_COVARIANCE
 from foresight.context import BeliefHolder
 from foresight.geometry import Pose
 from foresight_ros.channels import ROBOT_STATE_QOS
-from foresight_ros.conversions import pose_from_stamped
+from foresight_ros.conversions import pose_from_stamped, pose_to_stamped
 from foresight_ros.dds import dds_environment
 from foresight_ros.launcher import NodeSet, executable
 from foresight_ros.robot_state import RobotState
 from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import JointState
 from spun import TEST_DOMAIN, SpunContext
 
 
@@ -63,3 +65,35 @@ def test_an_executive_started_late_knows_the_robot_pose(pr2_motion: NodeSet) -> 
         if late is not None:
             late.close()
         watcher.close()
+
+
+def _base_pose(x: float, stamp: float) -> PoseStamped:
+    msg = pose_to_stamped(Pose.from_xy_yaw(x, 1.0, 0.0))
+    msg.header.stamp.sec = int(stamp)
+    return msg
+
+
+def _joints(stamp: float) -> JointState:
+    msg = JointState(name=["torso_lift_joint"], position=[0.1])
+    msg.header.stamp.sec = int(stamp)
+    return msg
+
+
+def test_after_a_reset_a_goal_waits_for_the_reset_pose_not_only_the_joints() -> None:
+    """Seen in the benchmark, once in 60 runs under load: the reset's joint state arrived before its
+    base pose, the goal stopped waiting, and the first projection started from the run before's
+    final pose (another grasp chosen)."""
+    node = SimpleNamespace(create_subscription=lambda *a, **k: None, get_logger=lambda: SimpleNamespace(warn=print))
+    belief = BeliefHolder()
+    robot = RobotState(node, SimpleNamespace(state_stamp=0.0), belief, lambda: NO_COVARIANCE)  # type: ignore[arg-type]
+    robot._on_base_pose(_base_pose(3.0, 40))  # the run before ends at x = 3
+    robot._on_joints(_joints(40))
+    robot.restart_clock()  # /executive/reset
+    robot._on_joints(_joints(0))  # the stand-in's reset state: the joints first ...
+    late = threading.Timer(0.3, robot._on_base_pose, (_base_pose(1.0, 0),))  # ... its pose a moment later
+    late.start()
+    try:
+        robot.wait_for_state(5.0)
+        assert belief.state.robot_pose.position[0] == pytest.approx(1.0), "the goal planned from the run before's pose"
+    finally:
+        late.join()
