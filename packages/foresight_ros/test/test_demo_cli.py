@@ -22,6 +22,7 @@ from foresight_ros.system_nodes import NodeLaunch
         (["--view", "70000"], "port must be 1..65535"),
         (["--workers", "0"], "workers must be at least 1"),
         (["--real-time-factor", "0.01"], "real_time_factor must be 0 or 0.125..100"),
+        (["--timeout", "0"], "--timeout must be positive, not 0.0"),
     ],
 )
 def test_the_demo_refuses_what_it_cannot_run(
@@ -32,6 +33,13 @@ def test_the_demo_refuses_what_it_cannot_run(
     assert exit_.value.code == 2
     assert message in capsys.readouterr().err
     assert not list(tmp_path.iterdir()), "nothing started"
+
+
+def test_the_default_timeout_grows_with_the_robot_s_pace() -> None:
+    assert demo.demo_timeout(None, None) == demo.demo_timeout(None, 0.0) == 900.0
+    assert demo.demo_timeout(None, 1.0) == 900.0 + demo.TABLE_ROBOT_TIME
+    assert demo.demo_timeout(None, 0.125) == 900.0 + 8 * demo.TABLE_ROBOT_TIME  # 8x slower than the robot
+    assert demo.demo_timeout(60.0, 0.125) == 60.0  # a given timeout is the user's
 
 
 class _Nodes:

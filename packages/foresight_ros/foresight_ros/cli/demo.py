@@ -25,7 +25,20 @@ from ..results import ObjectRow
 from ..system_nodes import DEFAULT_VIEWER_PORT, SystemOptions, system_nodes
 from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
 
-__all__ = ["main", "results_table", "start_system"]
+__all__ = ["TABLE_ROBOT_TIME", "demo_timeout", "main", "results_table", "start_system"]
+
+UNPACED_TIMEOUT = 900.0
+"""Seconds the demo waits for the table when pr2_motion runs as fast as it can."""
+TABLE_ROBOT_TIME = 1200.0
+"""Robot seconds a paced table may take: 2.7 times the slowest of docs/results.json's 60 tables
+(452 s of execution, without projection; the median is 208 s)."""
+
+
+def demo_timeout(timeout: float | None, real_time_factor: float | None) -> float:
+    """``--timeout``, or by default :data:`UNPACED_TIMEOUT` plus a table's robot time at the robot's pace."""
+    if timeout is not None:
+        return timeout
+    return UNPACED_TIMEOUT + (TABLE_ROBOT_TIME / real_time_factor if real_time_factor else 0.0)
 
 
 def _port(text: str) -> int:
@@ -48,7 +61,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the reality noise and the reasoning")
     parser.add_argument("--run-dir", type=Path, default=None, help="folder for logs (default runs/<time>)")
-    parser.add_argument("--timeout", type=float, default=900.0, help="seconds to wait for the table to be set")
+    parser.add_argument(
+        "--timeout",
+        type=float,
+        default=None,
+        help=f"seconds to wait for the table to be set (default: {UNPACED_TIMEOUT:.0f}, plus "
+        f"{TABLE_ROBOT_TIME:.0f} s of robot time at the --real-time-factor pace)",
+    )
     parser.add_argument(
         "--reality",
         choices=("ideal", "noise", "mismatch"),
@@ -172,6 +191,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         SystemOptions(workers=args.workers, real_time_factor=args.real_time_factor, viewer_port=args.view)
     except ValueError as error:
         parser.error(str(error))
+    if args.timeout is not None and not args.timeout > 0:
+        parser.error(f"--timeout must be positive, not {args.timeout}")
     root = Path(os.environ.get("FORESIGHT_ROOT", "."))
     run_dir = args.run_dir or root / "runs" / datetime.now().strftime("%Y%m%d-%H%M%S")
     nodes = NodeSet(run_dir / "logs")
@@ -213,7 +234,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     SetTable,
                     "/executive/set_table",
                     SetTable.Goal(projection_runs=args.projection_runs),
-                    timeout=args.timeout,
+                    timeout=demo_timeout(args.timeout, args.real_time_factor),
                     server_timeout=60.0,
                     feedback=progress,
                 )
