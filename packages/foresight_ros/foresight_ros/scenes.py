@@ -45,6 +45,18 @@ BELIEF_CHECK_PERIOD = 0.25
 """Seconds between the belief scene's checks for a changed belief."""
 REALITY_PERIOD = 0.1
 """Seconds between the reality scene's checks for a new state (at most 10 scenes a second)."""
+
+
+def _steady_timer(node: Node, period: float, callback: Callable[[], object]) -> None:
+    """A timer on the steady clock, in a group of its own.
+
+    Steady: with use_sim_time the node's clock (/clock) stands still while the robot does.
+    """
+    node.create_timer(
+        period, callback, callback_group=MutuallyExclusiveCallbackGroup(), clock=Clock(clock_type=ClockType.STEADY_TIME)
+    )
+
+
 _LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -63,12 +75,7 @@ class RealityScene:
         self._lock = threading.Lock()
         self._latest: tuple[Scenario, BeliefState, dict[str, Pose], float] | None = None
         if enabled:
-            node.create_timer(
-                REALITY_PERIOD,
-                self.flush,
-                callback_group=MutuallyExclusiveCallbackGroup(),
-                clock=Clock(clock_type=ClockType.STEADY_TIME),
-            )
+            _steady_timer(node, REALITY_PERIOD, self.flush)
 
     def update(self, scenario: Scenario, truth: BeliefState, furniture: Mapping[str, Pose], now: float) -> None:
         """The true state after a motion or reset, published at the next :meth:`flush`."""
@@ -105,13 +112,7 @@ class BeliefScene:
         self._scene = ScenePublisher(node, BELIEF_SCENE_TOPIC, enabled=enabled)
         self._seen: tuple[object, object] | None = None
         if enabled:
-            # Steady: with use_sim_time the node's clock (/clock) stands still while the robot does.
-            node.create_timer(
-                BELIEF_CHECK_PERIOD,
-                self.update,
-                callback_group=MutuallyExclusiveCallbackGroup(),
-                clock=Clock(clock_type=ClockType.STEADY_TIME),
-            )
+            _steady_timer(node, BELIEF_CHECK_PERIOD, self.update)
 
     def update(self) -> bool:
         """Publish the belief scene if the belief or the joints changed since the last check."""
@@ -167,12 +168,7 @@ class ProjectionScene:
         self._namespaces: dict[int, set[str]] = {}
         """Per run index, the namespaces its last ghosts filled (the next run with that index clears them)."""
         if enabled:
-            node.create_timer(
-                self.IDLE,
-                self.flush,
-                callback_group=MutuallyExclusiveCallbackGroup(),
-                clock=Clock(clock_type=ClockType.STEADY_TIME),
-            )
+            _steady_timer(node, self.IDLE, self.flush)
 
     @property
     def enabled(self) -> bool:
