@@ -26,6 +26,7 @@ from foresight_ros.nodes.pr2_motion import LATCHED
 from foresight_world.scenario import load_scenario
 from geometry_msgs.msg import PoseStamped
 from spun import TEST_DOMAIN, SpunContext
+from system import wait_until
 
 PICK_BASE = Pose.from_xy_yaw(1.05, 2.99, math.pi / 2)  # faces the breakfast counter
 SCENARIO = load_scenario("breakfast")
@@ -137,7 +138,12 @@ def test_a_reset_gives_the_truth_of_a_fresh_node(nodes: NodeSet, client: _Client
         assert after_reset[2] != before[2]  # another layout
     moved_after_reset = pose_from_stamped(client.navigate(PICK_BASE).reached)
     _stop(nodes, first)
+    heard = len(client.base_poses)
     _pr2_motion(nodes, "pr2_motion_fresh", seed=5, layout_seed=layout)
+    # wait_for_service may still see the stopped node: a request sent before the fresh node is
+    # discovered goes to no live server and is never answered (seen once in the fresh-clone loop).
+    # The fresh node's latched start pose shows it has been discovered.
+    assert wait_until(lambda: len(client.base_poses) > heard, 60.0), "the fresh pr2_motion was never heard"
     assert _state(client.truth()) == after_reset
     assert _same(pose_from_stamped(client.navigate(PICK_BASE).reached), moved_after_reset)
 
