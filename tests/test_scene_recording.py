@@ -135,3 +135,19 @@ def test_task_tree_render_draws_a_real_and_a_projected_run(recorded, tmp_path: P
     # A tree the file has no scene of is one error line.
     assert task_tree.main(["task_tree", "render", str(path), "--tree", "nope", "-o", str(tmp_path / "x.png")]) == 1
     assert "no tree 'nope'" in capsys.readouterr().err
+
+
+def test_a_real_run_s_final_scene_is_the_stand_in_s_state_after_its_last_motion(recorded) -> None:
+    """The stand-in publishes each motion's scene before it answers, so the last scene before the
+    tree's last event is the state after the last motion: here the file's last reality scene (no
+    motion follows the one goal). A scene published later (e.g. from a timer) gives the one before."""
+    from foresight_ros.scene_markers import shapes_from_markers
+    from foresight_ros.scene_recording import run_scene
+    from rclpy.serialization import deserialize_message
+
+    path, _ = recorded
+    rec = read_recording(path, keep_messages=True)
+    real = [t for t in rec.tree_ids() if t.startswith("real")][-1]
+    scenes = [data for topic, _, data in rec.messages if topic == REALITY_SCENE_TOPIC]
+    assert len(scenes) >= 2, "a scene per motion"
+    assert run_scene(rec, real) == shapes_from_markers(deserialize_message(scenes[-1], MarkerArray))

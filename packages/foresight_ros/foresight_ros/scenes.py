@@ -3,9 +3,8 @@
 Each node owns one of these, made with its ``*_scene`` parameter (off: no publisher at all).
 The content comes from :mod:`foresight_world.scene`; this only decides when to publish:
 
-- :class:`RealityScene`: the stand-in's latest state after motions and resets (where the robot
-  state changes), built on a timer (:data:`REALITY_PERIOD`) rather than inside the motion's
-  answer, with the robot description latched once on ``/pr2/robot_description``;
+- :class:`RealityScene`: after every motion and reset of the stand-in (where the robot state
+  changes), with the robot description latched once on ``/pr2/robot_description``;
 - :class:`BeliefScene`: when the executive's belief or its latest joint state changed (a
   quarter-second check of two references, no work while nothing changes);
 - :class:`ProjectionScene`: a moment after a projection, each run's key frames as ghosts in the
@@ -39,12 +38,10 @@ from .channels import BELIEF_SCENE_TOPIC, REALITY_SCENE_TOPIC, ROBOT_DESCRIPTION
 from .conversions import seconds_to_stamp
 from .scene_markers import ScenePublisher
 
-__all__ = ["BELIEF_CHECK_PERIOD", "REALITY_PERIOD", "BeliefScene", "ProjectionScene", "RealityScene", "run_label"]
+__all__ = ["BELIEF_CHECK_PERIOD", "BeliefScene", "ProjectionScene", "RealityScene", "run_label"]
 
 BELIEF_CHECK_PERIOD = 0.25
 """Seconds between the belief scene's checks for a changed belief."""
-REALITY_PERIOD = 0.1
-"""Seconds between the reality scene's checks for a new state (at most 10 scenes a second)."""
 
 
 def _steady_timer(node: Node, period: float, callback: Callable[[], object]) -> None:
@@ -63,33 +60,22 @@ _LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durabilit
 class RealityScene:
     """``/reality/scene`` and ``/pr2/robot_description`` of the node that owns the stand-in.
 
-    A motion's answer only hands over the new state (:meth:`update`); a steady timer builds and
-    publishes the latest one (:meth:`flush`), so the scene (about 19 ms per motion at load) no
-    longer delays the answer, and states a fast simulated clock passes within a period are skipped.
+    The scene is published inside the motion's answer, before it is sent: a recording then holds
+    each motion's scene before the events that follow the answer, which ``task_tree render``
+    relies on (the last scene before a tree's last event is its final state). Publishing from a
+    timer instead (tried at 9d3c7c2) broke that order, and what it saved did not show: the
+    benchmark's goal times with scenes on and off differ by less than the runs' noise.
     """
 
     def __init__(self, node: Node, *, enabled: bool = True) -> None:
         self._scene = ScenePublisher(node, REALITY_SCENE_TOPIC, enabled=enabled)
         self._description = node.create_publisher(String, ROBOT_DESCRIPTION_TOPIC, _LATCHED)
         self._description.publish(String(data=pr2.URDF_PATH.read_text()))
-        self._lock = threading.Lock()
-        self._latest: tuple[Scenario, BeliefState, dict[str, Pose], float] | None = None
-        if enabled:
-            _steady_timer(node, REALITY_PERIOD, self.flush)
 
-    def update(self, scenario: Scenario, truth: BeliefState, furniture: Mapping[str, Pose], now: float) -> None:
-        """The true state after a motion or reset, published at the next :meth:`flush`."""
-        if self._scene.enabled:
-            with self._lock:
-                self._latest = (scenario, truth, dict(furniture), now)
-
-    def flush(self) -> bool:
-        """Publish the latest state handed over since the last flush, if any and if it changed."""
-        with self._lock:
-            latest, self._latest = self._latest, None
-        if latest is None:
+    def publish(self, scenario: Scenario, truth: BeliefState, furniture: Mapping[str, Pose], now: float) -> bool:
+        """The true state after a motion (published only if it changed)."""
+        if not self._scene.enabled:
             return False
-        scenario, truth, furniture, now = latest
         return self._scene.publish(reality_scene(scenario, truth, furniture), seconds_to_stamp(now))
 
 

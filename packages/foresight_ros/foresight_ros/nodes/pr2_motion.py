@@ -6,7 +6,7 @@ truth, which it shares only with the perception stub: on /reality/get_ground_tru
 every detection, so perception never sees a stale state; with the localization estimate and
 the true furniture poses) and, for recorders and tests, on the latched topic
 /reality/ground_truth after every motion, and as a scene (``/reality/scene``, parameter
-``reality_scene``, at most 10 a second) with the robot model latched on ``/pr2/robot_description``. Its clock is the
+``reality_scene``) with the robot model latched on ``/pr2/robot_description``. Its clock is the
 robot's: a detection's robot time passes on it too (the perception stub asks for the truth with
 the detection's duration). The joint names on /pr2/joint_states are the URDF's (each gripper gap
 as its two finger joints). /pr2/base_pose and Navigate's reached pose are the localization
@@ -170,7 +170,7 @@ class Pr2MotionNode(Node):
         self._truth.publish(belief_to_msg(truth, now))
         self._clock_publisher.publish(Clock(clock=stamp))
         world = self._reality.world
-        self._scene.update(world.scenario, truth, world.furniture_poses(), now)
+        self._scene.publish(world.scenario, truth, world.furniture_poses(), now)
 
     def destroy_node(self) -> None:
         """Release the world."""
