@@ -45,15 +45,22 @@ class SpunContext:
         self.executor.add_node(node)
         return node
 
-    def call(self, srv_type: Any, name: str, request: Any, timeout: float = 30.0) -> Any:
-        """Call service ``name`` (its client is kept); fails the test when it is not up or does not answer."""
+    def call(self, srv_type: Any, name: str, request: Any, timeout: float = 30.0, attempts: int = 1) -> Any:
+        """Call service ``name`` (its client is kept); fails the test when it is not up or does not answer.
+
+        ``attempts`` > 1 (only for a request that may be sent twice, a read) splits ``timeout``
+        into that many tries: a request sent while a restarted server is still undiscovered is lost.
+        """
         client = self._clients.get(name) or self._clients.setdefault(name, self.node.create_client(srv_type, name))
         assert client.wait_for_service(timeout_sec=timeout), f"{name} never came up"
-        done = threading.Event()
-        future = client.call_async(request)
-        future.add_done_callback(lambda _f: done.set())
-        assert done.wait(timeout), f"{name} did not answer within {timeout} s"
-        return future.result()
+        for _ in range(attempts):
+            done = threading.Event()
+            future = client.call_async(request)
+            future.add_done_callback(lambda _f, answered=done: answered.set())
+            if done.wait(timeout / attempts):
+                return future.result()
+            client.remove_pending_request(future)
+        raise AssertionError(f"{name} did not answer within {timeout} s")
 
     def close(self) -> None:
         """Stop spinning, destroy the nodes, shut the context down."""

@@ -9,6 +9,7 @@ taken, then lets the client record the request.
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Iterator
 from typing import Any
 
@@ -32,6 +33,7 @@ class _AnswerFirst:
         self._taken.clear()
         sequence = self._handle.send_goal_request(request)
         assert self._taken.wait(20.0), "the server never answered"
+        time.sleep(0.5)  # rclpy's client has dropped the taken answer by now; ours waits for its lock
         return sequence
 
     def take_goal_response(self, *args: Any) -> Any:
@@ -65,6 +67,7 @@ def _goal_answered(client_type: type[ActionClient]) -> bool:
     try:
         client = client_type(spun.node, Transport, ACTION)
         assert client.wait_for_server(timeout_sec=60.0), "no test action server"
+        time.sleep(0.5)  # as send_goal does: seeing the server is only our side of discovery
         client._client_handle = _AnswerFirst(client._client_handle)
         answered = threading.Event()
         future = client.send_goal_async(Transport.Goal(object_type="cup", target_location="table"))

@@ -22,7 +22,8 @@ from foresight_ros.system_nodes import NodeLaunch
         (["--view", "70000"], "port must be 1..65535"),
         (["--workers", "0"], "workers must be at least 1"),
         (["--real-time-factor", "0.01"], "real_time_factor must be 0 or 0.125..100"),
-        (["--timeout", "0"], "--timeout must be positive, not 0.0"),
+        (["--timeout", "0"], "--timeout must be a positive number of seconds, not 0.0"),
+        (["--timeout", "inf"], "--timeout must be a positive number of seconds, not inf"),
     ],
 )
 def test_the_demo_refuses_what_it_cannot_run(

@@ -40,8 +40,8 @@ class _Client(SpunContext):
         self.base_poses: list[PoseStamped] = []
         self.node.create_subscription(PoseStamped, "/pr2/base_pose", self.base_poses.append, LATCHED)
 
-    def truth(self) -> GroundTruth.Response:
-        return self.call(GroundTruth, "/reality/get_ground_truth", GroundTruth.Request())
+    def truth(self, attempts: int = 1) -> GroundTruth.Response:
+        return self.call(GroundTruth, "/reality/get_ground_truth", GroundTruth.Request(), attempts=attempts)
 
     def reset(self, service: str = "/reality/reset", **fields: Any) -> Reset.Response:
         return self.call(Reset, service, Reset.Request(**fields))
@@ -142,9 +142,11 @@ def test_a_reset_gives_the_truth_of_a_fresh_node(nodes: NodeSet, client: _Client
     _pr2_motion(nodes, "pr2_motion_fresh", seed=5, layout_seed=layout)
     # wait_for_service may still see the stopped node: a request sent before the fresh node is
     # discovered goes to no live server and is never answered (seen once in the fresh-clone loop).
-    # The fresh node's latched start pose shows it has been discovered.
-    assert wait_until(lambda: len(client.base_poses) > heard, 60.0), "the fresh pr2_motion was never heard"
-    assert _state(client.truth()) == after_reset
+    # The fresh node's latched start pose (its clock starts at 0) shows it has been discovered,
+    # and the first read is retried in case its service was discovered a moment later.
+    fresh = lambda: any(p.header.stamp.sec == p.header.stamp.nanosec == 0 for p in client.base_poses[heard:])  # noqa: E731
+    assert wait_until(fresh, 60.0), "the fresh pr2_motion was never heard"
+    assert _state(client.truth(attempts=3)) == after_reset
     assert _same(pose_from_stamped(client.navigate(PICK_BASE).reached), moved_after_reset)
 
 

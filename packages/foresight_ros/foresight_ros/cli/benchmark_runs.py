@@ -56,8 +56,6 @@ SETTLE = 1.0
 
 Say = Callable[[str], None]
 
-_RETIRED_NODES: list[Any] = []
-
 
 @dataclass(frozen=True)
 class ScenarioPlan:
@@ -163,8 +161,6 @@ class System:
             reach_margin=variant.reach_margin,
         )
         self.node = self._client_node.enter_context(spinning_node("benchmark"))
-        # send_goal keeps one action client per id(node): an old node must not die and free its id
-        _RETIRED_NODES.append(self.node)
         self._clients = {}
         try:
             self._wait_ready()

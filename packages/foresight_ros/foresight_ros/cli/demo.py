@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import time
@@ -191,8 +192,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         SystemOptions(workers=args.workers, real_time_factor=args.real_time_factor, viewer_port=args.view)
     except ValueError as error:
         parser.error(str(error))
-    if args.timeout is not None and not args.timeout > 0:
-        parser.error(f"--timeout must be positive, not {args.timeout}")
+    if args.timeout is not None and not (math.isfinite(args.timeout) and args.timeout > 0):
+        parser.error(f"--timeout must be a positive number of seconds, not {args.timeout}")
     root = Path(os.environ.get("FORESIGHT_ROOT", "."))
     run_dir = args.run_dir or root / "runs" / datetime.now().strftime("%Y%m%d-%H%M%S")
     nodes = NodeSet(run_dir / "logs")
