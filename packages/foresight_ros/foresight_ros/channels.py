@@ -23,6 +23,7 @@ __all__ = [
     "PROJECTION_TASK_TREE_TOPIC",
     "REAL",
     "REALITY_SCENE_TOPIC",
+    "RECORDER_NODE",
     "ROBOT_DESCRIPTION_TOPIC",
     "ROBOT_STATE_QOS",
     "TASK_TREE_SNAPSHOT_TOPIC",
@@ -34,6 +35,8 @@ __all__ = [
 
 PROJECTION_PREFIX = "/projection"
 TASK_TREE_TOPIC = "/executive/task_tree"
+RECORDER_NODE = "task_tree_recorder"
+"""The recorder's node name: an executive with a ``recording`` waits for it before a goal's first event."""
 TASK_TREE_SNAPSHOT_TOPIC = "/executive/task_tree_snapshot"
 """Latched: the latest state of every task of the real tree in progress (for viewers that join late)."""
 PROJECTION_TASK_TREE_TOPIC = "/projection/task_tree"

@@ -38,7 +38,7 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 
-from .channels import REAL, TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC
+from .channels import REAL, RECORDER_NODE, TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC
 from .conversions import projection_runs_to_msgs, set_table_result_to_msg, transport_result_to_msg
 from .goals import InvalidGoal, TransportRequest, validate_transport
 from .process_module_client import BackendUnavailable, RosProcessModules
@@ -291,6 +291,12 @@ class Executive:
         )
 
     def _new_tree(self) -> TaskTree:
+        recording, timeout = self._config.recording, self._config.request_timeout
+        if recording and not self._real_events.wait_for_subscriber(RECORDER_NODE, timeout):
+            self._node.get_logger().warn(
+                f"the recorder of {recording} is not subscribed to {TASK_TREE_TOPIC} after {timeout:g} s;"
+                " the recording may miss this goal's first events"
+            )
         self._goals += 1
         tree = TaskTree(real_tree_id(self._goals), self._clock)
         tree.add_listener(self._real_events)

@@ -8,6 +8,7 @@ steady timer, whatever clock the node follows), so a viewer that joins late sees
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Mapping
 from typing import Any
 
@@ -41,6 +42,7 @@ class TaskTreePublisher:
     """Callable listener for :meth:`foresight.task_tree.TaskTree.add_listener`."""
 
     def __init__(self, node: Node, topic: str, snapshot_topic: str | None = None, snapshot_period: float = 1.0) -> None:
+        self._node = node
         self._publisher = node.create_publisher(TaskTreeEvent, topic, TASK_TREE_QOS)
         self.published = 0
         self._lock = threading.Lock()
@@ -51,6 +53,28 @@ class TaskTreePublisher:
         if snapshot_topic is not None:
             self._snapshots = node.create_publisher(TaskTreeSnapshot, snapshot_topic, SNAPSHOT_QOS)
             node.create_timer(snapshot_period, self.publish_snapshot, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def wait_for_subscriber(self, node_name: str, timeout: float) -> bool:
+        """Block (at most ``timeout`` s) until node ``node_name`` subscribes and every known subscriber
+        is matched to this publisher; whether that happened.
+
+        The events are volatile: a subscriber this publisher has not matched yet misses them, so a
+        recorder that starts with the system would lose a first goal's first events.
+        """
+        topic = self._publisher.topic_name
+        end = time.monotonic() + timeout
+        while True:
+            # A latched (transient-local) reader never matches this volatile writer: not waited for.
+            known = [
+                s
+                for s in self._node.get_subscriptions_info_by_topic(topic)
+                if s.qos_profile.durability != DurabilityPolicy.TRANSIENT_LOCAL
+            ]
+            if any(s.node_name == node_name for s in known) and self._publisher.get_subscription_count() >= len(known):
+                return True
+            if time.monotonic() >= end:
+                return False
+            time.sleep(0.05)
 
     def __call__(self, event: Mapping[str, Any]) -> None:
         self.publish(event_to_msg(event))

@@ -32,6 +32,7 @@ from ..channels import (
     PROJECTION_SCENE_PATTERN,
     PROJECTION_TASK_TREE_TOPIC,
     REALITY_SCENE_TOPIC,
+    RECORDER_NODE,
     ROBOT_DESCRIPTION_TOPIC,
     ROBOT_STATE_QOS,
     TASK_TREE_TOPIC,
@@ -83,7 +84,7 @@ class TaskTreeRecorderNode(Node):
 
     def __init__(self) -> None:
         # No rosout: the final "recorded N messages" line comes after the context has shut down.
-        super().__init__("task_tree_recorder", enable_rosout=False)
+        super().__init__(RECORDER_NODE, enable_rosout=False)
         stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
         run_dir = declare(self, "run_dir", "", "Run folder (default runs/<UTC timestamp>)") or f"runs/{stamp}"
         output = declare(self, "output", "", "MCAP file (default <run_dir>/task_trees.mcap)")
