@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 from foresight_ros.dds import dds_environment
+from foresight_ros.launcher import die_with_parent
 from spun import TEST_DOMAIN
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,9 +36,11 @@ class Processes:
         self.procs: list[subprocess.Popen[bytes]] = []
 
     def start(self, name: str, args: list[str]) -> subprocess.Popen[bytes]:
-        """Start ``args`` in its own process group, output to ``<log_dir>/<name>.log``."""
+        """Start ``args`` in its own process group, output to ``<log_dir>/<name>.log``; it dies with pytest."""
         log = open(self.log_dir / f"{name}.log", "wb")  # noqa: SIM115 - closed with the process
-        proc = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, cwd=ROOT)
+        proc = subprocess.Popen(
+            die_with_parent(args), stdout=log, stderr=subprocess.STDOUT, start_new_session=True, cwd=ROOT
+        )
         log.close()
         self.procs.append(proc)
         return proc

@@ -44,13 +44,11 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Path, o
     root = tmp_path_factory.mktemp("recorded")
     path = root / "task_trees.mcap"
     with running_system(root / "logs", workers=2, projection_runs=4, seed=0, recording=path) as (_, client):
-        # The task-tree topics are volatile: a goal sent before the recorder matched the executive loses
-        # the tree's first events (the demo has the same race; the recorder needs a moment after start).
-        assert wait_until(lambda: client.node.count_subscribers("/executive/task_tree") >= 1, 30.0)
+        # The executive itself waits for the recorder before a goal's first event (recording is set).
         ghosts: list[MarkerArray] = []
         for worker in ("w0", "w1"):
             client.node.create_subscription(MarkerArray, projection_scene_topic(worker), ghosts.append, 64)
-        time.sleep(2.0)
+        time.sleep(2.0)  # this node's ghost subscriptions are matched
         result = client.transport(object_type="milk", target_location="table")
         # A worker sends its ghosts once it is idle (ProjectionScene.IDLE): the last projection's may
         # still be on their way when the goal ends; stopping the nodes then would lose them.

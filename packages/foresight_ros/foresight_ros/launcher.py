@@ -7,6 +7,7 @@ environment has no ``ros2`` CLI, so this finds the same executables through the 
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import time
@@ -19,7 +20,25 @@ from ament_index_python.packages import get_package_prefix
 from .dds import dds_environment
 from .system_nodes import NodeLaunch, ros_args
 
-__all__ = ["NodeProcess", "NodeSet", "executable"]
+__all__ = ["NodeProcess", "NodeSet", "die_with_parent", "executable"]
+
+_SETPRIV = shutil.which("setpriv")
+
+
+def die_with_parent(args: Sequence[str]) -> list[str]:
+    """``args`` run so that the process gets SIGTERM when the process that started it dies.
+
+    Nodes run in their own session (a Ctrl-C in the terminal reaches only the launcher, which
+    stops them in order), so killing the launcher's process group does not reach them; without
+    this a killed demo, benchmark or test run leaves its nodes serving on its ROS domain.
+    util-linux's ``setpriv --pdeathsig`` sets the kernel's parent-death signal and then execs
+    ``args`` (same pid); a ``preexec_fn`` would do the same but is unsafe in a process with
+    threads, as every rclpy process is. A starter killed in the instant before ``setpriv`` sets
+    the signal still leaves the process running. Without ``setpriv`` the args run unchanged.
+    """
+    if _SETPRIV is None:
+        return list(args)
+    return [_SETPRIV, "--pdeathsig", "TERM", "--", *args]
 
 
 def executable(name: str, package: str = "foresight_ros") -> Path:
@@ -31,7 +50,7 @@ def executable(name: str, package: str = "foresight_ros") -> Path:
 
 
 class NodeProcess:
-    """One node process, its output in ``<log_dir>/<name>.log``."""
+    """One node process, its output in ``<log_dir>/<name>.log``; it gets SIGTERM if its starter dies."""
 
     def __init__(self, name: str, args: Sequence[str], log_dir: Path, env: dict[str, str] | None = None) -> None:
         self.name = name
@@ -39,7 +58,7 @@ class NodeProcess:
         with open(self.log_path, "wb") as log:
             # Loopback-only DDS whatever the caller's shell set up (foresight_ros.dds).
             self.popen = subprocess.Popen(
-                list(args),
+                die_with_parent(args),
                 stdout=log,
                 stderr=subprocess.STDOUT,
                 start_new_session=True,

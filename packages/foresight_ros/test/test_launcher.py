@@ -1,0 +1,58 @@
+"""NodeSet's processes do not outlive a launcher that was killed (SIGKILL gives it no chance to stop them)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from foresight_ros.launcher import _SETPRIV
+from system import wait_until
+
+# A launcher that starts one long process in its own session, as NodeSet starts nodes, and waits.
+_LAUNCHER = """
+import sys, time
+from pathlib import Path
+from foresight_ros.launcher import NodeProcess
+child = NodeProcess("sleeper", ["sleep", "120"], Path(sys.argv[1]))
+print(child.popen.pid, flush=True)
+time.sleep(120)
+"""
+
+
+def _command(pid: int) -> str:
+    """``pid``'s command line ('' when it is gone)."""
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode().strip()
+    except (FileNotFoundError, ProcessLookupError):
+        return ""
+
+
+def _running(pid: int) -> bool:
+    """Whether ``pid`` exists and is not a zombie (an exited child nobody has reaped yet)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(_SETPRIV is None, reason="no setpriv (util-linux) on this machine")
+def test_node_dies_with_a_killed_launcher(tmp_path: Path) -> None:
+    launcher = subprocess.Popen([sys.executable, "-c", _LAUNCHER, str(tmp_path)], stdout=subprocess.PIPE, text=True)
+    child = 0
+    try:
+        assert launcher.stdout is not None
+        child = int(launcher.stdout.readline())
+        assert wait_until(lambda: _command(child) == "sleep 120", 10.0), "the node never started"
+        launcher.kill()
+        launcher.wait(10)
+        assert wait_until(lambda: not _running(child), 5.0), "the node outlived its killed launcher"
+    finally:
+        launcher.kill()
+        launcher.wait(10)
+        if child and _running(child):
+            os.kill(child, signal.SIGKILL)
