@@ -526,6 +526,28 @@ def test_a_valid_recording_reads_back(tmp_path: Path) -> None:
     assert row.chosen and row.recorded and row.cost == 1.5
 
 
+def test_a_tree_recorded_from_its_middle_is_left_out_and_the_others_are_read(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A recorder that joined late lost a tree's first events: that tree is set aside, not the file."""
+    path = tmp_path / "late.mcap"
+    _write(path, [(t, e) for t, e in EVENTS if not (e["tree_id"] == "real/1" and int(e["sequence"]) < 3)])
+    rec = read_recording(path)
+    assert rec.trees() == {"projection/1-1/0": TREES["projection/1-1/0"]}
+    assert list(rec.unreadable) == ["real/1"] and "its first 3 events were not recorded" in rec.unreadable["real/1"]
+    assert main(["task_tree", "list", str(path)]) == 0
+    out, err = capsys.readouterr()
+    assert "projection/1-1/0" in out and "real/1" in out and "left out" in out
+    assert err.count("\n") == 1 and "left out tree 'real/1'" in err
+    assert main(["task_tree", "show", str(path), "--tree", "real/1"]) == 1
+    err = capsys.readouterr().err
+    assert err.endswith("(its first 3 events were not recorded)\n") and err.count("task_tree:") == 1
+    # Lost events do not excuse a broken tree elsewhere: a file whose trees have no gaps still fails whole.
+    path.write_bytes(events_file(tree_events([("t/a", "t"), ("t", "")])))
+    with pytest.raises(RecordingError, match="comes before its parent"):
+        read_recording(path)
+
+
 def test_repair_makes_an_unfinished_recording_complete(tmp_path: Path) -> None:
     from mcap.exceptions import McapError
     from mcap.reader import make_reader

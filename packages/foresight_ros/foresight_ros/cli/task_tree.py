@@ -130,6 +130,8 @@ def _cmd_list(args: argparse.Namespace) -> int:
             f"{printable(tree_id, 80):28s} {len(tree):4d} tasks {events:5d} events  {status:10s} {duration:>8s}{lost}"
         )
         print("  " + line)
+    for tree_id in rec.unreadable:
+        print(f"  {printable(tree_id, 80):28s} left out: events it needs were not recorded (see the note)")
     return 0
 
 

@@ -28,13 +28,15 @@ class UsageError(Exception):
 
 
 def warn_incomplete(rec: Recording) -> None:
-    """Say on stderr that ``rec`` is unfinished (and how to repair it)."""
+    """Say on stderr that ``rec`` is unfinished (and how to repair it) and which trees it sets aside."""
     if not rec.complete:
         print(
             f"note: {printable(str(rec.path))} is not finished ({rec.error}); showing its complete records "
             "(`task_tree repair` makes it a complete MCAP file)",
             file=sys.stderr,
         )
+    for reason in rec.unreadable.values():
+        print(f"note: {printable(str(rec.path))}: left out {printable(reason, 400)}", file=sys.stderr)
 
 
 def play(args: argparse.Namespace) -> int:

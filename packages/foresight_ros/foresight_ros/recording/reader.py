@@ -5,7 +5,10 @@
 recorder's) still yields every complete chunk; ``complete`` tells whether the file was finished,
 and :func:`~foresight_ros.recording.repair.repair_recording` rewrites such a file complete. Every
 event and tree is checked (CDR, JSON depth, parents before children, no cycles or orphans,
-depth): a malformed or hostile file is one :class:`RecordingError`. Trees are rebuilt with
+depth): a malformed or hostile file is one :class:`RecordingError`. A tree that does not rebuild
+because some of its events were not recorded (a recorder started after the tree began; the
+task-tree topics are volatile) is set aside with the reason (``Recording.unreadable``), and the
+file's other trees are read. Trees are rebuilt with
 :meth:`TaskTree.from_events`; walks over them are iterative. Text for a terminal goes through
 :func:`foresight.render.printable`.
 """
@@ -88,6 +91,8 @@ class Recording:
     """Why the file is unfinished ("" when complete)."""
     tail_bytes: int = 0
     """Bytes of an incomplete last record that were not read."""
+    unreadable: dict[str, str] = field(default_factory=dict)
+    """Trees set aside, by id: why each does not rebuild (events it needs were not recorded)."""
     _trees: dict[str, TaskTree] = field(default_factory=dict, repr=False, compare=False)
 
     def tree_ids(self) -> list[str]:
@@ -98,6 +103,8 @@ class Recording:
 
     def tree(self, tree_id: str) -> TaskTree:
         """The tree ``tree_id`` rebuilt from its events (RecordingError if unknown)."""
+        if tree_id in self.unreadable:
+            raise RecordingError(f"{self.path}: {self.unreadable[tree_id]}")
         if tree_id not in self.events:
             known = ", ".join(self.tree_ids()[:20]) or "none"
             raise RecordingError(f"{self.path}: no tree {printable(tree_id, 80)!r} (trees: {printable(known, 400)})")
@@ -221,6 +228,22 @@ def build_tree(tree_id: str, events: Sequence[Mapping[str, Any]]) -> TaskTree:
         raise RecordingError(f"{where}: a value is nested too deeply") from None
 
 
+def _check_tree(rec: Recording, tree_id: str) -> None:
+    """Rebuild ``tree_id``; set it aside if it fails with events missing, else raise RecordingError."""
+    try:
+        rec.tree(tree_id)
+    except RecordingError as e:
+        missing = rec.missing_events(tree_id)
+        if not missing:
+            raise
+        first = min(int(event["sequence"]) for event in rec.events[tree_id])
+        lost = f"its first {first} events" if first else f"{missing} of its events"
+        reason = str(e).removeprefix(f"{rec.path}: ")
+        rec.unreadable[tree_id] = f"{reason} ({lost} were not recorded)"
+        del rec.events[tree_id]
+        rec.event_topics.pop(tree_id, None)
+
+
 def read_recording(path: str | os.PathLike[str], *, keep_messages: bool = False) -> Recording:
     """Read a recording front to back and check it; an unfinished file gives what its complete records hold.
 
@@ -266,8 +289,8 @@ def read_recording(path: str | os.PathLike[str], *, keep_messages: bool = False)
             events_of_tree.sort(key=lambda e: int(e["sequence"]))
     except RecordingError as e:
         raise RecordingError(f"{path}: {e}") from None
-    for tree_id in rec.events:
-        rec.tree(tree_id)  # every tree checked now: later commands cannot fail on one
+    for tree_id in list(rec.events):  # every tree checked now: later commands cannot fail on one
+        _check_tree(rec, tree_id)
     rec.complete = status.complete
     rec.error = status.error
     rec.tail_bytes = status.tail_bytes
