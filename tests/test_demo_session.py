@@ -75,6 +75,7 @@ def test_task_tree_durations_are_robot_time(session: Session, capsys: pytest.Cap
     rows = {row.object_type: row for row in session.result.objects}
     assert set(rows) == set(OBJECTS)
     assert all(row.execution_time > 5.0 for row in rows.values()), "a transport takes robot seconds"
+    assert not session.trees.unreadable, session.trees.unreadable  # the executive waited for its recorder
     (tree_id,) = [t for t in session.trees.tree_ids() if t.startswith("real/")]
     roots = session.trees.tree(tree_id).roots
     assert [root.name for root in roots] == ["transporting"] * len(OBJECTS)

@@ -119,6 +119,7 @@ def _png_pixels(path: Path) -> np.ndarray:
 def test_task_tree_render_draws_a_real_and_a_projected_run(recorded, tmp_path: Path, capsys) -> None:
     path, result = recorded
     rec = read_recording(path)
+    assert not rec.unreadable, rec.unreadable  # the executive waited for its recorder
     real = [t for t in rec.tree_ids() if t.startswith("real")][-1]
     projected = result.projection[0].tree_id
     pictures = {}
@@ -145,6 +146,7 @@ def test_a_real_run_s_final_scene_is_the_stand_in_s_state_after_its_last_motion(
 
     path, _ = recorded
     rec = read_recording(path, keep_messages=True)
+    assert not rec.unreadable, rec.unreadable  # the executive waited for its recorder
     real = [t for t in rec.tree_ids() if t.startswith("real")][-1]
     scenes = [data for topic, _, data in rec.messages if topic == REALITY_SCENE_TOPIC]
     assert len(scenes) >= 2, "a scene per motion"

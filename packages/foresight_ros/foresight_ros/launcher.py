@@ -26,7 +26,10 @@ _SETPRIV = shutil.which("setpriv")
 
 
 def die_with_parent(args: Sequence[str]) -> list[str]:
-    """``args`` run so that the process gets SIGTERM when the process that started it dies.
+    """``args`` run so that the process gets SIGTERM when the thread that started it ends.
+
+    The kernel's parent-death signal follows the starting *thread*: start nodes from the main
+    thread (every caller does), not from a worker thread that ends while they should run.
 
     Nodes run in their own session (a Ctrl-C in the terminal reaches only the launcher, which
     stops them in order), so killing the launcher's process group does not reach them; without
@@ -50,7 +53,7 @@ def executable(name: str, package: str = "foresight_ros") -> Path:
 
 
 class NodeProcess:
-    """One node process, its output in ``<log_dir>/<name>.log``; it gets SIGTERM if its starter dies."""
+    """One node process, its output in ``<log_dir>/<name>.log``; SIGTERM when its starting thread ends."""
 
     def __init__(self, name: str, args: Sequence[str], log_dir: Path, env: dict[str, str] | None = None) -> None:
         self.name = name

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-from foresight_ros.launcher import _SETPRIV
 from system import wait_until
 
 # A launcher that starts one long process in its own session, as NodeSet starts nodes, and waits.
@@ -40,7 +40,7 @@ def _running(pid: int) -> bool:
     return state != "Z"
 
 
-@pytest.mark.skipif(_SETPRIV is None, reason="no setpriv (util-linux) on this machine")
+@pytest.mark.skipif(shutil.which("setpriv") is None, reason="no setpriv (util-linux) on this machine")
 def test_node_dies_with_a_killed_launcher(tmp_path: Path) -> None:
     launcher = subprocess.Popen([sys.executable, "-c", _LAUNCHER, str(tmp_path)], stdout=subprocess.PIPE, text=True)
     child = 0
@@ -54,5 +54,5 @@ def test_node_dies_with_a_killed_launcher(tmp_path: Path) -> None:
     finally:
         launcher.kill()
         launcher.wait(10)
-        if child and _running(child):
+        if child and _running(child) and _command(child) == "sleep 120":
             os.kill(child, signal.SIGKILL)

@@ -542,10 +542,20 @@ def test_a_tree_recorded_from_its_middle_is_left_out_and_the_others_are_read(
     assert main(["task_tree", "show", str(path), "--tree", "real/1"]) == 1
     err = capsys.readouterr().err
     assert err.endswith("(its first 3 events were not recorded)\n") and err.count("task_tree:") == 1
-    # Lost events do not excuse a broken tree elsewhere: a file whose trees have no gaps still fails whole.
+    # Without lost events a missing parent is a malformed file; with them, lost events explain only a
+    # missing parent, not a cycle, a self-parent or a changed parent.
     path.write_bytes(events_file(tree_events([("t/a", "t"), ("t", "")])))
     with pytest.raises(RecordingError, match="comes before its parent"):
         read_recording(path)
+    for parents, reason in (
+        ([("r", ""), ("a", "b"), ("b", "a")], "cycle of parents"),
+        ([("r", ""), ("t", "t")], "is its own parent"),
+        ([("t", ""), ("u", ""), ("t/a", "t"), ("t/a", "u")], "changes its parent"),
+    ):
+        gapped = [event(path=p, parent_path=q, name="x", sequence=2 * i + 1) for i, (p, q) in enumerate(parents)]
+        path.write_bytes(events_file(gapped))
+        with pytest.raises(RecordingError, match=reason):
+            read_recording(path)
 
 
 def test_repair_makes_an_unfinished_recording_complete(tmp_path: Path) -> None:

@@ -12,6 +12,7 @@ from foresight.render import printable
 
 from ..recording import RecordingError, read_recording
 from ..scene_recording import run_scene
+from .task_tree_live import warn_incomplete
 
 __all__ = ["add_parser", "render"]
 
@@ -32,6 +33,7 @@ def render(args: argparse.Namespace) -> int:
     from foresight_world.scene_render import render_shapes
 
     rec = read_recording(args.file, keep_messages=True)
+    warn_incomplete(rec)
     real = [t for t in rec.tree_ids() if t.startswith("real")]
     tree_id = args.tree or (real[-1] if real else None)
     if tree_id is None:

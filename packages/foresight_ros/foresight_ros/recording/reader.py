@@ -6,9 +6,9 @@ recorder's) still yields every complete chunk; ``complete`` tells whether the fi
 and :func:`~foresight_ros.recording.repair.repair_recording` rewrites such a file complete. Every
 event and tree is checked (CDR, JSON depth, parents before children, no cycles or orphans,
 depth): a malformed or hostile file is one :class:`RecordingError`. A tree that does not rebuild
-because some of its events were not recorded (a recorder started after the tree began; the
-task-tree topics are volatile) is set aside with the reason (``Recording.unreadable``), and the
-file's other trees are read. Trees are rebuilt with
+only because a task's parent was never recorded while the tree has lost events (a recorder
+started after the tree began; the task-tree topics are volatile) is set aside with the reason
+(``Recording.unreadable``), and the file's other trees are read. Trees are rebuilt with
 :meth:`TaskTree.from_events`; walks over them are iterative. Text for a terminal goes through
 :func:`foresight.render.printable`.
 """
@@ -39,6 +39,7 @@ __all__ = [
     "MAX_EVENTS_BASE",
     "MAX_JSON_DEPTH",
     "MAX_TREE_DEPTH",
+    "MissingParent",
     "Recording",
     "TopicInfo",
     "build_tree",
@@ -58,6 +59,10 @@ EVENT_BYTES = 32
 costs 50-170 µs to check, so this bounds the reading time by the file's size)."""
 
 
+class MissingParent(RecordingError):
+    """A task whose parent is not (or not yet) in its tree: an orphan or a child before its parent."""
+
+
 @dataclass(frozen=True)
 class TopicInfo:
     """One recorded topic."""
@@ -74,7 +79,8 @@ class TopicInfo:
 class Recording:
     """What a file holds: metadata, topics, raw messages, and the task-tree events per tree.
 
-    :func:`read_recording` has checked every tree: :meth:`tree` rebuilds it without errors.
+    :func:`read_recording` has checked every tree: :meth:`tree` rebuilds it without errors. Trees
+    left out (:attr:`unreadable`) have no events here; :meth:`tree` refuses them with the reason.
     """
 
     path: Path
@@ -92,7 +98,7 @@ class Recording:
     tail_bytes: int = 0
     """Bytes of an incomplete last record that were not read."""
     unreadable: dict[str, str] = field(default_factory=dict)
-    """Trees set aside, by id: why each does not rebuild (events it needs were not recorded)."""
+    """Trees left out, by id: why each does not rebuild (a task's parent was among its lost events)."""
     _trees: dict[str, TaskTree] = field(default_factory=dict, repr=False, compare=False)
 
     def tree_ids(self) -> list[str]:
@@ -102,7 +108,7 @@ class Recording:
         return sorted(ids, key=lambda t: (not t.startswith(REAL_PREFIX), order[t]))
 
     def tree(self, tree_id: str) -> TaskTree:
-        """The tree ``tree_id`` rebuilt from its events (RecordingError if unknown)."""
+        """The tree ``tree_id`` rebuilt from its events (RecordingError if unknown or left out)."""
         if tree_id in self.unreadable:
             raise RecordingError(f"{self.path}: {self.unreadable[tree_id]}")
         if tree_id not in self.events:
@@ -192,7 +198,7 @@ def build_tree(tree_id: str, events: Sequence[Mapping[str, Any]]) -> TaskTree:
     Every task's parent must come before it; a task that is its own parent, a parent cycle, an
     orphan, a task that changes its parent or a tree deeper than :data:`MAX_TREE_DEPTH` is refused.
     """
-    where = f"tree {printable(tree_id)!r}"
+    where = f"tree {printable(tree_id, 80)!r}"
     parents: dict[str, str] = {}
     for event in events:
         parents.setdefault(str(event["path"]), str(event["parent_path"]))
@@ -217,9 +223,9 @@ def build_tree(tree_id: str, events: Sequence[Mapping[str, Any]]) -> TaskTree:
         elif _cycle(path, parents):
             raise RecordingError(f"{task} is in a cycle of parents")
         elif parent in parents:
-            raise RecordingError(f"{task} comes before its parent {printable(parent, 80)!r}")
+            raise MissingParent(f"{task} comes before its parent {printable(parent, 80)!r}")
         else:
-            raise RecordingError(f"{task} is an orphan: its parent {printable(parent, 80)!r} is not in the tree")
+            raise MissingParent(f"{task} is an orphan: its parent {printable(parent, 80)!r} is not in the tree")
     try:
         return TaskTree.from_events(events, tree_id=tree_id)
     except (KeyError, TypeError, ValueError, AttributeError, IndexError, OverflowError) as e:
@@ -228,20 +234,28 @@ def build_tree(tree_id: str, events: Sequence[Mapping[str, Any]]) -> TaskTree:
         raise RecordingError(f"{where}: a value is nested too deeply") from None
 
 
+def _lost(missing: int, first: int) -> str:
+    """``missing`` lost events of a tree whose first recorded event has sequence number ``first``."""
+    if first == missing:
+        return "its first event was" if first == 1 else f"its first {first} events were"
+    counted = "1 of its events was" if missing == 1 else f"{missing} of its events were"
+    return counted if not first else f"{counted} (the first {first} among them)"
+
+
 def _check_tree(rec: Recording, tree_id: str) -> None:
-    """Rebuild ``tree_id``; set it aside if it fails with events missing, else raise RecordingError."""
+    """Rebuild ``tree_id``: left out when a parent is missing and events were lost, else RecordingError."""
     try:
-        rec.tree(tree_id)
-    except RecordingError as e:
+        rec._trees[tree_id] = build_tree(tree_id, rec.events[tree_id])
+    except MissingParent as e:
         missing = rec.missing_events(tree_id)
         if not missing:
-            raise
+            raise RecordingError(f"{rec.path}: {e}") from None
         first = min(int(event["sequence"]) for event in rec.events[tree_id])
-        lost = f"its first {first} events" if first else f"{missing} of its events"
-        reason = str(e).removeprefix(f"{rec.path}: ")
-        rec.unreadable[tree_id] = f"{reason} ({lost} were not recorded)"
+        rec.unreadable[tree_id] = f"{e} ({_lost(missing, first)} not recorded)"
         del rec.events[tree_id]
         rec.event_topics.pop(tree_id, None)
+    except RecordingError as e:
+        raise RecordingError(f"{rec.path}: {e}") from None
 
 
 def read_recording(path: str | os.PathLike[str], *, keep_messages: bool = False) -> Recording:
