@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import PoseStamped
+from foresight_ros.launcher import NodeSet
 from system import Client, RealChannelMonitor, running_system, wait_until
 
 pytestmark = pytest.mark.system
@@ -125,8 +126,8 @@ def test_cancel_mid_run(system) -> None:
     assert client.transport(object_type="teapot", target_location="table").failure_type == "invalid-goal"
 
 
-def _socket_addresses(pid: int) -> list[str]:
-    """Local IPv4/IPv6 addresses of every UDP and TCP socket the process holds (from /proc)."""
+def _socket_addresses(pid: int, tables: tuple[str, ...] = ("udp", "tcp", "udp6", "tcp6")) -> list[str]:
+    """Local IPv4/IPv6 addresses of every socket in ``tables`` the process holds (from /proc)."""
     inodes = set()
     for fd in Path(f"/proc/{pid}/fd").iterdir():
         try:
@@ -136,7 +137,7 @@ def _socket_addresses(pid: int) -> list[str]:
         if target.startswith("socket:["):
             inodes.add(target[8:-1])
     addresses = []
-    for table in ("udp", "tcp", "udp6", "tcp6"):
+    for table in tables:
         for line in Path(f"/proc/{pid}/net/{table}").read_text().splitlines()[1:]:
             fields = line.split()
             if fields[9] in inodes:
@@ -150,11 +151,24 @@ def _socket_addresses(pid: int) -> list[str]:
     return addresses
 
 
-def test_every_dds_socket_is_on_loopback(system) -> None:
-    """DESIGN §4: the shipped Fast DDS profile binds every socket to loopback (not only discovery)."""
+def test_every_dds_socket_is_on_loopback(system, tmp_path: Path) -> None:
+    """The shipped Fast DDS profile binds every socket to loopback (not only discovery): every node's,
+    the recorder's and the viewer's (with its WebSocket server on port 0, any free port) too."""
     nodes, client, _ = system
-    assert client.transport(object_type="cup", target_location="table", projection_runs=2).success
-    for pid in [n.popen.pid for n in nodes.nodes] + [os.getpid()]:
+    extra = NodeSet(tmp_path)
+    with extra.running():
+        extra.start("task_tree_recorder", ros_args=["-p", f"output:={tmp_path / 'trees.mcap'}"])
+        extra.start("viewer", ros_args=["-p", "port:=0"])
+        assert client.transport(object_type="cup", target_location="table", projection_runs=2).success
+        # Both are up: subscribed to the task trees (DDS) and the viewer's WebSocket server listening.
+        assert wait_until(lambda: client.node.count_subscribers("/executive/task_tree") >= 2, 60.0)
+        assert wait_until(lambda: bool(_socket_addresses(extra.nodes[1].popen.pid, ("tcp", "tcp6"))), 30.0)
+        pids = [n.popen.pid for n in nodes.nodes + extra.nodes] + [os.getpid()]
+        _assert_on_loopback(pids)
+
+
+def _assert_on_loopback(pids: list[int]) -> None:
+    for pid in pids:
         addresses = _socket_addresses(pid)
         assert addresses, f"process {pid} holds no socket: not the DDS participant"
         outside = [
