@@ -10,8 +10,8 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from geometry_msgs.msg import PoseStamped
 from foresight_ros.launcher import NodeSet
+from geometry_msgs.msg import PoseStamped
 from system import Client, RealChannelMonitor, running_system, wait_until
 
 pytestmark = pytest.mark.system
