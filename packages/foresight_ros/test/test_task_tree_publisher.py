@@ -13,6 +13,7 @@ import time
 from foresight_interfaces.msg import TaskTreeEvent
 from foresight_ros.task_tree_publisher import TASK_TREE_QOS, TaskTreePublisher
 from spun import SpunContext
+from system import wait_until
 
 TOPIC = "/task_tree_publisher_test/events"
 
@@ -30,7 +31,5 @@ def test_the_first_event_after_the_wait_reaches_a_recorder_that_came_late() -> N
         threading.Thread(target=subscribe).start()
         assert publisher.wait_for_subscriber("late_recorder", 30.0)
         publisher.publish(TaskTreeEvent(tree_id="real/1", path="transporting", sequence=0))
-        end = time.monotonic() + 10.0
-        while not received and time.monotonic() < end:
-            time.sleep(0.05)
+        wait_until(lambda: bool(received), 10.0)
         assert [e.path for e in received] == ["transporting"], "the first event was lost"
