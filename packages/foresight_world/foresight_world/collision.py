@@ -3,10 +3,15 @@
 Contacts count when they penetrate deeper than a small tolerance, so resting contact (an
 object on the counter, a held object set down) is not a collision. The hand of an arm that
 holds nothing may touch the object between its fingers (CRAM's ``allow-hand`` when grasping).
+A motion of one arm is checked for that arm's links and what it holds only (``arm``): a contact
+elsewhere on the robot (the other hand left touching an object after a failed grasp) is not
+the moving arm's to avoid and must not keep it from moving.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import pybullet as p
@@ -19,6 +24,8 @@ from .world import World
 __all__ = [
     "PENETRATION_TOLERANCE",
     "Collision",
+    "arm_link_indices",
+    "arm_motion_collisions",
     "base_collisions",
     "grasped_candidate",
     "robot_collisions",
@@ -66,29 +73,42 @@ def _body_name(world: World, body: int) -> str:
     return world.object_at_body(body) or f"body-{body}"
 
 
+def arm_link_indices(world: World, arm: str) -> set[int]:
+    """The pybullet link indices of ``arm``: shoulder to fingertips (every link named ``r_...``/``l_...``)."""
+    prefix = f"{pr2.arm_prefix(arm)}_"
+    return {i for name, i in world.link_index.items() if name.startswith(prefix)}
+
+
 def robot_collisions(
-    world: World, *, tolerance: float = PENETRATION_TOLERANCE, objects: bool = True
+    world: World, *, tolerance: float = PENETRATION_TOLERANCE, objects: bool = True, arm: str | None = None
 ) -> list[Collision]:
-    """Collisions of robot links and held objects with furniture (and objects, if ``objects``)."""
+    """Collisions of robot links and held objects with furniture (and objects, if ``objects``).
+
+    With ``arm``, only the collisions of that arm's links and of the object it holds.
+    """
     c = world.client
     p.performCollisionDetection(physicsClientId=c)
     held = world.held_bodies()
+    moving = arm_link_indices(world, arm) if arm is not None else None
+    checked_held = held if arm is None else ({world.bodies[world.held[arm].name]} if arm in world.held else set())
     allowed: dict[int, set[int]] = {}
-    for arm in ARMS:
-        if arm not in world.held:
-            cand = grasped_candidate(world, arm)
+    for hand in ARMS:
+        if hand not in world.held:
+            cand = grasped_candidate(world, hand)
             if cand is not None:
-                allowed.setdefault(world.bodies[cand], set()).update(_hand_links(world, arm))
+                allowed.setdefault(world.bodies[cand], set()).update(_hand_links(world, hand))
     link_names = {i: n for n, i in world.link_index.items()}
     out: list[Collision] = []
     for contact in p.getContactPoints(bodyA=world.robot, physicsClientId=c):
         body, link, depth = contact[2], contact[3], contact[8]
         if depth > -tolerance or body == world.floor or body in held:
             continue
+        if moving is not None and link not in moving:
+            continue
         if body not in world.furniture_ids and (not objects or link in allowed.get(body, ())):
             continue
         out.append(Collision(link_names.get(link, str(link)), _body_name(world, body), -depth))
-    for hb in held:
+    for hb in checked_held:
         for contact in p.getContactPoints(bodyA=hb, physicsClientId=c):
             body, depth = contact[2], contact[8]
             if depth > -tolerance or body in (world.robot, world.floor) or body in held:
@@ -97,6 +117,22 @@ def robot_collisions(
                 continue
             out.append(Collision(_body_name(world, hb), _body_name(world, body), -depth))
     return out
+
+
+def arm_motion_collisions(
+    world: World, arm: str, *, torso_moved: bool, before: Sequence[Collision] = ()
+) -> list[Collision]:
+    """The collisions that stop a motion of ``arm``: its own (the whole robot's if the torso moved too).
+
+    A contact in ``before`` (what the start of the motion already touched) stops it only where
+    it got deeper by more than the tolerance, so an arm can back out of a contact it is in.
+    """
+    start = {(c.a, c.b): c.depth for c in before}
+    return [
+        c
+        for c in robot_collisions(world, arm=None if torso_moved else arm)
+        if c.depth > start.get((c.a, c.b), -math.inf) + PENETRATION_TOLERANCE
+    ]
 
 
 def base_collisions(world: World, *, tolerance: float = PENETRATION_TOLERANCE) -> list[Collision]:

@@ -11,7 +11,7 @@ from . import pr2
 from .kinematics import IKSolution, Kinematics
 from .world import World
 
-__all__ = ["SPEEDS", "arm_seed", "head_goal", "joint_motion_duration", "solve_arm"]
+__all__ = ["SPEEDS", "arm_seed", "head_goal", "joint_motion_duration", "solve_arm", "torso_moves"]
 
 SPEEDS = {
     "base_linear": 0.5,
@@ -57,6 +57,12 @@ def solve_arm(
     return kinematics.ik(
         arm, world.base_pose(), target, world.joint_position("torso_lift_joint"), seed or arm_seed(world, arm)
     )
+
+
+def torso_moves(start: dict[str, float], goal: dict[str, float]) -> bool:
+    """Whether a joint goal moves the torso (then the whole upper body moves, not only one arm)."""
+    name = "torso_lift_joint"
+    return name in goal and abs(goal[name] - start.get(name, goal[name])) > 1e-9
 
 
 def joint_motion_duration(start: dict[str, float], goal: dict[str, float]) -> float:

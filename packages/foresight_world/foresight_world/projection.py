@@ -29,11 +29,11 @@ from foresight.geometry import Pose
 from foresight.process_modules import Detection
 
 from . import pr2
-from .collision import grasped_candidate, robot_collisions
+from .collision import arm_motion_collisions, grasped_candidate, robot_collisions
 from .costmaps import footprint_free
 from .grasping import object_width_along
 from .kinematics import IKSolution, Kinematics, matrix_from_quaternion
-from .motion import head_goal, solve_arm
+from .motion import head_goal, solve_arm, torso_moves
 from .stability import STABILITY_STEPS
 from .visibility import is_visible
 from .world import World
@@ -137,9 +137,10 @@ class ProjectionEngine:
                 raise ManipulationPoseUnreachable(
                     f"{arm} arm reaches waypoint {i} only within {self.reach_margin:.3f} m of this base pose"
                 )
-            previous = {n: w.joint_position(n) for n in sol.joint_positions()}
-            w.set_joint_positions(sol.joint_positions())
-            hits = robot_collisions(w)
+            goal = sol.joint_positions()
+            previous = {n: w.joint_position(n) for n in goal}
+            w.set_joint_positions(goal)
+            hits = arm_motion_collisions(w, arm, torso_moved=torso_moves(previous, goal))
             if hits:
                 w.set_joint_positions(previous)
                 what = ", ".join(f"{h.a}/{h.b}" for h in hits[:3])

@@ -38,11 +38,11 @@ from foresight.geometry import Pose
 from foresight.process_modules import Detection
 
 from . import pr2
-from .collision import robot_collisions
+from .collision import arm_motion_collisions, robot_collisions
 from .costmaps import footprint_free
 from .kinematics import Kinematics
 from .mismatch import NO_MISMATCH, REALITY_MODES, Mismatch, displace_furniture, planar_error, stream, through_estimate
-from .motion import SPEEDS, head_goal, joint_motion_duration, solve_arm
+from .motion import SPEEDS, head_goal, joint_motion_duration, solve_arm, torso_moves
 from .perception import NO_NOISE, Perception, PerceptionNoise
 from .projection import _navigation_checks, grip_object, release_object
 from .scenario import Scenario, load_scenario
@@ -323,12 +323,14 @@ class RealityEngine:
         start = {n: w.joint_position(n) for n in goal}
         delta = max(abs(goal[n] - start[n]) for n in goal)
         steps = max(1, math.ceil(delta / _JOINT_STEP))
+        torso_moved = torso_moves(start, goal)
+        touching = arm_motion_collisions(w, arm, torso_moved=torso_moved)
         last = start
         for k in range(1, steps + 1):
             f = k / steps
             q = {n: start[n] + f * (goal[n] - start[n]) for n in goal}
             w.set_joint_positions(q)
-            hits = robot_collisions(w)
+            hits = arm_motion_collisions(w, arm, torso_moved=torso_moved, before=touching)
             if hits:
                 w.set_joint_positions(last)
                 self.clock.advance(joint_motion_duration(start, last))
@@ -348,7 +350,7 @@ class RealityEngine:
         w = self.world
         start = {n: w.joint_position(n) for n in goal}
         w.set_joint_positions(goal)
-        hits = robot_collisions(w)
+        hits = arm_motion_collisions(w, arm, torso_moved=torso_moves(start, goal))
         if hits:
             w.set_joint_positions(start)
             raise ManipulationPoseInCollision(f"{arm} arm {what} collides: {hits[0].a}/{hits[0].b}")

@@ -14,11 +14,13 @@ from foresight.failures import (
 from foresight.geometry import Pose
 from foresight.knowledge import WorldKnowledge
 from foresight.process_modules import ProcessModules
+from foresight_world.collision import robot_collisions
+from foresight_world.kinematics import matrix_from_quaternion
 from foresight_world.knowledge import GeometricKnowledge
 from foresight_world.motion import SPEEDS
 from foresight_world.perception import NO_NOISE, PerceptionNoise, detect_objects
 from foresight_world.projection import ProjectionEngine
-from foresight_world.reality import RealityEngine, SimClock
+from foresight_world.reality import MotionNoise, RealityEngine, SimClock
 from foresight_world.world import World
 
 # A grounding that works in the breakfast kitchen (found by projection): cereal, right arm, back grasp.
@@ -218,3 +220,42 @@ def test_belief_objects_are_carried_in_projection(empty_world: World):
     cup = ObjectBelief("cup-1", "cup", Pose((0.72, 3.52, 0.95)))
     empty_world.apply_belief(BeliefState(Pose.from_xy_yaw(0.75, 3.0, math.pi / 2), {}, {"cup-1": cup}))
     assert empty_world.object_names() == ["cup-1"]
+
+
+def _hand_touching_spoon(world: World, engine: RealityEngine, knowledge: GeometricKnowledge) -> list[Pose]:
+    """The right hand closed at the cereal's grasp, its palm pressed into the spoon beside it.
+
+    What a failed grasp can leave behind: the gripper closed on nothing, touching an object.
+    Returns the reaching trajectory that brought the hand there.
+    """
+    engine.navigate(PICK_BASE)
+    reach = knowledge.reaching_trajectory("cereal", "right", "back", world.object_pose("cereal-1"))
+    engine.move_arm("right", reach)
+    world.set_gripper_opening("right", 0.0)
+    side = matrix_from_quaternion(world.tool_pose("right").orientation)[:, 1]  # the fingers close along y
+    palm = world.link_pose("r_gripper_r_finger_link").position
+    world.set_object_pose("spoon-1", Pose(tuple(palm + 0.06 * side), world.object_pose("spoon-1").orientation))
+    assert [(h.a, h.b) for h in robot_collisions(world)][:1] == [("r_gripper_palm_link", "spoon-1")]
+    return list(reach)
+
+
+def test_an_arm_parks_while_the_other_hand_touches_an_object(world: World):
+    # A hand left touching an object must not keep the other arm (or itself) from parking:
+    # with the whole robot checked, every later navigation failed ("left arm parking collides").
+    engine = RealityEngine(world, 0, perception_noise=NO_NOISE, motion_noise=MotionNoise(0.0, 0.0))
+    _hand_touching_spoon(world, engine, GeometricKnowledge(world))
+    engine.park_arm("left")
+    engine.park_arm("right")
+    assert robot_collisions(world) == []
+
+
+def test_an_arm_backs_out_of_a_contact_but_not_deeper_into_it(world: World):
+    engine = RealityEngine(world, 0, perception_noise=NO_NOISE, motion_noise=MotionNoise(0.0, 0.0))
+    reach = _hand_touching_spoon(world, engine, GeometricKnowledge(world))
+    tool = world.tool_pose("right")
+    side = matrix_from_quaternion(tool.orientation)[:, 1]
+    with pytest.raises(ManipulationPoseInCollision, match="spoon-1"):
+        engine.move_arm("right", [tool.translated(*(0.03 * side))])
+    # Back along the approach to the pre-grasp pose: allowed, the contact only gets shallower.
+    engine.move_arm("right", reach[:1])
+    assert robot_collisions(world) == []
