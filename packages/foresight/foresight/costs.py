@@ -28,7 +28,7 @@ FIXED_ACTION_TIMES = {
     "looking": 0.5,
 }
 """Seconds a motion of these action types takes, whatever its parameters."""
-_ARM_MOTIONS = ("reaching", "grasping", "lifting", "putting", "retracting")
+_ARM_MOTIONS = ("reaching", "grasping", "lifting", "putting", "retracting", "retreating")
 
 
 def expected_robot_time(tree: TaskTree, parent_path: str | None, start: Pose) -> float | None:

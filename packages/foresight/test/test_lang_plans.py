@@ -4,13 +4,14 @@ from dataclasses import replace
 
 import pytest
 from foresight.designators import an_action, an_object
-from foresight.failures import ObjectNowhereToBeFound, ObjectUnfetchable
+from foresight.failures import ManipulationPoseInCollision, ObjectNowhereToBeFound, ObjectUnfetchable
 from foresight.geometry import Pose
 from foresight.introspection import action_subtask, action_task_previous_sibling
 from foresight.language import TaskCanceled, perform, use_context
+from foresight.plans.motions import BACK_OFF
 from foresight.plans.transporting import transport
 from foresight.task_tree import TaskStatus
-from foresight.testing import FakeKnowledge, make_fake_context
+from foresight.testing import FakeKnowledge, FakeProcessModules, make_fake_context
 
 
 def test_fetching_relocates_ten_times_then_object_unfetchable(cup) -> None:
@@ -153,3 +154,46 @@ def test_an_object_already_in_the_hand_is_delivered_without_searching() -> None:
     node = ctx.tree.get(result.task_path)
     assert [c.name for c in node.children] == ["delivering"]
     assert ctx.belief.state.held == {} and "cup-1" not in {n for n, _ in pm.world.held.values()}
+
+
+def test_a_failed_grip_opens_the_hand_and_retreats_along_the_approach(cup) -> None:
+    ctx, pm = make_fake_context(seed=2)
+    pm.fail_grips = 1
+    perform(an_action(type="fetching", object=cup(pm), grasp="front"), ctx)
+    (grip,) = [t for t, _ in action_subtask(ctx.tree, "fetching", "gripping") if t.status == "failed"]
+    pick = grip.parent
+    (grounded,) = [a for t, a in action_subtask(ctx.tree, "fetching", "picking-up") if t is pick]
+    assert pick.status == "failed"
+    kinds = [a.type for _, a in action_subtask(ctx.tree, pick.path)]
+    assert kinds[-3:] == ["gripping", "setting-gripper", "retreating"]
+    (reach,) = [a for _, a in action_subtask(ctx.tree, pick.path, "reaching")]
+    (retreat,) = [a for _, a in action_subtask(ctx.tree, pick.path, "retreating")]
+    assert tuple(retreat["trajectory"]) == tuple(reversed(reach["trajectory"]))
+    opened = [c for c in pm.calls if c[0] == "set_gripper"]
+    assert opened[1] == ("set_gripper", (grounded["arm"], grounded["gripper-opening"]))
+
+
+class TuckingCollidesUntilBackedOff(FakeProcessModules):
+    """An arm cannot tuck until the base drove away from where it stands (a held object at the furniture)."""
+
+    def __init__(self, world, **kwargs) -> None:
+        super().__init__(world, **kwargs)
+        self.blocked_at: Pose | None = None
+
+    def park_arm(self, arm: str) -> None:
+        if arm == "left" and self.blocked_at is not None and self.world.robot_pose == self.blocked_at:
+            raise ManipulationPoseInCollision("left arm parking collides: milk-1/counter")
+        super().park_arm(arm)
+
+
+def test_an_arm_that_cannot_tuck_backs_the_base_off_and_tucks() -> None:
+    ctx, _ = make_fake_context(seed=1)
+    pm = TuckingCollidesUntilBackedOff(ctx.deps.process_modules.world)
+    ctx = replace(ctx, deps=replace(ctx.deps, process_modules=pm))
+    start = pm.world.robot_pose
+    pm.blocked_at = start
+    goal = Pose.from_xy_yaw(0.0, 0.5, 0.0)
+    perform(an_action(type="navigating", location=goal), ctx)
+    drives = [pose for name, pose in pm.calls if name == "navigate"]
+    assert drives[0] == start.compose(Pose((-BACK_OFF, 0.0, 0.0))) and drives[-1] == goal
+    assert [c for c in pm.calls if c[0] == "park_arm"][-2:] == [("park_arm", "left"), ("park_arm", "right")]

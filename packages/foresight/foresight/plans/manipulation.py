@@ -2,6 +2,12 @@
 
 As in CRAM, a manipulation failure while lifting (the object is already in the gripper) or
 retracting (it is already released) is recorded on that subtask but does not fail the action.
+
+Recovery: when the last approach or the gripper fails (grasping, gripping; putting, releasing),
+the hand backs out along its approach (``retreating``) before the failure goes up — picking up
+opens the hand first, placing keeps its hold — so a failed attempt never leaves the hand
+pressed against the object or closed beside it for the next attempt or the next goal. A
+failed retreat is recorded and tolerated: the failure that caused it is the one reported.
 """
 
 from __future__ import annotations
@@ -9,7 +15,8 @@ from __future__ import annotations
 from contextlib import suppress
 
 from ..designators import Designator, an_action
-from ..failures import ManipulationFailure
+from ..failures import ManipulationFailure, PlanFailure
+from ..geometry import Pose
 from ..language import current_context, groundings, perform, plan
 from ..library import PlanRules
 from ..rule_library import (
@@ -53,6 +60,15 @@ def _tolerated(action: Designator) -> None:
         perform(action)
 
 
+def _retreat(arm: str, approach: tuple[Pose, ...], opening: float | None) -> None:
+    """Open the hand to ``opening`` (None: keep the hold) and back out through ``approach`` reversed."""
+    with suppress(PlanFailure):
+        if opening is not None:
+            perform(an_action(type="setting-gripper", arm=arm, opening=opening))
+        if approach:
+            perform(an_action(type="retreating", arm=arm, trajectory=tuple(reversed(approach))))
+
+
 @plan("picking-up")
 def picking_up(action: Designator) -> Designator:
     """Grasp ``object`` with ``arm`` and ``grasp`` (grounded if not given); returns the grounding."""
@@ -61,8 +77,12 @@ def picking_up(action: Designator) -> Designator:
     reach = tuple(g["reach-trajectory"])
     perform(an_action(type="setting-gripper", arm=arm, opening=g["gripper-opening"]))
     perform(an_action(type="reaching", arm=arm, trajectory=reach[:-1]))
-    perform(an_action(type="grasping", arm=arm, trajectory=reach[-1:]))
-    perform(an_action(type="gripping", arm=arm, effort=g["grasp-force"], object=obj, grasp=grasp))
+    try:
+        perform(an_action(type="grasping", arm=arm, trajectory=reach[-1:]))
+        perform(an_action(type="gripping", arm=arm, effort=g["grasp-force"], object=obj, grasp=grasp))
+    except PlanFailure:
+        _retreat(arm, reach[:-1], g["gripper-opening"])
+        raise
     _tolerated(an_action(type="lifting", arm=arm, trajectory=g["lift-trajectory"]))
     return g
 
@@ -76,7 +96,11 @@ def placing(action: Designator) -> Designator:
     put = tuple(g["put-trajectory"])
     opening = ctx.deps.knowledge.gripper_opening(str(obj.type))
     perform(an_action(type="reaching", arm=arm, trajectory=put[:-1]))
-    perform(an_action(type="putting", arm=arm, trajectory=put[-1:]))
-    perform(an_action(type="releasing", arm=arm, opening=opening, object=obj, target=target))
+    try:
+        perform(an_action(type="putting", arm=arm, trajectory=put[-1:]))
+        perform(an_action(type="releasing", arm=arm, opening=opening, object=obj, target=target))
+    except PlanFailure:
+        _retreat(arm, put[:-1], None)
+        raise
     _tolerated(an_action(type="retracting", arm=arm, trajectory=g["retract-trajectory"]))
     return g

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from ..belief import ARMS, ObjectBelief
 from ..designators import Designator
-from ..failures import PerceptionObjectNotFound
+from ..failures import ManipulationPoseInCollision, PerceptionObjectNotFound
 from ..geometry import Pose
 from ..language import Plan, current_context, current_task, groundings, plan
 from ..library import PlanRules
@@ -16,6 +16,7 @@ from ..process_modules import Detection
 from ..rule_library import look_target, navigation_location
 
 __all__ = [
+    "BACK_OFF",
     "LOOKING_RULES",
     "MOTION_PLANS",
     "NAVIGATING_RULES",
@@ -33,13 +34,33 @@ NAVIGATING_RULES: PlanRules = (("location", navigation_location),)
 LOOKING_RULES: PlanRules = (("target", look_target),)
 
 
+BACK_OFF = 0.25
+"""Metres the base backs away (straight back) when an arm cannot tuck where the robot stands."""
+
+
+def _park_arms() -> None:
+    """Tuck both arms (keeping held objects) before driving.
+
+    An arm whose tucked pose collides here (a held object against the furniture the hand
+    worked at) gets one more try after the base backed away by :data:`BACK_OFF`; if that fails
+    too, the failure names the colliding pair.
+    """
+    ctx = current_context()
+    pm = ctx.deps.process_modules
+    for arm in ARMS:
+        try:
+            pm.park_arm(arm)
+        except ManipulationPoseInCollision:
+            ctx.belief.set_robot_pose(pm.navigate(ctx.belief.state.robot_pose.compose(Pose((-BACK_OFF, 0.0, 0.0)))))
+            pm.park_arm(arm)
+
+
 @plan("navigating")
 def navigating(action: Designator) -> Pose:
     """Park both arms (keeping held objects), then drive the base to ``location``."""
     ctx = current_context()
     pose: Pose = groundings(action).next()["location"]
-    for arm in ARMS:
-        ctx.deps.process_modules.park_arm(arm)
+    _park_arms()
     reached = ctx.deps.process_modules.navigate(pose)
     ctx.belief.set_robot_pose(reached)
     return pose
@@ -157,5 +178,5 @@ MOTION_PLANS: tuple[Plan, ...] = (
     setting_gripper,
     gripping,
     releasing,
-    *(arm_motion(t) for t in ("reaching", "grasping", "lifting", "putting", "retracting")),
+    *(arm_motion(t) for t in ("reaching", "grasping", "lifting", "putting", "retracting", "retreating")),
 )
