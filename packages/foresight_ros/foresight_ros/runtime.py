@@ -3,7 +3,8 @@
 A node that cannot start (a bad scenario file, a parameter of the wrong type or out of its
 range, malformed ``--ros-args``, an output file it cannot create) prints one line
 ``<node>: <reason>`` to stderr and its process exits with :data:`STARTUP_ERROR_EXIT` instead of
-a traceback.
+a traceback. Every node's ``use_sim_time`` is read-only once it runs (see
+:func:`~foresight_ros.parameters.freeze_use_sim_time`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+
+from .parameters import freeze_use_sim_time
 
 __all__ = ["SHUTDOWN_GRACE", "STARTUP_ERRORS", "STARTUP_ERROR_EXIT", "YieldingExecutor", "run_node", "startup_message"]
 
@@ -84,6 +87,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None, thr
         except STARTUP_ERRORS as e:
             print(startup_message(name, e), file=sys.stderr)
             return STARTUP_ERROR_EXIT
+        freeze_use_sim_time(node)  # the time base is chosen at start, on every node
         executor = YieldingExecutor(num_threads=threads)
         executor.add_node(node)
         try:
