@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -270,11 +270,10 @@ class Executive:
                     break
             success = len(rows) == len(steps) and all(r.success for r in rows)
             self._finish(handle, success, any(r.failure_type == CANCELED for r in rows))
-            failed = [r.object_type for r in rows if not r.success]
             return set_table_result_to_msg(
                 rows,
                 success=success,
-                message="table set" if success else f"not delivered: {', '.join(failed) or 'none attempted'}",
+                message="table set" if success else _not_delivered(rows, steps),
                 wall_time=time.monotonic() - started,
                 recording=self._config.recording,
             )
@@ -373,6 +372,21 @@ class Executive:
 
 _UNFINISHED = (CANCELED, BackendUnavailable.failure_type)
 """Failure types of a transport the executive could not finish: SetTable stops, no recording is named."""
+
+
+def _not_delivered(rows: Sequence[ObjectRow], steps: Sequence[tuple[str, str]]) -> str:
+    """What a SetTable result says it did not deliver: each failed entry, an invalid one with its reason
+    (an empty name shown as ``''``), and the entries it never got to."""
+    failed = [
+        f"{r.object_type or repr(r.object_type)} ({INVALID_GOAL}: {r.message})"
+        if r.failure_type == INVALID_GOAL
+        else r.object_type
+        for r in rows
+        if not r.success
+    ]
+    skipped = [t or repr(t) for t, _ in steps[len(rows) :]]
+    unattempted = f"; not attempted: {', '.join(skipped)}" if skipped else ""
+    return f"not delivered: {', '.join(failed) or 'none attempted'}{unattempted}"
 
 
 def _projection_note(result: TransportResult) -> str:

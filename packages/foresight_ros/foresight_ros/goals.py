@@ -68,20 +68,17 @@ def validate_transport(
 
     With ``surfaces`` (the semantic map's locations) a ``target_pose`` must lie on one of them.
     """
-    for name in ("object_type", "search_location", "target_location", "arm", "grasp"):
-        try:
-            checked_name(str(getattr(goal, name, "")), name, empty=True)
-        except InvalidRequest as error:
-            raise InvalidGoal(str(error)) from None
-    object_type = str(getattr(goal, "object_type", "")).strip()
+    for name in ("object_type", "search_location", "target_location", "arm", "grasp", "projection_rule"):
+        _name(goal, name)  # every name is checked before any is looked up
+    object_type = _name(goal, "object_type")
     if not object_type:
         raise InvalidGoal("object_type is empty")
     if object_type not in object_types:
         raise InvalidGoal(f"unknown object type {object_type!r}; known: {', '.join(object_types)}")
-    search = str(getattr(goal, "search_location", "")).strip() or None
+    search = _name(goal, "search_location") or None
     if search is not None and search not in location_names:
         raise InvalidGoal(f"unknown search location {search!r}; known: {', '.join(location_names)}")
-    target = str(getattr(goal, "target_location", "")).strip() or None
+    target = _name(goal, "target_location") or None
     target_pose = _target_pose(goal)
     if target_pose is not None and surfaces is not None:
         _on_a_surface(target_pose, surfaces)
@@ -89,16 +86,16 @@ def validate_transport(
         raise InvalidGoal("no target: give target_location (e.g. 'table') or target_pose")
     if target is not None and target not in location_names:
         raise InvalidGoal(f"unknown target location {target!r}; known: {', '.join(location_names)}")
-    arm = str(getattr(goal, "arm", "")).strip() or None
+    arm = _name(goal, "arm") or None
     if arm is not None and arm not in ARMS:
         raise InvalidGoal(f"unknown arm {arm!r}; use one of {', '.join(ARMS)} or leave it empty")
-    grasp = str(getattr(goal, "grasp", "")).strip() or None
+    grasp = _name(goal, "grasp") or None
     if grasp is not None and grasp not in grasps(object_type):
         raise InvalidGoal(f"grasp {grasp!r} is not a grasp for {object_type}: {', '.join(grasps(object_type))}")
     runs = int(getattr(goal, "projection_runs", -1))
     if runs < -1 or runs > MAX_PROJECTION_RUNS:
         raise InvalidGoal(f"projection_runs must be -1 (node default), 0 (off) or 1..{MAX_PROJECTION_RUNS}")
-    rule = str(getattr(goal, "projection_rule", "")).strip() or None
+    rule = _name(goal, "projection_rule") or None
     if rule is not None and rule not in PROJECTION_RULES:
         raise InvalidGoal(f"projection_rule must be '' (node default) or one of {', '.join(PROJECTION_RULES)}")
     samples = int(getattr(goal, "belief_samples", -1))
@@ -119,6 +116,22 @@ def validate_transport(
         None if samples == -1 else samples,
         None if again == -1 else again,
     )
+
+
+def _name(goal: object, field: str) -> str:
+    """The goal's name ``field`` as given ("" = unset), or InvalidGoal.
+
+    Names are exact, as ROS names are: surrounding whitespace is refused like another case
+    (``"MILK"``), not stripped, so what a client sent is what the executive acts on and reports.
+    """
+    value = str(getattr(goal, field, ""))
+    try:
+        checked_name(value, field, empty=True)
+    except InvalidRequest as error:
+        raise InvalidGoal(str(error)) from None
+    if value != value.strip():
+        raise InvalidGoal(f"{field} {value!r} has leading or trailing whitespace (names are exact)")
+    return value
 
 
 def _target_pose(goal: object) -> Pose | None:
