@@ -35,7 +35,8 @@ from foresight_interfaces.srv import Reset
 from foresight_world.mismatch import Mismatch
 from foresight_world.scenario import Location
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.callback_groups import CallbackGroup, ReentrantCallbackGroup
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from .channels import REAL, RECORDER_NODE, TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC
@@ -49,11 +50,12 @@ from .robot_clock import tree_clock
 from .robot_state import RobotState
 from .task_tree_publisher import TaskTreePublisher
 
-__all__ = ["MAX_SEED", "RESET_SERVICE", "Executive", "ExecutiveConfig"]
+__all__ = ["MAX_SEED", "RESET_SERVICE", "RESULT_RETENTION", "Executive", "ExecutiveConfig", "retaining_action_server"]
 
 RESET_SERVICE = "/executive/reset"
 RESULT_RETENTION = 60
-"""Seconds a finished goal's request and result are kept for late clients (rclpy's default: 900)."""
+"""Seconds of steady time a finished goal's request and result are kept for late clients (rclpy's
+default: 900 s of the node's clock)."""
 MAX_SEED = 2**31 - 1
 
 BUSY = "executive-busy"
@@ -123,6 +125,10 @@ class Executive:
         backend_group = ReentrantCallbackGroup()
         self._real = RosProcessModules(node, REAL, config.request_timeout, backend_group)
         self._robot = RobotState(node, self._real, self._belief, self._robot_covariance)
+        from .state_recovery import StateRecovery
+
+        # Before the first goal plans: what the hands hold, as the robot reports it (after a restart).
+        self.recovery = StateRecovery.from_knowledge(node, self._real, self._belief, self._robot, knowledge)
         self._projection = RosProjection(
             node, config.workers, config.request_timeout, backend_group, refresh=self._robot.with_robot_state
         )
@@ -132,16 +138,7 @@ class Executive:
         action_group = ReentrantCallbackGroup()
         self._reset_service = node.create_service(Reset, RESET_SERVICE, self._on_reset, callback_group=action_group)
         self._servers = [
-            ActionServer(
-                node,
-                action,
-                name,
-                execute,
-                goal_callback=lambda _: GoalResponse.ACCEPT,
-                cancel_callback=lambda _: CancelResponse.ACCEPT,
-                callback_group=action_group,
-                result_timeout=RESULT_RETENTION,
-            )
+            retaining_action_server(node, action, name, execute, group=action_group, retention=RESULT_RETENTION)
             for action, name, execute in (
                 (Transport, "/executive/transport", self._execute_transport),
                 (SetTable, "/executive/set_table", self._execute_set_table),
@@ -368,6 +365,44 @@ class Executive:
             message=("delivered" if result.failure is None else result.failure.message) + _projection_note(result),
         )
         return row, projection_runs_to_msgs(result)
+
+
+class _SteadyClockNode:
+    """``node`` as an :class:`~rclpy.action.ActionServer` sees it, with a steady clock of its own.
+
+    rcl's action server keeps a finished goal ``result_timeout`` seconds of the clock it is given,
+    and rclpy gives it the node's: with ``use_sim_time`` that is ``/clock``, which any participant
+    may publish, so a forward jump (a restarted simulator, a replayed bag) erased every result at
+    once. On a steady clock the retention is wall seconds; the goals' accept stamps (in the status
+    and the goal response) are then steady time too.
+    """
+
+    def __init__(self, node: Node) -> None:
+        self._node = node
+        self._clock = Clock(clock_type=ClockType.STEADY_TIME)  # kept alive as long as the server
+
+    def get_clock(self) -> Clock:
+        return self._clock
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._node, name)  # handle, add_waitable, get_logger, ...: the node's own
+
+
+def retaining_action_server(
+    node: Node, action: Any, name: str, execute: Callable[[Any], Any], *, group: CallbackGroup, retention: float
+) -> ActionServer:
+    """An action server on ``node`` accepting every goal and cancel, which keeps a finished goal's
+    result ``retention`` seconds of steady time (never erased by a jump of the node's clock)."""
+    return ActionServer(
+        _SteadyClockNode(node),  # type: ignore[arg-type]  # a Node in everything the server uses
+        action,
+        name,
+        execute,
+        goal_callback=lambda _: GoalResponse.ACCEPT,
+        cancel_callback=lambda _: CancelResponse.ACCEPT,
+        callback_group=group,
+        result_timeout=retention,
+    )
 
 
 _UNFINISHED = (CANCELED, BackendUnavailable.failure_type)
