@@ -9,3 +9,7 @@ float64 duration
 # zero when the backend publishes no state. A client that waits for a state at least this new
 # sees the motion's effect.
 builtin_interfaces/Time state_stamp
+# The backend's run: an identity that changes when its world is reset or starts afresh (kept
+# across a restart that restores its state). An answer from another run than the goal began with
+# means the world changed under the goal. "" when the backend has none.
+string run_id

@@ -18,7 +18,7 @@ from pathlib import Path
 from ament_index_python.packages import get_package_prefix
 
 from .dds import dds_environment
-from .system_nodes import NodeLaunch, ros_args
+from .system_nodes import STATE_FILES, NodeLaunch, ros_args
 
 __all__ = ["NodeProcess", "NodeSet", "die_with_parent", "executable"]
 
@@ -105,8 +105,21 @@ class NodeSet:
         return node
 
     def launch(self, node: NodeLaunch) -> NodeProcess:
-        """Start one node of :func:`foresight_ros.system_nodes.system_nodes` (what the launch file starts)."""
+        """Start one node of :func:`foresight_ros.system_nodes.system_nodes` (what the launch file starts).
+
+        A node that keeps its state (:data:`~foresight_ros.system_nodes.STATE_FILES`) gets its
+        ``state_file`` in the run folder, so a restart (:meth:`start` with :meth:`state_file`) goes
+        on in the same world; a launch begins a run, so a file left by an earlier run is removed.
+        """
+        if node.executable in STATE_FILES and "state_file" not in node.parameters:
+            path = self.state_file(node.executable)
+            path.unlink(missing_ok=True)
+            node = NodeLaunch(node.executable, node.name, {**node.parameters, "state_file": str(path)})
         return self.start(node.executable, name=node.name, ros_args=ros_args(node))
+
+    def state_file(self, executable_name: str) -> Path:
+        """Where a node of this set keeps its state (see :meth:`launch`)."""
+        return (self.log_dir / STATE_FILES[executable_name]).resolve()
 
     def stop(self, sig: int = signal.SIGINT, deadline: float = 5.0) -> dict[str, int | None]:
         """Stop every node; returns each one's exit code (None where SIGKILL was needed)."""

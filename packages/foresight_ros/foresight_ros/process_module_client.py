@@ -1,4 +1,10 @@
-"""Process modules over ROS services: how the executive's plans reach a robot, real or projected."""
+"""Process modules over ROS services: how the executive's plans reach a robot, real or projected.
+
+Every answer names its backend's run (MotionOutcome.run_id). :class:`RunWatch` keeps the run each
+backend was in when the goal began: an answer from another run means the world (or perception)
+was reset or started afresh under the goal, and the call raises :class:`BackendReset` instead of
+letting the goal go on from a belief about a world that is gone.
+"""
 
 from __future__ import annotations
 
@@ -19,7 +25,16 @@ from rclpy.node import Node
 from .channels import Channels
 from .conversions import detection_from_msg, pose_from_stamped, pose_to_point_stamped, pose_to_stamped, stamp_to_seconds
 
-__all__ = ["CANCEL_POLL", "BackendUnavailable", "RosProcessModules", "call_service"]
+__all__ = [
+    "CANCEL_POLL",
+    "MOTION",
+    "PERCEPTION",
+    "BackendReset",
+    "BackendUnavailable",
+    "RosProcessModules",
+    "RunWatch",
+    "call_service",
+]
 
 CANCEL_POLL = 0.1
 """Seconds between checks of the cancellation while a call waits for its answer."""
@@ -29,6 +44,68 @@ class BackendUnavailable(RuntimeError):
     """A motion or perception service did not answer in time: a fault, not a plan failure."""
 
     failure_type = "backend-unavailable"
+
+
+class BackendReset(BackendUnavailable):
+    """A backend answered from another run than the goal's: its world was reset or started afresh."""
+
+    failure_type = "backend-reset"
+
+
+MOTION = "motion"
+PERCEPTION = "perception"
+
+
+class RunWatch:
+    """The run each backend (:data:`MOTION`, :data:`PERCEPTION`) is in, as the executive's belief knows it.
+
+    ``on_world_change`` runs when the motion backend's world is another than the belief is about
+    (a reset or fresh start): the belief's objects and holdings are then stale.
+    """
+
+    def __init__(self, on_world_change: Callable[[], None] | None = None) -> None:
+        self._lock = threading.Lock()
+        self._known: dict[str, str] = {}
+        self._announced: dict[str, str] = {}
+        self.on_world_change = on_world_change
+
+    def announced(self, backend: str, run_id: str) -> None:
+        """A backend says which run it is in (its latched run topic)."""
+        with self._lock:
+            self._announced[backend] = run_id
+
+    def begin_goal(self) -> None:
+        """Before a goal plans: a backend that announced another run between goals is taken as it is now.
+
+        The first answer then tells its run; a changed motion world clears the belief first.
+        """
+        changed = False
+        with self._lock:
+            for backend, run in self._announced.items():
+                if backend in self._known and self._known[backend] != run:
+                    del self._known[backend]
+                    changed = changed or backend == MOTION
+        if changed and self.on_world_change is not None:
+            self.on_world_change()
+
+    def check(self, backend: str, run_id: str, service: str) -> None:
+        """An answer of ``backend`` from run ``run_id``; raises :class:`BackendReset` if the run changed."""
+        if not run_id:  # a backend without run identities
+            return
+        with self._lock:
+            known = self._known.setdefault(backend, run_id)
+            if known == run_id:
+                return
+            self._known[backend] = run_id
+        if backend == MOTION and self.on_world_change is not None:
+            self.on_world_change()
+        what = "the world was reset or started afresh" if backend == MOTION else "perception was reset or restarted"
+        raise BackendReset(f"{service} answered from run {run_id}, not this goal's run {known}: {what} during the goal")
+
+    def forget(self) -> None:
+        """A new scenario run (the executive's reset): the next answers tell the runs."""
+        with self._lock:
+            self._known.clear()
 
 
 class RosProcessModules:
@@ -62,6 +139,8 @@ class RosProcessModules:
         """Robot-state stamp the backend reported after the last motion (0: none); see MotionOutcome."""
         self.cancel: Callable[[], bool] | None = None
         """The running goal's cancellation check: a waiting call ends with TaskCanceled when it says stop."""
+        self.runs = RunWatch()
+        """The backends' runs the belief is about (see :class:`RunWatch`)."""
 
     def destroy(self) -> None:
         """Destroy the service clients."""
@@ -78,6 +157,8 @@ class RosProcessModules:
         stamp = stamp_to_seconds(response.outcome.state_stamp)
         if stamp > 0.0:
             self.state_stamp = stamp
+        backend = PERCEPTION if key == "detect" else MOTION
+        self.runs.check(backend, response.outcome.run_id, self._clients[key].srv_name)
         _raise_on_failure(response.outcome)
         return response
 
@@ -97,6 +178,11 @@ class RosProcessModules:
     def detect(self, object_type: str) -> list[Detection]:
         """Perceive objects of ``object_type``."""
         response = self._call("detect", Detect.Request(object_type=object_type))
+        return [detection_from_msg(d) for d in response.detections]
+
+    def detect_including_held(self, object_type: str = "") -> list[Detection]:
+        """Perceive objects of ``object_type`` (``""``: all), those in the grippers included."""
+        response = self._call("detect", Detect.Request(object_type=object_type, include_held=True))
         return [detection_from_msg(d) for d in response.detections]
 
     def park_arm(self, arm: str) -> None:

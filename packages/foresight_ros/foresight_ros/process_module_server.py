@@ -50,6 +50,10 @@ class Perceiver(Protocol):
         """Perceive objects of ``object_type``."""
         ...
 
+    def detect_including_held(self, object_type: str) -> list[Detection]:
+        """The same, objects in the robot's grippers included (a look at its own hands)."""
+        ...
+
 
 class ProcessModuleServer:
     """Motion services backed by ``motions`` and/or the detect service backed by ``perception``.
@@ -57,7 +61,8 @@ class ProcessModuleServer:
     Every request runs the backend's method; a :class:`PlanFailure` becomes an unsuccessful
     outcome with its kebab-case name. ``clock`` gives the robot's time for durations;
     ``after_request`` runs after each request (e.g. to publish the new robot state) and
-    ``state_stamp`` gives the stamp of that published state for the outcome.
+    ``state_stamp`` gives the stamp of that published state for the outcome, ``run_id`` the
+    backend's run (MotionOutcome.run_id: a client sees a reset or fresh world by its change).
     """
 
     def __init__(
@@ -71,6 +76,7 @@ class ProcessModuleServer:
         clock: Callable[[], float] | None = None,
         after_request: Callable[[str], None] | None = None,
         state_stamp: Callable[[], float] | None = None,
+        run_id: Callable[[], str] | None = None,
     ) -> None:
         self._logger = node.get_logger()
         self._motions = motions
@@ -78,6 +84,7 @@ class ProcessModuleServer:
         self._clock = clock
         self._after = after_request
         self._state_stamp = state_stamp
+        self._run_id = run_id
         self.requests: dict[str, int] = {}
         services: list[tuple[type, str, Callable[[Any, Any], Any]]] = []
         if motions is not None:
@@ -146,6 +153,8 @@ class ProcessModuleServer:
             self._after(name)
         if self._state_stamp:
             response.outcome.state_stamp = seconds_to_stamp(self._state_stamp())
+        if self._run_id:
+            response.outcome.run_id = self._run_id()
         if fill is not None and result is not None:
             fill(response, result)
         return response
@@ -188,7 +197,10 @@ class ProcessModuleServer:
         object_type = request.object_type
 
         def detect() -> list[Detection]:
-            return self._perceiver.detect(checked_name(object_type, "object_type", empty=True))
+            checked = checked_name(object_type, "object_type", empty=True)
+            if request.include_held:
+                return self._perceiver.detect_including_held(checked)
+            return self._perceiver.detect(checked)
 
         return self._run("detect", response, detect, _fill_detections)
 

@@ -7,6 +7,13 @@ executive that starts after ``pr2_motion`` still learns where the robot is, and 
 that (:meth:`RobotState.wait_for_state`, bounded) instead of planning from a default pose. A
 projection starts from the joint state that follows the last real motion
 (:meth:`RobotState.with_robot_state` waits for it, bounded).
+
+The finger joints' effort tells which gripper is stalled on an object (as a real PR2's gripper
+controller reports it: :meth:`RobotState.gripper_efforts`). The backends' latched run topics
+(``/reality/run``, ``/perception/run``) go to the real backend's :class:`RunWatch`: before a goal
+plans, a world that was reset or started afresh since the last goal clears the belief's objects
+and holdings (the robot's own pose and joints stay), and the callbacks registered with
+:meth:`RobotState.before_first_goal` run once (e.g. the recovery of what the hands hold).
 """
 
 from __future__ import annotations
@@ -22,13 +29,19 @@ from foresight_world import pr2
 from geometry_msgs.msg import PoseStamped
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
 from .channels import REAL, ROBOT_STATE_QOS
 from .conversions import pose_from_stamped, stamp_to_seconds
-from .process_module_client import RosProcessModules
+from .process_module_client import MOTION, PERCEPTION, RosProcessModules
 
-__all__ = ["STATE_WAIT", "RobotState"]
+__all__ = ["RUN_TOPICS", "STATE_WAIT", "RobotState"]
+
+RUN_TOPICS = {MOTION: "/reality/run", PERCEPTION: "/perception/run"}
+"""The latched topic on which each backend announces its run."""
+_LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 STATE_WAIT = 2.0
 """Seconds to wait for the robot state that follows the last motion before projecting."""
@@ -52,6 +65,9 @@ class RobotState:
         self._belief = belief
         self._covariance = covariance
         self._joints: dict[str, float] = {}
+        self._efforts: dict[str, float] = {}
+        self._first_goal: list[Callable[[], None]] | None = []
+        real.runs.on_world_change = self._forget_world
         self._joints_stamp = -math.inf
         self._pose_heard = False
         self._joints_changed = threading.Condition()
@@ -62,6 +78,14 @@ class RobotState:
         ):
             node.create_subscription(
                 msg_type, f"{REAL.motion}/{topic}", callback, ROBOT_STATE_QOS, callback_group=group
+            )
+        for backend, topic in RUN_TOPICS.items():
+            node.create_subscription(
+                String,
+                topic,
+                self._on_run(backend),
+                _LATCHED,
+                callback_group=group,
             )
 
     @property
@@ -77,9 +101,28 @@ class RobotState:
             self._pose_heard = True
             self._joints_changed.notify_all()
 
+    def _on_run(self, backend: str) -> Callable[[String], None]:
+        def announced(msg: String) -> None:
+            self._real.runs.announced(backend, msg.data)
+
+        return announced
+
+    @property
+    def gripper_efforts(self) -> dict[str, float]:
+        """arm → the effort its gripper's fingers report (0: not stalled on anything)."""
+        with self._joints_changed:
+            return dict(self._efforts)
+
+    def before_first_goal(self, callback: Callable[[], None]) -> None:
+        """Run ``callback`` once, when the first goal has the robot's state and before it plans."""
+        assert self._first_goal is not None, "the first goal has begun"
+        self._first_goal.append(callback)
+
     def wait_for_state(self, timeout: float) -> None:
         """Block (at most ``timeout`` s, the backends' request timeout: discovering ``pr2_motion`` can
-        take seconds) until the robot's pose and joints were heard at least once."""
+        take seconds) until the robot's pose and joints were heard at least once; then take the
+        backends' runs as they are now (:meth:`RunWatch.begin_goal`) and, before the first goal,
+        run the :meth:`before_first_goal` callbacks."""
         with self._joints_changed:
             heard = lambda: self._pose_heard and self._joints_stamp > -math.inf  # noqa: E731
             if not self._joints_changed.wait_for(heard, timeout):
@@ -87,6 +130,25 @@ class RobotState:
                     f"no robot state on {REAL.motion}/base_pose and joint_states within {timeout:g} s;"
                     " planning from the belief as it is"
                 )
+        self._real.runs.begin_goal()
+        first, self._first_goal = self._first_goal, None
+        for callback in first or ():
+            callback()
+
+    def _forget_world(self) -> None:
+        """The motion backend's world is another: forget its objects and holdings, keep the robot's own state."""
+        state = self._belief.state
+        self._node.get_logger().warn(
+            "the robot's world was reset or started afresh: forgetting the believed objects"
+            f" ({', '.join(sorted(state.objects)) or 'none'}) and what the hands hold"
+        )
+        self._belief.reset(
+            BeliefState(
+                robot_pose=state.robot_pose,
+                joint_positions=state.joint_positions,
+                robot_covariance=state.robot_covariance,
+            )
+        )
 
     def _on_joints(self, msg: JointState) -> None:
         with self._joints_changed:
@@ -94,6 +156,10 @@ class RobotState:
             self._joints = pr2.model_joint_positions(
                 dict(zip(msg.name, (float(p) for p in msg.position), strict=False))
             )
+            efforts = dict(zip(msg.name, (float(e) for e in msg.effort), strict=False))
+            self._efforts = {
+                arm: max(abs(efforts.get(j, 0.0)) for j in pr2.finger_joints(arm)) for arm in ("left", "right")
+            }
             self._joints_stamp = stamp_to_seconds(msg.header.stamp)
             self._joints_changed.notify_all()
 
@@ -118,6 +184,7 @@ class RobotState:
         would plan from the run before's final pose.
         """
         self._real.state_stamp = 0.0
+        self._real.runs.forget()
         with self._joints_changed:
             self._joints_stamp = -math.inf
             self._pose_heard = False

@@ -19,6 +19,7 @@ __all__ = [
     "LONGEST_MOTION",
     "MIN_REAL_TIME_FACTOR",
     "PERCEPTION_REQUEST_TIMEOUT",
+    "STATE_FILES",
     "LaunchArgument",
     "NodeLaunch",
     "ParameterValue",
@@ -40,6 +41,9 @@ PERCEPTION_REQUEST_TIMEOUT = 5.0
 LONGEST_MOTION = 60.0
 """Robot time (s) the longest single motion or observation takes, with a margin: a full torso
 stroke is 24 s, a ground-truth observation at most pr2_motion's ``MAX_OBSERVATION``, 60 s."""
+STATE_FILES = {"pr2_motion": "pr2_motion_state.json"}
+"""Nodes that keep their state in a file of the run folder (``state_file``) and its name: the
+stand-in's world survives a restart of its node, as a real kitchen does."""
 MIN_REAL_TIME_FACTOR = 0.125
 """The slowest pace the table starts: at it the paced timeouts stay within the nodes' 600 s limit."""
 

@@ -8,6 +8,11 @@ noise and axis flips of box-shaped objects, which in the ``mismatch`` reality pe
 viewpoint. Detections are expressed in map through the robot's localization estimate, as a
 real robot's perception does. /perception/reset starts a new run (seed, reality; a new
 scenario rebuilds the world copy) and clears the flip memory.
+
+A detection with ``include_held`` is a look at the robot's own hands: objects in a gripper are
+reported too, when at least :data:`HELD_VISIBLE_FRACTION` of them is in sight (the fingers and the
+arm hide the rest). Every run has an id, new at start and at a reset, in every answer
+(MotionOutcome.run_id) and latched on ``/perception/run``.
 """
 
 from __future__ import annotations
@@ -17,15 +22,18 @@ import sys
 import threading
 
 from foresight.failures import PerceptionObjectNotFound
+from foresight.geometry import Pose
 from foresight.process_modules import Detection
 from foresight_interfaces.srv import GroundTruth, Reset
 from foresight_world.mismatch import DEFAULT_REALITY
 from foresight_world.perception import Perception
 from foresight_world.reality import RealityModel, reality_model
+from foresight_world.visibility import visible_fraction
 from foresight_world.world import World
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.client import Client
 from rclpy.node import Node
+from std_msgs.msg import String
 
 from ..channels import REAL
 from ..conversions import belief_from_msg, furniture_from_msgs, pose_from_msg, stamp_to_seconds
@@ -33,14 +41,24 @@ from ..parameters import declare
 from ..process_module_client import call_service
 from ..process_module_server import ProcessModuleServer
 from ..runtime import run_node
-from .pr2_motion import GROUND_TRUTH_SERVICE, REALITY_DESCRIPTION, SEED_RANGE, check_reset
+from .pr2_motion import GROUND_TRUTH_SERVICE, LATCHED, REALITY_DESCRIPTION, SEED_RANGE, check_reset, new_run_id
 
-__all__ = ["DETECTION_DURATION", "PERCEPTION_RESET_SERVICE", "PerceptionStubNode", "main"]
+__all__ = [
+    "DETECTION_DURATION",
+    "HELD_VISIBLE_FRACTION",
+    "PERCEPTION_RESET_SERVICE",
+    "PERCEPTION_RUN_TOPIC",
+    "PerceptionStubNode",
+    "main",
+]
 
 DETECTION_DURATION = 1.0
 """Robot time one detection takes, seconds (DESIGN §6)."""
 
 PERCEPTION_RESET_SERVICE = "/perception/reset"
+PERCEPTION_RUN_TOPIC = "/perception/run"
+HELD_VISIBLE_FRACTION = 0.5
+"""Share of an object in a gripper that must be in sight for a look at the hand to report it."""
 
 
 def _perception(seed: int, model: RealityModel) -> Perception:
@@ -67,6 +85,12 @@ class _Detector:
         """The stand-in's clock after the last detection (the stamp of the robot state it published)."""
 
     def detect(self, object_type: str) -> list[Detection]:
+        return self._detect(object_type, held=False)
+
+    def detect_including_held(self, object_type: str) -> list[Detection]:
+        return self._detect(object_type, held=True)
+
+    def _detect(self, object_type: str, *, held: bool) -> list[Detection]:
         # The detection's robot time passes on the stand-in's clock (/clock): one time base.
         answer = call_service(self._truth, GroundTruth.Request(duration=DETECTION_DURATION), self._timeout)
         with self.lock:
@@ -77,10 +101,24 @@ class _Detector:
                     world.set_furniture_pose(name, pose)
             self.robot_time += DETECTION_DURATION
             self.state_stamp = stamp_to_seconds(answer.truth.stamp)
-            detections = self.perception.detect(world, object_type, pose_from_msg(answer.estimated_robot_pose))
+            estimate = pose_from_msg(answer.estimated_robot_pose)
+            detections = self.perception.detect(world, object_type, estimate)
+            if held:
+                detections += self._in_hands(world, object_type, estimate)
         if not detections:
             raise PerceptionObjectNotFound(f"no {object_type or 'object'} in view")
         return detections
+
+    def _in_hands(self, world: World, object_type: str, estimate: Pose) -> list[Detection]:
+        """Detections of the objects in the grippers that are enough in sight, with the same noise model."""
+        correction = estimate.compose(world.base_pose().inverse())
+        names = [h.name for h in world.held.values() if not object_type or world.types[h.name] == object_type]
+        # The camera sees only bodies: the ray test does not care what a gripper holds.
+        return [
+            self.perception._detection(world, n, correction)
+            for n in names
+            if visible_fraction(world, n) >= HELD_VISIBLE_FRACTION
+        ]
 
 
 class PerceptionStubNode(Node):
@@ -101,11 +139,22 @@ class PerceptionStubNode(Node):
         truth = self.create_client(GroundTruth, GROUND_TRUTH_SERVICE, callback_group=MutuallyExclusiveCallbackGroup())
         self._detector = _Detector(self._world, _perception(seed, model), truth, timeout)
         group = MutuallyExclusiveCallbackGroup()
+        self._run_id = new_run_id()
         self._server = ProcessModuleServer(
-            self, REAL, group, perception=self._detector, clock=self._robot_time, state_stamp=self._state_stamp
+            self,
+            REAL,
+            group,
+            perception=self._detector,
+            clock=self._robot_time,
+            state_stamp=self._state_stamp,
+            run_id=lambda: self._run_id,
         )
         self.create_service(Reset, PERCEPTION_RESET_SERVICE, self._reset, callback_group=group)
-        self.get_logger().info(f"perception_stub ready on {REAL.perception}/detect (seed {seed}, reality {self._mode})")
+        self._run_publisher = self.create_publisher(String, PERCEPTION_RUN_TOPIC, LATCHED)
+        self._run_publisher.publish(String(data=self._run_id))
+        self.get_logger().info(
+            f"perception_stub ready on {REAL.perception}/detect (seed {seed}, reality {self._mode}; run {self._run_id})"
+        )
 
     def _robot_time(self) -> float:
         return self._detector.robot_time
@@ -131,6 +180,8 @@ class PerceptionStubNode(Node):
             self._detector.perception = _perception(request.seed, model)
             self._detector.robot_time = 0.0
             self._detector.state_stamp = 0.0
+            self._run_id = new_run_id()
+        self._run_publisher.publish(String(data=self._run_id))
         response.success = True
         response.message = f"perception reset: scenario {scenario}, seed {request.seed}, reality {model.name}"
         self.get_logger().info(response.message)

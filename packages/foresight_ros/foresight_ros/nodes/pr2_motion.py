@@ -13,6 +13,14 @@ as its two finger joints). /pr2/base_pose and Navigate's reached pose are the lo
 estimate, never the truth. /reality/reset starts a new scenario run without a restart: the true
 world of (scenario, layout seed, seed, reality), the clock back to 0. Swapping in a real PR2 means
 another node serving the same /pr2 interfaces; the executive does not change.
+
+A real kitchen does not reset when its driver restarts: with ``state_file`` the node writes the
+whole true world (:mod:`foresight_world.world_state`) after every motion and reset and restores
+it at start, so a restarted node goes on in the same world, run and clock. Every run has an id,
+new at a fresh start or a reset, kept by a restore: it is in every answer (MotionOutcome.run_id)
+and latched on ``/reality/run``, so a client sees a world that changed under it. Like a real
+PR2's gripper controller, the finger joints on /pr2/joint_states carry an effort: the commanded
+one while the fingers are stalled on an object, 0 otherwise.
 """
 
 from __future__ import annotations
@@ -20,19 +28,23 @@ from __future__ import annotations
 import math
 import sys
 import time
+import uuid
+from pathlib import Path
+from typing import Any, cast
 
 from foresight_interfaces.msg import BeliefState as BeliefStateMsg
 from foresight_interfaces.srv import GroundTruth, Reset
 from foresight_world import pr2
 from foresight_world.mismatch import DEFAULT_REALITY, REALITY_MODES
-from foresight_world.reality import RealityModel, build_reality, build_world, reality_model
+from foresight_world.reality import RealityEngine, RealityModel, build_reality, build_world, reality_model
+from foresight_world.world_state import RunIdentity, capture, load, restore, save
 from geometry_msgs.msg import PoseStamped
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Header
+from std_msgs.msg import Header, String
 
 from ..channels import REAL, ROBOT_STATE_QOS
 from ..conversions import belief_to_msg, furniture_to_msgs, pose_to_msg, pose_to_stamped, seconds_to_stamp
@@ -47,6 +59,7 @@ __all__ = [
     "LATCHED",
     "MAX_OBSERVATION",
     "REALITY_RESET_SERVICE",
+    "REALITY_RUN_TOPIC",
     "SEED_RANGE",
     "Pr2MotionNode",
     "check_reset",
@@ -56,11 +69,36 @@ __all__ = [
 GROUND_TRUTH_TOPIC = "/reality/ground_truth"
 GROUND_TRUTH_SERVICE = "/reality/get_ground_truth"
 REALITY_RESET_SERVICE = "/reality/reset"
+REALITY_RUN_TOPIC = "/reality/run"
 SEED_RANGE = (0, 2**31 - 1)
 REALITY_DESCRIPTION = f"How reality differs from the robot's model: {', '.join(REALITY_MODES)}"
 MAX_OBSERVATION = 60.0
 """Longest robot time, s, one observation may ask the clock to pass (GroundTruth.duration)."""
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def new_run_id() -> str:
+    """A fresh run's id (a fresh start or a reset)."""
+    return uuid.uuid4().hex[:12]
+
+
+class _Gripping:
+    """The engine's process modules, remembering the effort each gripper last closed with.
+
+    A real gripper controller reports the effort it holds while its fingers are stalled on an
+    object; the stand-in reports the commanded one (:meth:`Pr2MotionNode._finger_efforts`).
+    """
+
+    def __init__(self, reality: RealityEngine, efforts: dict[str, float]) -> None:
+        self._reality = reality
+        self.efforts = efforts
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._reality, name)
+
+    def grip(self, arm: str, effort: float) -> None:
+        self.efforts[arm] = float(effort)
+        self._reality.grip(arm, effort)
 
 
 class Pr2MotionNode(Node):
@@ -83,7 +121,25 @@ class Pr2MotionNode(Node):
         self._rtf = declare(
             self, "real_time_factor", 0.0, "0 = as fast as possible, 1 = the robot's own pace", float_range=(0.0, 100.0)
         )
-        self._reality = build_reality(self._scenario, seed, self._mode, layout_seed=layout_seed)
+        state_file = declare(
+            self,
+            "state_file",
+            "",
+            "File the true world is kept in after every motion and restored from at start; empty: none (a fresh world)",
+        )
+        self._state_file = Path(state_file) if state_file else None
+        saved = load(self._state_file) if self._state_file is not None and self._state_file.exists() else None
+        if saved is not None:  # the world the robot is in, whatever this start's parameters say
+            self._identity = saved.identity
+        else:
+            self._identity = RunIdentity(self._scenario, layout_seed, seed, self._mode, new_run_id())
+        i = self._identity
+        self._reality = build_reality(i.scenario, i.seed, i.reality, layout_seed=i.layout_seed)
+        self._efforts: dict[str, float] = {}
+        if saved is not None:
+            restore(self._reality, saved)
+            self._efforts.update({str(a): float(e) for a, e in saved.extra.get("grip_efforts", {}).items()})
+        self._run_publisher = self.create_publisher(String, REALITY_RUN_TOPIC, LATCHED)
         self._joints = self.create_publisher(JointState, f"{REAL.motion}/joint_states", ROBOT_STATE_QOS)
         self._base = self.create_publisher(PoseStamped, f"{REAL.motion}/base_pose", ROBOT_STATE_QOS)
         self._truth = self.create_publisher(BeliefStateMsg, GROUND_TRUTH_TOPIC, LATCHED)
@@ -96,10 +152,11 @@ class Pr2MotionNode(Node):
             self,
             REAL,
             group,
-            motions=self._reality,
+            motions=cast(Any, _Gripping(self._reality, self._efforts)),
             clock=self._reality.clock.now,
             after_request=self._after_motion,
             state_stamp=self._reality.clock.now,
+            run_id=lambda: self._identity.run_id,
         )
         # Same group as the motions: the answer is always the state between two motions, and a
         # reset never lands in the middle of one.
@@ -107,9 +164,11 @@ class Pr2MotionNode(Node):
         self.create_service(Reset, REALITY_RESET_SERVICE, self._reset, callback_group=group)
         self._published_at = self._reality.clock.now()
         self._publish_state()
+        self._run_publisher.publish(String(data=i.run_id))
+        how = f"restored from {self._state_file}" if saved is not None else "a fresh world"
         self.get_logger().info(
-            f"pr2_motion ready on {REAL.motion}/ (scenario {self._scenario}, layout {layout_seed}, seed {seed}, "
-            f"reality {self._mode})"
+            f"pr2_motion ready on {REAL.motion}/ (scenario {i.scenario}, layout {i.layout_seed}, seed {i.seed}, "
+            f"reality {i.reality}; run {i.run_id}, {how}, clock {self._reality.clock.now():.1f} s)"
         )
 
     def _after_motion(self, _name: str) -> None:
@@ -142,8 +201,12 @@ class Pr2MotionNode(Node):
         old = self._reality.world
         self._reality.restart(world, request.seed, model)
         old.close()
+        self._efforts.clear()
+        scenario = request.scenario or self._scenario
+        self._identity = RunIdentity(scenario, request.layout_seed, request.seed, model.name, new_run_id())
         self._published_at = self._reality.clock.now()
         self._publish_state()
+        self._run_publisher.publish(String(data=self._identity.run_id))
         response.success = True
         response.message = (
             f"reality reset: scenario {request.scenario or self._scenario}, layout {request.layout_seed}, "
@@ -152,15 +215,26 @@ class Pr2MotionNode(Node):
         self.get_logger().info(response.message)
         return response
 
+    def _finger_efforts(self) -> dict[str, float]:
+        """The effort on each finger joint: the gripper's commanded one while it is stalled on an object."""
+        held = self._reality.world.held
+        out: dict[str, float] = {}
+        for arm in ("left", "right"):
+            effort = self._efforts.get(arm, 0.0) if arm in held else 0.0
+            out.update(dict.fromkeys(pr2.finger_joints(arm), effort))
+        return out
+
     def _publish_state(self) -> None:
         now = self._reality.clock.now()
         truth = self._reality.world.ground_truth()
         stamp = seconds_to_stamp(now)
         joints = sorted(pr2.urdf_joint_positions(truth.joint_positions).items())
+        efforts = self._finger_efforts()
         self._joints.publish(
             JointState(
                 name=[n for n, _ in joints],
                 position=[float(v) for _, v in joints],
+                effort=[efforts.get(n, 0.0) for n, _ in joints],
                 header=Header(stamp=stamp, frame_id="map"),
             )
         )
@@ -171,6 +245,13 @@ class Pr2MotionNode(Node):
         self._clock_publisher.publish(Clock(clock=stamp))
         world = self._reality.world
         self._scene.publish(world.scenario, truth, world.furniture_poses(), now)
+        self._save()
+
+    def _save(self) -> None:
+        """Keep the true world in the state file (after every motion and reset: a crash loses nothing)."""
+        if self._state_file is not None:
+            extra = {"grip_efforts": dict(self._efforts)}
+            save(self._state_file, capture(self._reality, self._identity, extra))
 
     def destroy_node(self) -> None:
         """Release the world."""

@@ -1,0 +1,88 @@
+"""A crash or restart loses nothing: the executive recovers what the hands hold from what the robot
+reports, pr2_motion keeps its world across a restart, and a reset under a running goal ends it."""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+from typing import Any
+
+import pytest
+from foresight_interfaces.action import Transport
+from foresight_interfaces.msg import BeliefState
+from foresight_interfaces.srv import GroundTruth
+from foresight_ros.cli.action_client import send_goal
+from foresight_ros.launcher import NodeSet
+from foresight_ros.system_nodes import SystemOptions, ros_args, system_nodes
+from foresight_world.scenario import load_scenario
+from system import Client, running_system, wait_until
+
+pytestmark = pytest.mark.system
+
+SCENARIO = load_scenario("breakfast")
+
+
+def _truth(client: Client) -> BeliefState:
+    return client.call(GroundTruth, "/reality/get_ground_truth", GroundTruth.Request(), timeout=30.0).truth
+
+
+def _off_surfaces(truth: BeliefState) -> list[str]:
+    """Objects that no gripper holds and that do not rest on one of the scenario's surfaces."""
+    out = []
+    for obj in truth.objects:
+        p = obj.pose.position
+        if obj.name in truth.held_objects:
+            continue
+        # The stand-in's furniture is a few centimetres off the map: a small margin outside.
+        if not any(
+            loc.contains(p.x, p.y, margin=-0.05) and 0.0 < p.z - loc.z < 0.3 for loc in SCENARIO.locations.values()
+        ):
+            out.append(f"{obj.name} at ({p.x:.2f}, {p.y:.2f}, {p.z:.2f})")
+    return out
+
+
+def _held(truth: BeliefState) -> dict[str, str]:
+    return dict(zip(truth.held_arms, truth.held_objects, strict=True))
+
+
+def _start_goal(client: Client, **fields: Any) -> dict[str, Any]:
+    """Send a Transport goal from a thread; its result (or error) lands in the returned dict."""
+    out: dict[str, Any] = {}
+
+    def run() -> None:
+        try:
+            out["result"] = send_goal(
+                client.node, Transport, "/executive/transport", Transport.Goal(**fields), timeout=120.0
+            )
+        except Exception as error:  # the test reads it
+            out["error"] = error
+
+    out["thread"] = threading.Thread(target=run, daemon=True)
+    out["thread"].start()
+    return out
+
+
+def _executive_args(nodes: NodeSet) -> list[str]:
+    node = next(n for n in system_nodes(SystemOptions(workers=1, projection_runs=0)) if n.executable == "executive")
+    return ros_args(node)
+
+
+def test_a_killed_executive_restarted_delivers_what_the_hand_holds(tmp_path: Path) -> None:
+    with running_system(tmp_path, workers=1, projection_runs=0) as (nodes, client):
+        goal = _start_goal(client, object_type="milk", target_location="table")
+        assert wait_until(lambda: bool(_held(_truth(client))), 120.0, step=0.3), f"the milk was never held: {goal}"
+        old = next(n for n in nodes.nodes if n.name == "executive")
+        old.signal(9)
+        assert old.wait(10.0) is not None
+        held = _held(_truth(client))
+        assert list(held.values()) == ["milk-1"], held
+        nodes.start("executive", name="executive_restarted", ros_args=_executive_args(nodes))
+        result = client.transport(object_type="milk", target_location="table")
+        log = (tmp_path / "executive_restarted.log").read_text()
+        assert result.success, f"{result.failure_type}: {result.message}\n{log[-2000:]}"
+        assert "recovered: the" in log and "milk-1" in log
+        truth = _truth(client)
+        assert not _held(truth), truth
+        assert not _off_surfaces(truth), _off_surfaces(truth)
+        milk = next(o for o in truth.objects if o.name == "milk-1")
+        assert SCENARIO.locations["table"].contains(milk.pose.position.x, milk.pose.position.y)
