@@ -24,6 +24,8 @@ __all__ = [
     "REAL",
     "REALITY_SCENE_TOPIC",
     "RECORDER_NODE",
+    "RECORDER_STATUS_QOS",
+    "RECORDER_STATUS_TOPIC",
     "ROBOT_DESCRIPTION_TOPIC",
     "ROBOT_STATE_QOS",
     "TASK_TREE_SNAPSHOT_TOPIC",
@@ -37,6 +39,12 @@ PROJECTION_PREFIX = "/projection"
 TASK_TREE_TOPIC = "/executive/task_tree"
 RECORDER_NODE = "task_tree_recorder"
 """The recorder's node name: an executive with a ``recording`` waits for it before a goal's first event."""
+RECORDER_STATUS_TOPIC = f"/{RECORDER_NODE}/status"
+"""Latched ``diagnostic_msgs/DiagnosticStatus``: OK while the recorder writes every message to the
+file its ``path`` value names, ERROR from its first write error on (a full disk)."""
+RECORDER_STATUS_QOS = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
 TASK_TREE_SNAPSHOT_TOPIC = "/executive/task_tree_snapshot"
 """Latched: the latest state of every task of the real tree in progress (for viewers that join late)."""
 PROJECTION_TASK_TREE_TOPIC = "/projection/task_tree"

@@ -16,8 +16,10 @@ import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticStatus
 from foresight.belief import NO_COVARIANCE, BeliefState, Covariance
 from foresight.belief_sampling import diagonal_covariance
 from foresight.context import DEFAULT_COST, BeliefHolder, PlanContext, PlanDependencies, ProjectionSettings
@@ -39,7 +41,14 @@ from rclpy.callback_groups import CallbackGroup, ReentrantCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from .channels import REAL, RECORDER_NODE, TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC
+from .channels import (
+    REAL,
+    RECORDER_NODE,
+    RECORDER_STATUS_QOS,
+    RECORDER_STATUS_TOPIC,
+    TASK_TREE_SNAPSHOT_TOPIC,
+    TASK_TREE_TOPIC,
+)
 from .conversions import projection_runs_to_msgs, set_table_result_to_msg, transport_result_to_msg
 from .goals import InvalidGoal, TransportRequest, validate_transport
 from .process_module_client import BackendUnavailable, RosProcessModules
@@ -50,7 +59,15 @@ from .robot_clock import tree_clock
 from .robot_state import RobotState
 from .task_tree_publisher import TaskTreePublisher
 
-__all__ = ["MAX_SEED", "RESET_SERVICE", "RESULT_RETENTION", "Executive", "ExecutiveConfig", "retaining_action_server"]
+__all__ = [
+    "MAX_SEED",
+    "RESET_SERVICE",
+    "RESULT_RETENTION",
+    "Executive",
+    "ExecutiveConfig",
+    "RecorderWatch",
+    "retaining_action_server",
+]
 
 RESET_SERVICE = "/executive/reset"
 RESULT_RETENTION = 60
@@ -136,6 +153,8 @@ class Executive:
         # Robot time with use_sim_time (the backend's /clock), never behind the last motion's answer.
         self._clock = tree_clock(node, lambda: self._real.state_stamp)
         action_group = ReentrantCallbackGroup()
+        self._recorder = RecorderWatch(node, action_group)
+        self._recording_session: DiagnosticStatus | None = None
         self._reset_service = node.create_service(Reset, RESET_SERVICE, self._on_reset, callback_group=action_group)
         self._servers = [
             retaining_action_server(node, action, name, execute, group=action_group, retention=RESULT_RETENTION)
@@ -228,7 +247,7 @@ class Executive:
             tree = self._new_tree()
             row, runs = self._transport(request, tree, handle, feedback=handle.publish_feedback)
             self._finish(handle, row.success, row.failure_type == CANCELED)
-            recording = self._config.recording if row.failure_type not in _UNFINISHED else ""
+            recording = self._named_recording() if row.failure_type not in _UNFINISHED else ""
             return transport_result_to_msg(row, runs, tree_id=tree.tree_id, recording=recording)
         finally:
             self._goal_lock.release()
@@ -272,7 +291,7 @@ class Executive:
                 success=success,
                 message="table set" if success else _not_delivered(rows, steps),
                 wall_time=time.monotonic() - started,
-                recording=self._config.recording,
+                recording=self._named_recording(),
             )
         finally:
             self._goal_lock.release()
@@ -293,10 +312,20 @@ class Executive:
                 f"the recorder of {recording} is not subscribed to {TASK_TREE_TOPIC} after {timeout:g} s;"
                 " the recording may miss this goal's first events"
             )
+        # The recorder's status is latched: right after its discovery it may still be on its way.
+        self._recording_session = self._recorder.session(recording, timeout=min(timeout, 2.0)) if recording else None
         self._goals += 1
         tree = TaskTree(real_tree_id(self._goals), self._clock)
         tree.add_listener(self._real_events)
         return tree
+
+    def _named_recording(self) -> str:
+        """The ``recording`` a result names: only if the recorder wrote it through the whole goal
+        (writing at its start, and still the same session writing at its end)."""
+        recording, before = self._config.recording, self._recording_session
+        if not recording or before is None or self._recorder.session(recording) != before:
+            return ""
+        return recording
 
     @staticmethod
     def _finish(handle: Any, success: bool, canceled: bool) -> None:
@@ -365,6 +394,32 @@ class Executive:
             message=("delivered" if result.failure is None else result.failure.message) + _projection_note(result),
         )
         return row, projection_runs_to_msgs(result)
+
+
+class RecorderWatch:
+    """The task_tree_recorder's state as its latched status reports it (see ``RECORDER_STATUS_TOPIC``)."""
+
+    def __init__(self, node: Node, group: CallbackGroup) -> None:
+        self._latest: DiagnosticStatus | None = None
+        self._arrived = threading.Event()
+        self._subscription = node.create_subscription(
+            DiagnosticStatus, RECORDER_STATUS_TOPIC, self._on_status, RECORDER_STATUS_QOS, callback_group=group
+        )
+
+    def _on_status(self, status: DiagnosticStatus) -> None:
+        self._latest = status
+        self._arrived.set()
+
+    def session(self, recording: str, timeout: float = 0.0) -> DiagnosticStatus | None:
+        """The recorder's status if it is alive and writing the file ``recording`` (waiting up to
+        ``timeout`` s for a first status), else None; equal statuses are one recording session."""
+        if timeout > 0:
+            self._arrived.wait(timeout)
+        status = self._latest
+        if status is None or status.level != DiagnosticStatus.OK or self._subscription.get_publisher_count() == 0:
+            return None  # never heard, failed, or gone (a latched status outlives its recorder)
+        path = next((v.value for v in status.values if v.key == "path"), "")
+        return status if path and Path(path) == Path(recording).absolute() else None
 
 
 class _SteadyClockNode:

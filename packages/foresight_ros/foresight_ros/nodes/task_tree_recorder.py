@@ -11,6 +11,11 @@ type or ``/topic:pkg/msg/Type``; a ``*`` matches one name and such topics are re
 appear, e.g. every worker's ``/projection/*/scene``; a type that is not installed is a startup
 error, for a ``*`` topic too), ``seed`` and ``scenario`` (for the metadata record),
 ``flush_interval``, ``chunk_size``.
+
+The recorder reports its state on the latched :data:`~foresight_ros.channels.RECORDER_STATUS_TOPIC`
+(OK while it writes; an executive names the file in a result only then). On its first write
+error (a full disk) it logs one error line, reports ERROR and drops what follows; at stop it
+then exits with :data:`RECORDING_FAILED_EXIT`, without a traceback.
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ from datetime import UTC, datetime
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -33,6 +39,8 @@ from ..channels import (
     PROJECTION_TASK_TREE_TOPIC,
     REALITY_SCENE_TOPIC,
     RECORDER_NODE,
+    RECORDER_STATUS_QOS,
+    RECORDER_STATUS_TOPIC,
     ROBOT_DESCRIPTION_TOPIC,
     ROBOT_STATE_QOS,
     TASK_TREE_TOPIC,
@@ -42,7 +50,10 @@ from ..recording import EVENT_TYPE, McapRecorder, QueuedRecorder, RecordingError
 from ..runtime import run_node
 from ..task_tree_publisher import TASK_TREE_QOS
 
-__all__ = ["CONTEXT_TOPICS", "TaskTreeRecorderNode", "main"]
+__all__ = ["CONTEXT_TOPICS", "RECORDING_FAILED_EXIT", "TaskTreeRecorderNode", "main"]
+
+RECORDING_FAILED_EXIT = 1
+"""Exit code of a recorder whose file is incomplete because writing failed (e.g. a full disk)."""
 
 _LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _SENSOR = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
@@ -115,17 +126,21 @@ class TaskTreeRecorderNode(Node):
         for topic, (type_name, _) in topics.items():
             _check_type(topic, type_name)  # a ``*`` topic too: its type is needed only once one appears
         path = Path(output or Path(run_dir) / "task_trees.mcap")
+        started = datetime.now(UTC).isoformat()
         recorder = McapRecorder(
             path,
             {
                 "seed": str(seed),
                 "scenario": scenario,
                 "version": _version(),
-                "started": datetime.now(UTC).isoformat(),
+                "started": started,
                 "recorder": "foresight_ros task_tree_recorder",
             },
             chunk_size=chunk_size,
         )
+        # Which file, and which session of it: a restarted recorder rewrites the file from scratch.
+        self._status_values = [KeyValue(key="path", value=str(path.absolute())), KeyValue(key="started", value=started)]
+        self._status = self.create_publisher(DiagnosticStatus, RECORDER_STATUS_TOPIC, RECORDER_STATUS_QOS)
         wildcards = [t for t in topics if "*" in t]
         # ``*`` stands for one name (``/projection/*/scene``: every worker's scene).
         self._patterns = {re.compile(re.escape(t).replace(r"\*", "[^/]+")): v for t, v in topics.items() if "*" in t}
@@ -141,6 +156,7 @@ class TaskTreeRecorderNode(Node):
             # Steady: with use_sim_time the node's clock (/clock) stands still until the robot moves.
             steady = Clock(clock_type=ClockType.STEADY_TIME)
             self.create_timer(_DISCOVERY_PERIOD, self._discover, callback_group=self._group, clock=steady)
+        self._report(DiagnosticStatus.OK, "recording")
         self.get_logger().info(f"recording {', '.join([*topics, *wildcards])} to {path.resolve()}")
 
     def _subscribe(self, topic: str, type_name: str, qos: QoSProfile) -> None:
@@ -174,21 +190,47 @@ class TaskTreeRecorderNode(Node):
 
         return on_message
 
+    @property
+    def failed(self) -> bool:
+        """Whether writing failed: the file lacks messages the recorder received."""
+        return self._writer.error is not None
+
+    def _report(self, level: bytes, message: str) -> None:
+        self._status.publish(
+            DiagnosticStatus(level=level, name=RECORDER_NODE, message=message, values=self._status_values)
+        )
+
     def _on_write_error(self, error: BaseException) -> None:
-        self.get_logger().error(f"recording to {self.path} failed: {type(error).__name__}: {error}")
+        """The one error line; from now on the recorder no longer claims to record (called once)."""
+        reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
+        self.get_logger().error(
+            f"recording to {self.path} failed ({type(error).__name__}: {reason}); "
+            "not recording from here on, the file stays unfinished (task_tree repair completes it)"
+        )
+        if self.context.ok():  # the summary fails after the context has shut down: nobody listens then
+            self._report(DiagnosticStatus.ERROR, f"not recording: {reason}")
 
     def destroy_node(self) -> None:
-        """Write what is queued, finish the file with its summary."""
+        """Write what is queued, finish the file with its summary (unless writing failed)."""
         self._writer.close()
-        self.get_logger().info(
-            f"recorded {self._writer.recorder.messages} of {self.received} messages to {self.path.resolve()}"
-        )
+        done = f"{self._writer.recorder.messages} of {self.received} messages to {self.path.resolve()}"
+        if self.failed:
+            self.get_logger().warning(f"recording failed: wrote {done}")
+        else:
+            self.get_logger().info(f"recorded {done}")
         super().destroy_node()
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point."""
-    return run_node(TaskTreeRecorderNode, args if args is not None else sys.argv, threads=2)
+    """Entry point: 0, a start-up error's code, or :data:`RECORDING_FAILED_EXIT` when writing failed."""
+    started: list[TaskTreeRecorderNode] = []
+
+    def create() -> TaskTreeRecorderNode:
+        started.append(TaskTreeRecorderNode())
+        return started[-1]
+
+    code = run_node(create, args if args is not None else sys.argv, threads=2)
+    return RECORDING_FAILED_EXIT if code == 0 and started and started[0].failed else code
 
 
 if __name__ == "__main__":

@@ -92,13 +92,22 @@ class McapRecorder:
         """End the chunk in progress and push it to the OS: it survives a kill -9 from here on."""
         self._writer.flush()
 
-    def close(self) -> None:
-        """Write the summary and footer and close the file (idempotent)."""
+    def close(self, *, finish: bool = True) -> None:
+        """Write the summary and footer and close the file (idempotent; the file is closed even
+        when writing the summary fails, e.g. on a full disk, and that error is raised).
+
+        ``finish=False`` only closes it: after a failed write to it the file is left unfinished,
+        as a kill would leave it (``task_tree repair`` makes it complete), not given a summary
+        that may follow a partial record.
+        """
         if self.closed:
             return
         self.closed = True
-        self._writer.finish()
-        self._file.close()
+        try:
+            if finish:
+                self._writer.finish()
+        finally:
+            self._file.close()
 
 
 _STOP = object()
@@ -114,9 +123,10 @@ class QueuedRecorder:
     Args:
         recorder: the file, its topics registered (:meth:`McapRecorder.add_topic`).
         flush_interval: seconds between chunk flushes (what a kill -9 may lose at most).
-        on_error: called once from the writer thread when writing fails (a full disk, a closed
-            file, a topic whose type has no definition); the thread then stops writing and later
-            messages are dropped (still counted in :attr:`received`), the process stays up.
+        on_error: called once, from the thread that met it, when writing fails (a full disk, a
+            closed file, a topic whose type has no definition; in :meth:`close` too): the thread
+            then stops writing, later messages are dropped (still counted in :attr:`received`),
+            the process stays up, and :attr:`error` holds the error.
     """
 
     def __init__(
@@ -169,14 +179,36 @@ class QueuedRecorder:
                 if time.monotonic() - last_flush >= self._flush_interval:
                     last_flush = time.monotonic()
         # A full disk, a closed file, a type without definition: say so, keep the process up.
-        except (OSError, ValueError, RecordingError) as e:
-            self.error = e
+        except _WRITE_ERRORS as e:
+            self._failed(e)
+
+    def _failed(self, error: BaseException) -> None:
+        if self.error is None:
+            self.error = error
             if self._on_error is not None:
-                self._on_error(e)
+                self._on_error(error)
+
+    @property
+    def writing(self) -> bool:
+        """Whether every message so far went to the file (no write error, not closed)."""
+        return self.error is None and not self.recorder.closed
 
     def close(self, timeout: float = 30.0) -> None:
-        """Write what is queued, then finish the file with its summary (idempotent)."""
+        """Write what is queued, then finish the file with its summary (idempotent).
+
+        A write error here (the summary on a full disk) is reported like one in the writer
+        thread (:attr:`error`, ``on_error`` once), not raised.
+        """
         self._queue.put(_STOP)
         self._thread.join(timeout=timeout)
         if not self.recorder.closed:
-            self.recorder.close()
+            try:
+                # After the file itself failed (a full disk) no summary is written after a partial
+                # record; after another error (a type without definition) the file is sound.
+                self.recorder.close(finish=not isinstance(self.error, OSError))
+            except _WRITE_ERRORS as e:
+                self._failed(e)
+
+
+_WRITE_ERRORS = (OSError, ValueError, RecordingError)
+"""What writing a recording may raise that is the disk's or the input's fault, not a bug."""
