@@ -250,7 +250,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(results_table(rows, result.execution_time))
         print()
         print(f"{result.message}; wall time {time.monotonic() - started:.1f} s; logs in {nodes.log_dir}")
-        print(f"task trees: {result.recording} (task_tree projections {result.recording} --object milk)", flush=True)
+        if result.recording:
+            where = result.recording
+            print(f"task trees: {where} (task_tree projections {where} --object milk)", flush=True)
+        else:  # the executive names a recording only while the recorder reports writing it
+            print(f"task trees: not recorded, see task_tree_recorder.log in {nodes.log_dir}", flush=True)
         (run_dir / "results.json").write_text(json.dumps([r.to_json() for r in rows], indent=2) + "\n")
         if args.view is not None and sys.stdin.isatty():  # the results are out: now look at the view
             input("demo: the live view stays up until you press Enter ")
