@@ -3,6 +3,7 @@
 Run from the repository root (after ``source scripts/env.sh``)::
 
     python packages/foresight_ros/benchmarks/soak.py [--goals 150] [--workers 1] [--seed 0] [--json soak.json]
+        [--record soak.mcap]   # every task tree, for `task_tree show` of a failed goal
 
 Starts the whole system once (reality stand-in with the default ``mismatch``, perception, the
 workers, the executive with its default projection) and sends ``--goals`` Transport goals one
@@ -117,6 +118,7 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0, help="seed of the nodes (default 0)")
     parser.add_argument("--timeout", type=float, default=600.0, help="s one goal may take (default 600)")
     parser.add_argument("--json", type=Path, default=None, help="write every goal's row and the memory here")
+    parser.add_argument("--record", type=Path, default=None, help="record every task tree to this MCAP file")
     args = parser.parse_args()
     if args.goals < 1 or args.workers < 1:
         parser.error("--goals and --workers must be at least 1")
@@ -126,7 +128,8 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix="foresight-soak-") as tmp:
         nodes = NodeSet(Path(tmp) / "logs")
         with nodes.running(), spinning_node("foresight_soak") as node:
-            start_system(nodes, "breakfast", args.workers, args.seed, 4)
+            recording = None if args.record is None else args.record.resolve()
+            start_system(nodes, "breakfast", args.workers, args.seed, 4, recording=recording)
             truth_client = node.create_client(GroundTruth, GROUND_TRUTH_SERVICE)
             if not truth_client.wait_for_service(timeout_sec=60.0):
                 print(f"no {GROUND_TRUTH_SERVICE} after 60 s")
