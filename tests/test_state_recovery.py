@@ -10,12 +10,12 @@ from typing import Any
 import pytest
 from foresight_interfaces.action import Transport
 from foresight_interfaces.msg import BeliefState
-from foresight_interfaces.srv import GroundTruth
+from foresight_interfaces.srv import GroundTruth, Reset
 from foresight_ros.cli.action_client import send_goal
 from foresight_ros.launcher import NodeSet
 from foresight_ros.system_nodes import SystemOptions, ros_args, system_nodes
 from foresight_world.scenario import load_scenario
-from system import Client, running_system, wait_until
+from system import Client, running_system, wait_for_backends, wait_until
 
 pytestmark = pytest.mark.system
 
@@ -23,7 +23,9 @@ SCENARIO = load_scenario("breakfast")
 
 
 def _truth(client: Client) -> BeliefState:
-    return client.call(GroundTruth, "/reality/get_ground_truth", GroundTruth.Request(), timeout=30.0).truth
+    # A read (duration 0 passes no time): safe to send again when a restarted server lost the answer.
+    request = GroundTruth.Request()
+    return client.call(GroundTruth, "/reality/get_ground_truth", request, timeout=30.0, attempts=3).truth
 
 
 def _off_surfaces(truth: BeliefState) -> list[str]:
@@ -68,7 +70,8 @@ def _executive_args(nodes: NodeSet) -> list[str]:
 
 
 def test_a_killed_executive_restarted_delivers_what_the_hand_holds(tmp_path: Path) -> None:
-    with running_system(tmp_path, workers=1, projection_runs=0) as (nodes, client):
+    # At 3x the robot's pace the milk is in the hand for seconds of wall time: the test sees it there.
+    with running_system(tmp_path, workers=1, projection_runs=0, real_time_factor=3.0) as (nodes, client):
         goal = _start_goal(client, object_type="milk", target_location="table")
         assert wait_until(lambda: bool(_held(_truth(client))), 120.0, step=0.3), f"the milk was never held: {goal}"
         old = next(n for n in nodes.nodes if n.name == "executive")
@@ -86,3 +89,38 @@ def test_a_killed_executive_restarted_delivers_what_the_hand_holds(tmp_path: Pat
         assert not _off_surfaces(truth), _off_surfaces(truth)
         milk = next(o for o in truth.objects if o.name == "milk-1")
         assert SCENARIO.locations["table"].contains(milk.pose.position.x, milk.pose.position.y)
+
+
+def test_a_restarted_motion_backend_keeps_its_world_and_answers(tmp_path: Path) -> None:
+    with running_system(tmp_path, workers=1, projection_runs=0) as (nodes, client):
+        assert client.transport(object_type="cup", target_location="table").success
+        before = _truth(client)
+        old = next(n for n in nodes.nodes if n.name == "pr2_motion")
+        old.signal(9)  # a crash: nothing gets written on the way out
+        assert old.wait(10.0) is not None
+        state = nodes.state_file("pr2_motion")
+        nodes.start("pr2_motion", name="pr2_motion_restarted", ros_args=["-p", f"state_file:={state}"])
+        wait_for_backends(client.node)
+        after = _truth(client)
+        cup = next(o for o in after.objects if o.name == "cup-1").pose.position
+        assert SCENARIO.locations["table"].contains(cup.x, cup.y), f"the cup went back: ({cup.x:.2f}, {cup.y:.2f})"
+        assert after.stamp.sec >= before.stamp.sec, "the robot's clock started again"
+        result = client.transport(object_type="milk", target_location="table")
+        assert result.success, f"{result.failure_type}: {result.message}"
+        assert not _off_surfaces(_truth(client))
+        assert "restored from" in (tmp_path / "pr2_motion_restarted.log").read_text()
+
+
+@pytest.mark.parametrize("service", ["/reality/reset", "/perception/reset"])
+def test_a_reset_under_a_running_goal_ends_it_with_a_clear_failure(tmp_path: Path, service: str) -> None:
+    with running_system(tmp_path, workers=1, projection_runs=0) as (_nodes, client):
+        goal = _start_goal(client, object_type="milk", target_location="table")
+        assert wait_until(lambda: _truth(client).stamp.sec >= 2, 60.0, step=0.2), "the goal never moved the robot"
+        answer = client.call(Reset, service, Reset.Request(scenario="breakfast", seed=5, layout_seed=-1), timeout=30.0)
+        assert answer.success, answer.message
+        goal["thread"].join(120.0)
+        result = goal.get("result")
+        assert result is not None, goal
+        assert not result.success and "during the goal" in result.message, f"{result.failure_type}: {result.message}"
+        # The next goal starts from what the robot reports now, not from the stale belief.
+        assert client.transport(object_type="milk", target_location="table").success

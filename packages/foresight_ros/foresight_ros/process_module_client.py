@@ -67,12 +67,20 @@ class RunWatch:
         self._lock = threading.Lock()
         self._known: dict[str, str] = {}
         self._announced: dict[str, str] = {}
+        self._changed: set[str] = set()
+        self._first_answer = False
         self.on_world_change = on_world_change
 
     def announced(self, backend: str, run_id: str) -> None:
-        """A backend says which run it is in (its latched run topic)."""
+        """A backend says which run it is in (its latched run topic): a change is noted for the next answer.
+
+        So a reset of a backend the rest of the goal does not ask (perception after the last
+        detection) still ends the goal at its next answer of any backend.
+        """
         with self._lock:
             self._announced[backend] = run_id
+            if backend in self._known and self._known[backend] != run_id:
+                self._changed.add(backend)
 
     def begin_goal(self) -> None:
         """Before a goal plans: a backend that announced another run between goals is taken as it is now.
@@ -81,6 +89,8 @@ class RunWatch:
         """
         changed = False
         with self._lock:
+            self._changed.clear()
+            self._first_answer = True
             for backend, run in self._announced.items():
                 if backend in self._known and self._known[backend] != run:
                     del self._known[backend]
@@ -90,22 +100,35 @@ class RunWatch:
 
     def check(self, backend: str, run_id: str, service: str) -> None:
         """An answer of ``backend`` from run ``run_id``; raises :class:`BackendReset` if the run changed."""
-        if not run_id:  # a backend without run identities
-            return
         with self._lock:
-            known = self._known.setdefault(backend, run_id)
-            if known == run_id:
-                return
-            self._known[backend] = run_id
-        if backend == MOTION and self.on_world_change is not None:
+            known = self._known.setdefault(backend, run_id) if run_id else ""
+            if known != run_id:
+                self._known[backend] = run_id
+                self._changed.add(backend)
+            changed, self._changed = sorted(self._changed), set()
+            first, self._first_answer = self._first_answer, False
+            for b in changed:  # the new run is the one the next goal works in
+                if b != backend:
+                    self._known[b] = self._announced.get(b, self._known.get(b, ""))
+        if not changed:
+            return
+        if MOTION in changed and self.on_world_change is not None:
             self.on_world_change()
-        what = "the world was reset or started afresh" if backend == MOTION else "perception was reset or restarted"
-        raise BackendReset(f"{service} answered from run {run_id}, not this goal's run {known}: {what} during the goal")
+        if first:  # nothing of this goal happened in the old run (its announcement came late): go on
+            return
+        what = " and ".join(
+            "the world was reset or started afresh" if b == MOTION else "perception was reset or restarted"
+            for b in changed
+        )
+        if known != run_id:
+            raise BackendReset(f"{service} answered from run {run_id}, not the goal's {known}: {what} during the goal")
+        raise BackendReset(f"{what} during the goal (announced while {service} was being called)")
 
     def forget(self) -> None:
         """A new scenario run (the executive's reset): the next answers tell the runs."""
         with self._lock:
             self._known.clear()
+            self._changed.clear()
 
 
 class RosProcessModules:
