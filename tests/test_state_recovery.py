@@ -121,6 +121,7 @@ def test_a_reset_under_a_running_goal_ends_it_with_a_clear_failure(tmp_path: Pat
         goal["thread"].join(120.0)
         result = goal.get("result")
         assert result is not None, goal
-        assert not result.success and "during the goal" in result.message, f"{result.failure_type}: {result.message}"
+        assert not result.success, result.message
+        assert result.failure_type == "backend-reset" and "during the goal" in result.message, result.message
         # The next goal starts from what the robot reports now, not from the stale belief.
         assert client.transport(object_type="milk", target_location="table").success

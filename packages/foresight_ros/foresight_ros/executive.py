@@ -16,7 +16,6 @@ import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -36,27 +35,26 @@ from foresight_interfaces.msg import ProjectionRun
 from foresight_interfaces.srv import Reset
 from foresight_world.mismatch import Mismatch
 from foresight_world.scenario import Location
-from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.callback_groups import CallbackGroup, ReentrantCallbackGroup
-from rclpy.clock import Clock, ClockType
+from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 
+from .action_servers import retaining_action_server
 from .channels import (
     REAL,
     RECORDER_NODE,
-    RECORDER_STATUS_QOS,
-    RECORDER_STATUS_TOPIC,
     TASK_TREE_SNAPSHOT_TOPIC,
     TASK_TREE_TOPIC,
 )
 from .conversions import projection_runs_to_msgs, set_table_result_to_msg, transport_result_to_msg
 from .goals import InvalidGoal, TransportRequest, validate_transport
-from .process_module_client import BackendUnavailable, RosProcessModules
+from .process_module_client import BackendReset, BackendUnavailable, RosProcessModules
 from .progress import TransportProgress
 from .projection_client import RosProjection
+from .recorder_watch import RecorderWatch
 from .results import ObjectRow, object_row
 from .robot_clock import tree_clock
 from .robot_state import RobotState
+from .state_recovery import StateRecovery
 from .task_tree_publisher import TaskTreePublisher
 
 __all__ = [
@@ -65,8 +63,6 @@ __all__ = [
     "RESULT_RETENTION",
     "Executive",
     "ExecutiveConfig",
-    "RecorderWatch",
-    "retaining_action_server",
 ]
 
 RESET_SERVICE = "/executive/reset"
@@ -142,10 +138,8 @@ class Executive:
         backend_group = ReentrantCallbackGroup()
         self._real = RosProcessModules(node, REAL, config.request_timeout, backend_group)
         self._robot = RobotState(node, self._real, self._belief, self._robot_covariance)
-        from .state_recovery import StateRecovery
-
         # Before the first goal plans: what the hands hold, as the robot reports it (after a restart).
-        self.recovery = StateRecovery.from_knowledge(node, self._real, self._belief, self._robot, knowledge)
+        self._recovery = StateRecovery.from_knowledge(node, self._real, self._belief, self._robot, knowledge)
         self._projection = RosProjection(
             node, config.workers, config.request_timeout, backend_group, refresh=self._robot.with_robot_state
         )
@@ -381,8 +375,7 @@ class Executive:
             return ObjectRow(request.object_type, False, 0, failure_type=CANCELED, message="canceled"), []
         except BackendUnavailable as error:
             self._node.get_logger().error(str(error))
-            unavailable = BackendUnavailable.failure_type
-            return ObjectRow(request.object_type, False, 0, failure_type=unavailable, message=str(error)), []
+            return ObjectRow(request.object_type, False, 0, failure_type=error.failure_type, message=str(error)), []
         finally:
             remove()
             self._real.cancel = self._projection.cancel = None
@@ -396,71 +389,7 @@ class Executive:
         return row, projection_runs_to_msgs(result)
 
 
-class RecorderWatch:
-    """The task_tree_recorder's state as its latched status reports it (see ``RECORDER_STATUS_TOPIC``)."""
-
-    def __init__(self, node: Node, group: CallbackGroup) -> None:
-        self._latest: DiagnosticStatus | None = None
-        self._arrived = threading.Event()
-        self._subscription = node.create_subscription(
-            DiagnosticStatus, RECORDER_STATUS_TOPIC, self._on_status, RECORDER_STATUS_QOS, callback_group=group
-        )
-
-    def _on_status(self, status: DiagnosticStatus) -> None:
-        self._latest = status
-        self._arrived.set()
-
-    def session(self, recording: str, timeout: float = 0.0) -> DiagnosticStatus | None:
-        """The recorder's status if it is alive and writing the file ``recording`` (waiting up to
-        ``timeout`` s for a first status), else None; equal statuses are one recording session."""
-        if timeout > 0:
-            self._arrived.wait(timeout)
-        status = self._latest
-        if status is None or status.level != DiagnosticStatus.OK or self._subscription.get_publisher_count() == 0:
-            return None  # never heard, failed, or gone (a latched status outlives its recorder)
-        path = next((v.value for v in status.values if v.key == "path"), "")
-        return status if path and Path(path) == Path(recording).absolute() else None
-
-
-class _SteadyClockNode:
-    """``node`` as an :class:`~rclpy.action.ActionServer` sees it, with a steady clock of its own.
-
-    rcl's action server keeps a finished goal ``result_timeout`` seconds of the clock it is given,
-    and rclpy gives it the node's: with ``use_sim_time`` that is ``/clock``, which any participant
-    may publish, so a forward jump (a restarted simulator, a replayed bag) erased every result at
-    once. On a steady clock the retention is wall seconds; the goals' accept stamps (in the status
-    and the goal response) are then steady time too.
-    """
-
-    def __init__(self, node: Node) -> None:
-        self._node = node
-        self._clock = Clock(clock_type=ClockType.STEADY_TIME)  # kept alive as long as the server
-
-    def get_clock(self) -> Clock:
-        return self._clock
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._node, name)  # handle, add_waitable, get_logger, ...: the node's own
-
-
-def retaining_action_server(
-    node: Node, action: Any, name: str, execute: Callable[[Any], Any], *, group: CallbackGroup, retention: float
-) -> ActionServer:
-    """An action server on ``node`` accepting every goal and cancel, which keeps a finished goal's
-    result ``retention`` seconds of steady time (never erased by a jump of the node's clock)."""
-    return ActionServer(
-        _SteadyClockNode(node),  # type: ignore[arg-type]  # a Node in everything the server uses
-        action,
-        name,
-        execute,
-        goal_callback=lambda _: GoalResponse.ACCEPT,
-        cancel_callback=lambda _: CancelResponse.ACCEPT,
-        callback_group=group,
-        result_timeout=retention,
-    )
-
-
-_UNFINISHED = (CANCELED, BackendUnavailable.failure_type)
+_UNFINISHED = (CANCELED, BackendUnavailable.failure_type, BackendReset.failure_type)
 """Failure types of a transport the executive could not finish: SetTable stops, no recording is named."""
 
 
