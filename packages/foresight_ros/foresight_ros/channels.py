@@ -42,9 +42,13 @@ RECORDER_NODE = "task_tree_recorder"
 RECORDER_STATUS_TOPIC = f"/{RECORDER_NODE}/status"
 """Latched ``diagnostic_msgs/DiagnosticStatus``: OK while the recorder writes every message to the
 file its ``path`` value names, ERROR from its first write error on (a full disk)."""
-RECORDER_STATUS_QOS = QoSProfile(
-    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""A latched state topic: a node that joins late gets the current value."""
+RECORDER_STATUS_QOS = LATCHED
+REALITY_RUN_TOPIC = "/reality/run"
+"""Latched ``std_msgs/String``: the stand-in's run id (a reset or a fresh world is a new run)."""
+PERCEPTION_RUN_TOPIC = "/perception/run"
+"""Latched ``std_msgs/String``: the perception stub's run id."""
 TASK_TREE_SNAPSHOT_TOPIC = "/executive/task_tree_snapshot"
 """Latched: the latest state of every task of the real tree in progress (for viewers that join late)."""
 PROJECTION_TASK_TREE_TOPIC = "/projection/task_tree"

@@ -29,19 +29,17 @@ from foresight_world import pr2
 from geometry_msgs.msg import PoseStamped
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from .channels import REAL, ROBOT_STATE_QOS
+from .channels import LATCHED, PERCEPTION_RUN_TOPIC, REAL, REALITY_RUN_TOPIC, ROBOT_STATE_QOS
 from .conversions import pose_from_stamped, stamp_to_seconds
 from .process_module_client import MOTION, PERCEPTION, RosProcessModules
 
 __all__ = ["RUN_TOPICS", "STATE_WAIT", "RobotState"]
 
-RUN_TOPICS = {MOTION: "/reality/run", PERCEPTION: "/perception/run"}
+RUN_TOPICS = {MOTION: REALITY_RUN_TOPIC, PERCEPTION: PERCEPTION_RUN_TOPIC}
 """The latched topic on which each backend announces its run."""
-_LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 STATE_WAIT = 2.0
 """Seconds to wait for the robot state that follows the last motion before projecting."""
@@ -84,7 +82,7 @@ class RobotState:
                 String,
                 topic,
                 self._on_run(backend),
-                _LATCHED,
+                LATCHED,
                 callback_group=group,
             )
 

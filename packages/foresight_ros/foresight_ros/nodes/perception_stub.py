@@ -35,7 +35,7 @@ from rclpy.client import Client
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from ..channels import REAL
+from ..channels import PERCEPTION_RUN_TOPIC, REAL
 from ..conversions import belief_from_msg, furniture_from_msgs, pose_from_msg, stamp_to_seconds
 from ..parameters import declare
 from ..process_module_client import call_service
@@ -56,7 +56,6 @@ DETECTION_DURATION = 1.0
 """Robot time one detection takes, seconds (DESIGN §6)."""
 
 PERCEPTION_RESET_SERVICE = "/perception/reset"
-PERCEPTION_RUN_TOPIC = "/perception/run"
 HELD_VISIBLE_FRACTION = 0.5
 """Share of an object in a gripper that must be in sight for a look at the hand to report it."""
 

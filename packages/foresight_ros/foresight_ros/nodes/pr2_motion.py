@@ -41,12 +41,11 @@ from foresight_world.world_state import RunIdentity, capture, load, restore, sav
 from geometry_msgs.msg import PoseStamped
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header, String
 
-from ..channels import REAL, ROBOT_STATE_QOS
+from ..channels import LATCHED, REAL, REALITY_RUN_TOPIC, ROBOT_STATE_QOS
 from ..conversions import belief_to_msg, furniture_to_msgs, pose_to_msg, pose_to_stamped, seconds_to_stamp
 from ..parameters import declare
 from ..process_module_server import ProcessModuleServer
@@ -69,12 +68,10 @@ __all__ = [
 GROUND_TRUTH_TOPIC = "/reality/ground_truth"
 GROUND_TRUTH_SERVICE = "/reality/get_ground_truth"
 REALITY_RESET_SERVICE = "/reality/reset"
-REALITY_RUN_TOPIC = "/reality/run"
 SEED_RANGE = (0, 2**31 - 1)
 REALITY_DESCRIPTION = f"How reality differs from the robot's model: {', '.join(REALITY_MODES)}"
 MAX_OBSERVATION = 60.0
 """Longest robot time, s, one observation may ask the clock to pass (GroundTruth.duration)."""
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def new_run_id() -> str:
