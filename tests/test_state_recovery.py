@@ -14,6 +14,7 @@ from foresight_interfaces.srv import GroundTruth, Reset
 from foresight_ros.cli.action_client import send_goal
 from foresight_ros.launcher import NodeSet
 from foresight_ros.system_nodes import SystemOptions, ros_args, system_nodes
+from foresight_world import pr2
 from foresight_world.scenario import load_scenario
 from system import Client, running_system, wait_for_backends, wait_until
 
@@ -47,6 +48,15 @@ def _held(truth: BeliefState) -> dict[str, str]:
     return dict(zip(truth.held_arms, truth.held_objects, strict=True))
 
 
+def _carried(truth: BeliefState) -> bool:
+    """Whether an arm holds an object and is tucked (the robot carries it to the target)."""
+    joints = dict(zip(truth.joint_names, truth.joint_positions, strict=True))
+    return any(
+        all(abs(joints.get(n, 9.0) - q) < 0.05 for n, q in zip(pr2.ARM_JOINTS[arm], pr2.PARK_CONFIGURATIONS[arm]))
+        for arm in truth.held_arms
+    )
+
+
 def _start_goal(client: Client, **fields: Any) -> dict[str, Any]:
     """Send a Transport goal from a thread; its result (or error) lands in the returned dict."""
     out: dict[str, Any] = {}
@@ -69,26 +79,29 @@ def _executive_args(nodes: NodeSet) -> list[str]:
     return ros_args(node)
 
 
-def test_a_killed_executive_restarted_delivers_what_the_hand_holds(tmp_path: Path) -> None:
-    # At 3x the robot's pace the milk is in the hand for seconds of wall time: the test sees it there.
+@pytest.mark.parametrize("object_type", ["milk", "cup"])  # the cup is seen only once the hand is shown
+def test_a_killed_executive_restarted_delivers_what_the_hand_holds(tmp_path: Path, object_type: str) -> None:
+    # At 3x the robot's pace the object is in the hand for seconds of wall time: the test sees it there.
     with running_system(tmp_path, workers=1, projection_runs=0, real_time_factor=3.0) as (nodes, client):
-        goal = _start_goal(client, object_type="milk", target_location="table")
-        assert wait_until(lambda: bool(_held(_truth(client))), 120.0, step=0.3), f"the milk was never held: {goal}"
+        goal = _start_goal(client, object_type=object_type, target_location="table")
+        # Killed while it carries the object in the tucked arm, where the camera sees the cup least.
+        assert wait_until(lambda: _carried(_truth(client)), 120.0, step=0.1), f"never carried: {goal}"
         old = next(n for n in nodes.nodes if n.name == "executive")
         old.signal(9)
         assert old.wait(10.0) is not None
         held = _held(_truth(client))
-        assert list(held.values()) == ["milk-1"], held
+        name = f"{object_type}-1"
+        assert list(held.values()) == [name], held
         nodes.start("executive", name="executive_restarted", ros_args=_executive_args(nodes))
-        result = client.transport(object_type="milk", target_location="table")
+        result = client.transport(object_type=object_type, target_location="table")
         log = (tmp_path / "executive_restarted.log").read_text()
         assert result.success, f"{result.failure_type}: {result.message}\n{log[-2000:]}"
-        assert "recovered: the" in log and "milk-1" in log
+        assert "recovered: the" in log and name in log
         truth = _truth(client)
         assert not _held(truth), truth
         assert not _off_surfaces(truth), _off_surfaces(truth)
-        milk = next(o for o in truth.objects if o.name == "milk-1")
-        assert SCENARIO.locations["table"].contains(milk.pose.position.x, milk.pose.position.y)
+        obj = next(o for o in truth.objects if o.name == name)
+        assert SCENARIO.locations["table"].contains(obj.pose.position.x, obj.pose.position.y)
 
 
 def test_a_restarted_motion_backend_keeps_its_world_and_answers(tmp_path: Path) -> None:

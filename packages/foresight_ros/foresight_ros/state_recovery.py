@@ -6,7 +6,9 @@ one would ask a real PR2: a gripper whose fingers report an effort (stalled on s
 gap left) holds an object; the head looks at that hand's tool frame (forward kinematics from the
 joint state and the localization estimate) and perception, asked to include what is in the
 grippers, reports what it sees; the detection nearest the tool frame is the held object, and the
-grasp is the one whose tool pose in the object frame is nearest the observed one. The belief then
+grasp is the one whose tool pose in the object frame is nearest the observed one. A hand the camera
+cannot see well where it is (a small object in the tucked arm) is shown to it first: the arm moves
+the hand to :data:`SHOW_HAND` in front of the robot, the head looks, and the arm tucks again. The belief then
 has the object and ``set_held(arm, name, grasp)``, so the next transport of its type delivers it
 and any other transport keeps it in the hand. Nothing reads the stand-in's object table.
 
@@ -37,6 +39,7 @@ __all__ = [
     "HAND_RADIUS",
     "HOLDING_EFFORT",
     "HOLDING_GAP",
+    "SHOW_HAND",
     "HeldObject",
     "StateRecovery",
     "grasp_error",
@@ -51,6 +54,13 @@ HOLDING_GAP = 0.002
 """m: ... and only with at least this gap left between the fingers (closed on nothing, the gap is 0)."""
 HAND_RADIUS = 0.2
 """m: the held object's centre is at most this far from the tool frame (the largest object's half size)."""
+SHOW_HAND = (0.5, 0.2, 1.0)
+"""Where a hand is shown to the camera: m ahead of the base, beside its centre line (to the arm's
+side), above the floor; the tool's x axis ahead. Close to the body and above counter height, so it
+mostly clears the furniture the robot stood at when it stopped. The head's view of what the hand
+holds there (the stand-in, in front of the counter and mid-room): a cup 89 % (15 % in the tucked
+pose), a bowl 78 %, milk and spoon 56–67 %; a cereal box held in front of the counter hits it (it
+is seen from the tucked pose)."""
 
 
 @dataclass(frozen=True)
@@ -60,6 +70,8 @@ class HeldObject:
     arm: str
     detection: Detection
     grasp: str
+    distance: float
+    """m between the detection and the tool frame."""
 
 
 def holding_arms(efforts: Mapping[str, float], joints: Mapping[str, float]) -> list[str]:
@@ -97,7 +109,7 @@ def identify(
             continue
         in_tool = tool.inverse().compose(detection.pose)
         grasp = min(candidates, key=lambda g: grasp_error(in_tool, candidates[g]))
-        return HeldObject(arm, detection, grasp)
+        return HeldObject(arm, detection, grasp, detection.pose.distance_to(tool))
     return None
 
 
@@ -168,25 +180,48 @@ class StateRecovery:
         for arm in holding_arms(self._robot.gripper_efforts, joints):
             if arm in believed:
                 continue
-            tool = self._tool_pose(arm, joints)
-            try:
-                self._real.look_at(tool)
-                detections = self._real.detect_including_held("")
-            except (PlanFailure, BackendUnavailable) as error:
-                log.warn(f"the {arm} gripper holds something, but looking at it failed: {error}")
-                continue
-            held = identify(arm, tool, detections, self._grasps)
+            held, seen = self._look(arm, self._tool_pose(arm, joints))
+            if held is None:
+                held, seen = self._show_hand(arm)
             if held is None:
                 log.warn(
                     f"the {arm} gripper holds something that perception does not see near the hand"
-                    f" ({len(detections)} detections, none within {HAND_RADIUS} m); it stays unknown"
+                    f" ({seen}); it stays unknown"
                 )
                 continue
             d = held.detection
             self._belief.add_object(ObjectBelief(d.name, d.type, d.pose, d.covariance, d.flips))
             self._belief.set_held(arm, d.name, held.grasp)
             self.found.append(held)
-            distance = d.pose.distance_to(tool)
             log.info(
-                f"recovered: the {arm} gripper holds {d.name} ({held.grasp} grasp, seen {distance:.3f} m from the hand)"
+                f"recovered: the {arm} gripper holds {d.name}"
+                f" ({held.grasp} grasp, seen {held.distance:.3f} m from the hand)"
             )
+
+    def _look(self, arm: str, tool: Pose) -> tuple[HeldObject | None, str]:
+        """Look at the hand at ``tool`` and identify what it holds; None and what was seen if nothing."""
+        try:
+            self._real.look_at(tool)
+            detections = self._real.detect_including_held("")
+        except (PlanFailure, BackendUnavailable) as error:
+            return None, f"looking at it failed: {error}"
+        held = identify(arm, tool, detections, self._grasps)
+        return held, f"{len(detections)} detections, none within {HAND_RADIUS} m"
+
+    def _show_hand(self, arm: str) -> tuple[HeldObject | None, str]:
+        """Move the hand to :data:`SHOW_HAND`, look at it, tuck the arm again."""
+        x, y, z = SHOW_HAND
+        side = 1.0 if arm == "left" else -1.0
+        robot = self._belief.state.robot_pose
+        tool = robot.compose(Pose((x, side * y, z - robot.position[2])))
+        try:
+            self._real.move_arm(arm, [tool])
+        except (PlanFailure, BackendUnavailable) as error:
+            found: tuple[HeldObject | None, str] = None, f"showing the hand failed: {error}"
+        else:
+            found = self._look(arm, tool)
+        try:
+            self._real.park_arm(arm)
+        except (PlanFailure, BackendUnavailable) as error:
+            self._node.get_logger().warn(f"tucking the {arm} arm after showing its hand failed: {error}")
+        return found
