@@ -117,6 +117,9 @@ def test_the_published_rows_are_the_fingerprints() -> None:
     made_on = fingerprint.get("machine", {}).get("cpu_model")
     if published != made_on:
         pytest.skip(f"docs/results.json was measured on {published!r}, the fingerprint on {made_on!r}")
+    workers = results["workers"]
+    if workers != fp.WORKERS:
+        pytest.skip(f"docs/results.json was measured with {workers} workers, the fingerprint with {fp.WORKERS}")
     rows = {(r["mode"], r["layout_seed"], r["seed"]): r for r in results["raw"]}
     for run in fingerprint["runs"]:
         key = (run["mode"], run["layout_seed"], run["seed"])
