@@ -11,8 +11,10 @@ from typing import Any
 
 import rclpy
 from foresight_ros.runtime import YieldingExecutor
+from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.context import Context
 from rclpy.node import Node
+from rclpy.parameter import Parameter, parameter_value_to_python
 
 TEST_DOMAIN = int(os.environ.get("FORESIGHT_TEST_DOMAIN_ID") or 51 + os.getpid() % 50)
 """This test run's ROS domain: ``scripts/test`` sets FORESIGHT_TEST_DOMAIN_ID (one per run, so
@@ -75,3 +77,22 @@ class SpunContext:
 
     def __exit__(self, *_exc: object) -> None:
         self.close()
+
+
+class ParameterClient(SpunContext):
+    """A client of other nodes' parameter services (what ``ros2 param set/get`` calls)."""
+
+    def __init__(self, name: str = "param_test_client") -> None:
+        super().__init__(name)
+
+    def set(self, node: str, name: str, value: Any) -> tuple[bool, str]:
+        """SetParameters of ``node`` with one parameter: (successful, reason)."""
+        request = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
+        (result,) = self.call(SetParameters, f"/{node}/set_parameters", request, timeout=60.0).results
+        return result.successful, result.reason
+
+    def get(self, node: str, name: str) -> Any:
+        """The value of ``node``'s parameter ``name``."""
+        request = GetParameters.Request(names=[name])
+        (value,) = self.call(GetParameters, f"/{node}/get_parameters", request, timeout=60.0).values
+        return parameter_value_to_python(value)

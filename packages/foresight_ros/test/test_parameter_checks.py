@@ -11,11 +11,10 @@ import pytest
 import rclpy
 from foresight_ros.launcher import NodeSet, executable
 from foresight_ros.parameters import RuntimeParameters, declare, freeze_use_sim_time
-from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.context import Context
 from rclpy.node import Node
-from rclpy.parameter import Parameter, parameter_value_to_python
-from spun import TEST_DOMAIN, SpunContext
+from rclpy.parameter import Parameter
+from spun import TEST_DOMAIN, ParameterClient
 
 
 @pytest.fixture()
@@ -91,25 +90,8 @@ def test_use_sim_time_is_read_only_once_frozen(context: Context) -> None:
         node.destroy_node()
 
 
-class _Caller(SpunContext):
-    """A client of other nodes' parameter services."""
-
-    def __init__(self) -> None:
-        super().__init__("param_checks_client")
-
-    def set(self, node: str, name: str, value: Any) -> tuple[bool, str]:
-        request = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
-        (result,) = self.call(SetParameters, f"/{node}/set_parameters", request, timeout=60.0).results
-        return result.successful, result.reason
-
-    def get(self, node: str, name: str) -> Any:
-        request = GetParameters.Request(names=[name])
-        (value,) = self.call(GetParameters, f"/{node}/get_parameters", request, timeout=60.0).values
-        return parameter_value_to_python(value)
-
-
 @pytest.fixture()
-def running(tmp_path: Path) -> Iterator[_Caller]:
+def running(tmp_path: Path) -> Iterator[ParameterClient]:
     """The /clock source (pr2_motion, on its own clock) and the executive (on robot time) as processes."""
     try:
         executable("executive")
@@ -120,7 +102,7 @@ def running(tmp_path: Path) -> Iterator[_Caller]:
     with nodes.running():
         nodes.start("pr2_motion")
         nodes.start("executive", ros_args=["-p", "use_sim_time:=true"])
-        caller = _Caller()
+        caller = ParameterClient()
         try:
             yield caller
         finally:
@@ -128,7 +110,7 @@ def running(tmp_path: Path) -> Iterator[_Caller]:
 
 
 @pytest.mark.system
-def test_running_nodes_refuse_use_sim_time_and_an_inexact_range(running: _Caller) -> None:
+def test_running_nodes_refuse_use_sim_time_and_an_inexact_range(running: ParameterClient) -> None:
     for node, value in (("pr2_motion", False), ("executive", True)):
         ok, reason = running.set(node, "use_sim_time", not value)  # pr2_motion onto its own /clock
         assert not ok and "read-only" in reason, (node, reason)
