@@ -34,6 +34,13 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+from foresight_ros.benchmark_document import machine_info
+from foresight_ros.benchmark_figures import MODES
+from foresight_ros.cli.benchmark_options import scenario_plan
+from foresight_ros.cli.benchmark_runs import RunSettings, RunSpec, System, Variant, repeated_run
+from foresight_ros.results import STORED_FIELDS
+
 ROOT = Path(__file__).resolve().parents[1]
 FINGERPRINT = ROOT / "tests" / "data" / "behaviour_fingerprint.json"
 RESULTS = ROOT / "docs" / "results.json"
@@ -55,20 +62,8 @@ RETRIES = 2
 DIGITS = 6
 """Decimals kept of floats (robot time, poses): the simulated time's sums differ in the last bit."""
 
-ROW_FIELDS = (
-    "object_type",
-    "success",
-    "failures",
-    "failure_type",
-    "failure_types",
-    "arm",
-    "grasp",
-    "projection_runs",
-    "projection_successes",
-    "reprojections",
-    "message",
-    "execution_time",
-)
+WALL_CLOCK_FIELDS = ("projection_time", "inference_time")
+ROW_FIELDS = (*(name for name in STORED_FIELDS if name not in WALL_CLOCK_FIELDS), "reprojections")
 """What the fingerprint keeps of a benchmark row (``foresight_ros.results.ObjectRow``), besides its
 ``parameters``; the wall-clock fields (``projection_time``, ``inference_time``) are left out."""
 
@@ -76,8 +71,6 @@ ROW_FIELDS = (
 def float_kernels() -> dict[str, Any]:
     """What decides the last bits of this machine's floating-point results: numpy's dispatched SIMD
     targets and the core OpenBLAS chose (``unknown`` when it cannot be asked)."""
-    import numpy as np
-
     try:
         from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
 
@@ -142,10 +135,6 @@ def _commit() -> str:
 
 def measure(pairs: Sequence[int] = PAIRS, log_dir: Path | None = None) -> dict[str, Any]:
     """Run ``pairs`` in both modes on one node set, as ``scripts/benchmark`` runs them; the fingerprint."""
-    from foresight_ros.benchmark_document import machine_info
-    from foresight_ros.benchmark_figures import MODES
-    from foresight_ros.cli.benchmark_options import scenario_plan
-    from foresight_ros.cli.benchmark_runs import RunSettings, RunSpec, System, Variant, repeated_run
 
     variant = Variant("reference", "reference", REALITY, ORDER, None, PROJECTION)
     settings = RunSettings(scenario_plan(SCENARIO), WORKERS, PROJECTION_RUNS, TIMEOUT, False, variant)
