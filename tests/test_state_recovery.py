@@ -3,6 +3,7 @@ reports, pr2_motion keeps its world across a restart, and a reset under a runnin
 
 from __future__ import annotations
 
+import functools
 import threading
 from pathlib import Path
 from typing import Any
@@ -13,6 +14,7 @@ from foresight_interfaces.msg import BeliefState
 from foresight_interfaces.srv import GroundTruth, Reset
 from foresight_ros.cli.action_client import send_goal
 from foresight_ros.launcher import NodeSet
+from foresight_ros.process_module_client import call_service
 from foresight_ros.system_nodes import SystemOptions, ros_args, system_nodes
 from foresight_world import pr2
 from foresight_world.scenario import load_scenario
@@ -23,10 +25,15 @@ pytestmark = pytest.mark.system
 SCENARIO = load_scenario("breakfast")
 
 
+@functools.cache
+def _truth_client(client: Client) -> Any:
+    return client.node.create_client(GroundTruth, "/reality/get_ground_truth")
+
+
 def _truth(client: Client) -> BeliefState:
-    # A read (duration 0 passes no time): safe to send again when a restarted server lost the answer.
-    request = GroundTruth.Request()
-    return client.call(GroundTruth, "/reality/get_ground_truth", request, timeout=30.0, attempts=3).truth
+    # As the perception stub asks: probes (reads of duration 0) until a restarted stand-in answers.
+    read = GroundTruth.Request()
+    return call_service(_truth_client(client), read, 30.0, probe=GroundTruth.Request()).truth
 
 
 def _off_surfaces(truth: BeliefState) -> list[str]:

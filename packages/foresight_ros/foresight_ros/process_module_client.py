@@ -9,6 +9,7 @@ letting the goal go on from a belief about a world that is gone.
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -29,6 +30,7 @@ __all__ = [
     "CANCEL_POLL",
     "MOTION",
     "PERCEPTION",
+    "PROBE_INTERVAL",
     "BackendReset",
     "BackendUnavailable",
     "RosProcessModules",
@@ -38,6 +40,8 @@ __all__ = [
 
 CANCEL_POLL = 0.1
 """Seconds between checks of the cancellation while a call waits for its answer."""
+PROBE_INTERVAL = 0.25
+"""Seconds between probes while a server does not answer them (see :func:`call_service`)."""
 
 
 class BackendUnavailable(RuntimeError):
@@ -173,7 +177,10 @@ class RosProcessModules:
 
     def _call(self, key: str, request: Any) -> Any:
         self.requests += 1
-        response = call_service(self._clients[key], request, self.timeout, cancel=self.cancel)
+        client = self._clients[key]
+        srv_type: Any = client.srv_type
+        probe = srv_type.Request(probe=True)
+        response = call_service(client, request, self.timeout, cancel=self.cancel, probe=probe)
         self.robot_time += response.outcome.duration
         # The latest, not the largest: a backend that restarted (or was reset) starts its clock at 0
         # again. Perception publishes no robot state: its answers carry no stamp and change nothing.
@@ -225,8 +232,30 @@ class RosProcessModules:
         self._call("gripper", Gripper.Request(arm=arm, command=Gripper.Request.GRIP, effort=float(effort)))
 
 
-def call_service(client: Client, request: Any, timeout: float, cancel: Callable[[], bool] | None = None) -> Any:
+def call_service(
+    client: Client,
+    request: Any,
+    timeout: float,
+    cancel: Callable[[], bool] | None = None,
+    probe: Any | None = None,
+) -> Any:
     """Call a service from a thread other than the executor's; every wait is bounded by ``timeout``.
+
+    With ``probe`` (a request the server answers without any effect: ``probe`` set in the motion
+    and detection services, a ground-truth read of duration 0), probes go out every
+    :data:`PROBE_INTERVAL` s until one is answered (within ``timeout``), and only then is
+    ``request`` sent, once. Why: after a server restarts (SIGKILL, start again) the killed
+    participant's endpoints stay in this client's graph until Fast DDS's lease expires, so
+    ``service_is_ready()`` is true while the only server it sees is dead; a request sent then
+    reaches no one, and once the new server is matched it never gets it (a volatile writer does
+    not send earlier samples to a reader matched later): ``tests/test_backend_restart_requests.py``
+    saw 6 of 8 first requests lost that way. Nothing on the client side tells a dead server from a
+    live one, and the request cannot simply be resent: a motion (or a detection, which moves the
+    robot's clock) must not run twice. An answered probe proves that this server hears this
+    client and its answers reach it, both ways matched on these very endpoints, so the request
+    sent next arrives and its answer comes back, unless the server dies in between, which the
+    timeout reports as before. A probe answered by a server of the same node costs one round
+    trip (about a millisecond here).
 
     Raises :class:`BackendUnavailable` when the service is not there, does not answer, or fails,
     and :class:`~foresight.language.TaskCanceled` within :data:`CANCEL_POLL` s of ``cancel``
@@ -234,6 +263,8 @@ def call_service(client: Client, request: Any, timeout: float, cancel: Callable[
     """
     if not client.service_is_ready() and not client.wait_for_service(timeout_sec=timeout):
         raise BackendUnavailable(f"{client.srv_name} is not available (waited {timeout:.1f} s)")
+    if probe is not None:
+        _reach(client, probe, timeout, cancel)
     done = threading.Event()
     future = client.call_async(request)
     future.add_done_callback(lambda _: done.set())
@@ -250,6 +281,34 @@ def call_service(client: Client, request: Any, timeout: float, cancel: Callable[
     if response is None:
         raise BackendUnavailable(f"{client.srv_name} call failed: {future.exception()}")
     return response
+
+
+def _reach(client: Client, probe: Any, timeout: float, cancel: Callable[[], bool] | None) -> None:
+    """Send ``probe`` every :data:`PROBE_INTERVAL` s until one is answered; see :func:`call_service`."""
+    answered = threading.Event()
+    sent: list[Any] = []
+    end = time.monotonic() + timeout
+    try:
+        while True:
+            future = client.call_async(probe)
+            future.add_done_callback(lambda _: answered.set())
+            sent.append(future)
+            next_probe = time.monotonic() + PROBE_INTERVAL
+            while not answered.wait(min(CANCEL_POLL, max(0.0, next_probe - time.monotonic()))):
+                if cancel is not None and cancel():
+                    raise TaskCanceled(f"canceled while waiting for {client.srv_name}")
+                if time.monotonic() >= end:
+                    raise BackendUnavailable(
+                        f"{client.srv_name} did not answer within {timeout:.1f} s (no answer to a probe)"
+                    )
+                if time.monotonic() >= next_probe:
+                    break
+            else:
+                return
+    finally:
+        for future in sent:  # answers still to come are dropped
+            if not future.done():
+                client.remove_pending_request(future)
 
 
 def _raise_on_failure(outcome: MotionOutcome) -> None:

@@ -2,7 +2,8 @@
 
 Every request is checked at the boundary (:mod:`foresight_ros.request_checks`) before the
 backend sees it, and no request can end the node: a defect in a backend becomes a
-``backend-fault`` answer and a log line with its traceback.
+``backend-fault`` answer and a log line with its traceback. A request with ``probe`` set is
+answered at once without reaching the backend (see :func:`foresight_ros.process_module_client.call_service`).
 """
 
 from __future__ import annotations
@@ -37,10 +38,12 @@ from .request_checks import (
     checked_waypoints,
 )
 
-__all__ = ["BACKEND_FAULT", "INVALID_REQUEST", "Perceiver", "ProcessModuleServer"]
+__all__ = ["BACKEND_FAULT", "INVALID_REQUEST", "PROBE", "Perceiver", "ProcessModuleServer"]
 
 INVALID_REQUEST = "invalid-request"
 BACKEND_FAULT = "backend-fault"
+PROBE = "probe"
+"""The message of a probe's answer."""
 
 
 class Perceiver(Protocol):
@@ -120,11 +123,21 @@ class ProcessModuleServer:
     def _run(
         self,
         name: str,
+        request: Any,
         response: Any,
         action: Callable[[], object],
         fill: Callable[[Any, Any], None] | None = None,
     ) -> Any:
-        """Run ``action`` as request ``name``; ``fill(response, result)`` adds what it returned."""
+        """Run ``action`` as request ``name``; ``fill(response, result)`` adds what it returned.
+
+        A probe (``request.probe``) is answered here: no count, no backend, no ``after_request``
+        (which publishes, saves and, paced, waits).
+        """
+        if request.probe:
+            response.outcome = MotionOutcome(success=True, message=PROBE)
+            if self._run_id:
+                response.outcome.run_id = self._run_id()
+            return response
         self.requests[name] = self.requests.get(name, 0) + 1
         start = self._clock() if self._clock else 0.0
         try:
@@ -161,17 +174,23 @@ class ProcessModuleServer:
 
     def _navigate(self, request: Navigate.Request, response: Navigate.Response) -> Any:
         return self._run(
-            "navigate", response, lambda: self._robot.navigate(checked_pose(request.goal, "goal")), _fill_reached
+            "navigate",
+            request,
+            response,
+            lambda: self._robot.navigate(checked_pose(request.goal, "goal")),
+            _fill_reached,
         )
 
     def _move_torso(self, request: MoveTorso.Request, response: MoveTorso.Response) -> Any:
-        return self._run("move_torso", response, lambda: self._robot.move_torso(checked_height(request.height)))
+        return self._run(
+            "move_torso", request, response, lambda: self._robot.move_torso(checked_height(request.height))
+        )
 
     def _look_at(self, request: LookAt.Request, response: LookAt.Response) -> Any:
-        return self._run("look_at", response, lambda: self._robot.look_at(checked_point(request.target)))
+        return self._run("look_at", request, response, lambda: self._robot.look_at(checked_point(request.target)))
 
     def _move_arm(self, request: MoveArm.Request, response: MoveArm.Response) -> Any:
-        return self._run("move_arm", response, lambda: self._arm_motion(request))
+        return self._run("move_arm", request, response, lambda: self._arm_motion(request))
 
     def _arm_motion(self, request: MoveArm.Request) -> None:
         arm = checked_arm(request.arm)
@@ -184,7 +203,7 @@ class ProcessModuleServer:
             self._robot.move_arm(arm, checked_waypoints(request.waypoints))
 
     def _gripper(self, request: Gripper.Request, response: Gripper.Response) -> Any:
-        return self._run("gripper", response, lambda: self._gripper_motion(request))
+        return self._run("gripper", request, response, lambda: self._gripper_motion(request))
 
     def _gripper_motion(self, request: Gripper.Request) -> None:
         arm = checked_arm(request.arm)
@@ -202,7 +221,7 @@ class ProcessModuleServer:
                 return self._perceiver.detect_including_held(checked)
             return self._perceiver.detect(checked)
 
-        return self._run("detect", response, detect, _fill_detections)
+        return self._run("detect", request, response, detect, _fill_detections)
 
 
 def _fill_reached(response: Navigate.Response, reached: Pose) -> None:

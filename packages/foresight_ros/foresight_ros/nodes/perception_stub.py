@@ -90,8 +90,15 @@ class _Detector:
         return self._detect(object_type, held=True)
 
     def _detect(self, object_type: str, *, held: bool) -> list[Detection]:
-        # The detection's robot time passes on the stand-in's clock (/clock): one time base.
-        answer = call_service(self._truth, GroundTruth.Request(duration=DETECTION_DURATION), self._timeout)
+        # The detection's robot time passes on the stand-in's clock (/clock): one time base. So the
+        # request must not be sent twice; a read of duration 0 (no effect) probes a restarted
+        # stand-in first (process_module_client.call_service says why).
+        answer = call_service(
+            self._truth,
+            GroundTruth.Request(duration=DETECTION_DURATION),
+            self._timeout,
+            probe=GroundTruth.Request(duration=0.0),
+        )
         with self.lock:
             world = self.world
             world.apply_belief(belief_from_msg(answer.truth))
