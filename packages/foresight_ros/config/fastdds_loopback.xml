@@ -23,6 +23,19 @@
   </transport_descriptors>
   <participant profile_name="foresight_loopback" is_default_profile="true">
     <rtps>
+      <!--
+        A participant that dies without a word (SIGKILL) stays in every graph until its lease
+        expires: Fast DDS's defaults, written out because foresight_ros.cli.action_client.LOST_BOUND
+        (a client learns that its goal's executive died) rests on them. Shorter would tighten that
+        bound, but a process stopped or starved for longer than the lease (the tests hang workers
+        with SIGSTOP) would drop out of every graph and be matched afresh when it goes on.
+      -->
+      <builtin>
+        <discovery_config>
+          <leaseDuration><sec>20</sec></leaseDuration>
+          <leaseAnnouncement><sec>3</sec></leaseAnnouncement>
+        </discovery_config>
+      </builtin>
       <userTransports>
         <transport_id>foresight_shm</transport_id>
         <transport_id>foresight_udp_loopback</transport_id>

@@ -13,7 +13,16 @@ from rclpy.action import ActionClient
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-__all__ = ["GoalRejected", "GoalTimeout", "LockedActionClient", "send_goal", "spinning_node"]
+__all__ = [
+    "LOST_BOUND",
+    "GoalInterrupted",
+    "GoalLost",
+    "GoalRejected",
+    "GoalTimeout",
+    "LockedActionClient",
+    "send_goal",
+    "spinning_node",
+]
 
 _ANSWER_WAIT = 10.0
 """Seconds to wait for a goal response before sending the goal again. Long enough that a slow
@@ -21,6 +30,15 @@ answer on a loaded machine is not mistaken for a lost request: the resend of a g
 arrive is refused as ``executive-busy`` (seen with 3 s in a benchmark on a loaded machine)."""
 _SETTLE = 0.5
 """Seconds a new client waits after it sees the server, before its first goal."""
+_POLL = 0.25
+"""Seconds between looks at the server's presence and the context while a goal runs."""
+LOST_BOUND = 25.0
+"""Seconds after the action server's process dies within which :func:`send_goal` raises
+:class:`GoalLost`: a killed participant leaves the graph when its Fast DDS lease expires (20 s,
+``config/fastdds_loopback.xml``), then one :data:`_POLL` and the grace for a last result, with
+margin for a loaded machine. A server that ends in order (SIGINT, SIGTERM) leaves at once."""
+_GRACE = 0.5
+"""Seconds a result may still arrive after the server's endpoints left (an orderly end)."""
 
 
 class GoalRejected(RuntimeError):
@@ -29,6 +47,19 @@ class GoalRejected(RuntimeError):
 
 class GoalTimeout(TimeoutError):
     """No server, no answer or no result in time."""
+
+
+class GoalLost(GoalTimeout):
+    """The action server that accepted the goal is gone (its process died) before the goal's result.
+
+    A :class:`GoalTimeout` so every caller that handles one (the demo, the transport CLI, the
+    benchmark) reports it and exits non-zero; it comes within :data:`LOST_BOUND` s of the death
+    instead of at the end of the whole timeout.
+    """
+
+
+class GoalInterrupted(GoalTimeout):
+    """The ROS context was shut down (rclpy's SIGINT / SIGTERM handler) while waiting for the goal."""
 
 
 class LockedActionClient(ActionClient):  # type: ignore[misc]
@@ -99,10 +130,14 @@ def send_goal(
     """Send ``goal`` to ``name`` and block until its result; the node must be spun by another thread.
 
     Returns the result message (``.result``'s content) and raises :class:`GoalRejected` or
-    :class:`GoalTimeout`; ``on_accepted`` gets the goal handle (e.g. to cancel it).
+    :class:`GoalTimeout`: :class:`GoalLost` within :data:`LOST_BOUND` s when the server that
+    accepted the goal dies, :class:`GoalInterrupted` within a fraction of a second when the
+    node's context is shut down (rclpy's handler of SIGINT and SIGTERM does that), so a signal
+    ends the wait. ``on_accepted`` gets the goal handle (e.g. to cancel it).
     """
     client, fresh = _client(node, action_type, name)
     if not client.wait_for_server(timeout_sec=server_timeout):
+        _check_context(node, name)
         raise GoalTimeout(f"no action server {name} after {server_timeout:.0f} s")
     if fresh:
         # Seeing the server proves only our side of discovery. A goal sent before the server has
@@ -112,15 +147,36 @@ def send_goal(
     handle = _send(client, goal, feedback, server_timeout)
     if not handle.accepted:
         raise GoalRejected(f"{name} rejected the goal")
+    # The server that accepted the goal, by its status publishers (its own goal's status comes on
+    # that topic); a killed predecessor still in the graph and a restarted successor are other
+    # endpoints, so neither hides the departure of this one.
+    status_topic = f"{name}/_action/status"
+    servers = _publisher_gids(node, status_topic)
     done = threading.Event()
     if on_accepted is not None:
         on_accepted(handle)
     result_future = handle.get_result_async()
     result_future.add_done_callback(lambda _: done.set())
-    if not done.wait(timeout):
-        handle.cancel_goal_async()
-        raise GoalTimeout(f"{name} gave no result within {timeout:.0f} s")
+    end = time.monotonic() + timeout
+    while not done.wait(_POLL):
+        _check_context(node, name)
+        gone = not (servers & _publisher_gids(node, status_topic)) if servers else not client.server_is_ready()
+        if gone and not done.wait(_GRACE):
+            raise GoalLost(f"{name}: the action server is gone (its process ended); the goal's result is lost")
+        if time.monotonic() >= end:
+            handle.cancel_goal_async()
+            raise GoalTimeout(f"{name} gave no result within {timeout:.0f} s")
     return result_future.result().result
+
+
+def _publisher_gids(node: Node, topic: str) -> set[bytes]:
+    return {bytes(info.endpoint_gid) for info in node.get_publishers_info_by_topic(topic)}
+
+
+def _check_context(node: Node, name: str) -> None:
+    """Raise :class:`GoalInterrupted` once the node's context is shut down (a signal, or the caller)."""
+    if not node.context.ok():
+        raise GoalInterrupted(f"stopped waiting for {name}: the ROS context was shut down (SIGINT or SIGTERM)")
 
 
 _CLIENTS_LOCK = threading.Lock()
@@ -152,7 +208,12 @@ def _send(client: LockedActionClient, goal: Any, feedback: Callable[[Any], None]
         done = threading.Event()
         sent = client.send_goal_async(goal, feedback_callback=callback)
         sent.add_done_callback(lambda _, answered=done: answered.set())
-        if done.wait(min(_ANSWER_WAIT, max(0.1, end - time.monotonic()))):
+        resend = time.monotonic() + min(_ANSWER_WAIT, max(0.1, end - time.monotonic()))
+        while not done.wait(_POLL):
+            _check_context(client._node, client._action_name)
+            if time.monotonic() >= resend:
+                break
+        else:
             handle = sent.result()
             if handle is None:
                 raise GoalRejected("the goal request failed")

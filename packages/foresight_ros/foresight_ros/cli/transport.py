@@ -1,7 +1,8 @@
 """``transport milk --to table``: send one Transport goal and show its progress.
 
 Exit code 0 when the object was delivered, 1 when the transport failed, 2 on usage or
-connection errors.
+connection errors (an executive that died under the goal included: reported within
+``action_client.LOST_BOUND`` s), 130 when SIGINT or SIGTERM ended the wait.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from collections.abc import Sequence
 import rclpy
 from foresight_interfaces.action import Transport
 
-from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
+from .action_client import GoalInterrupted, GoalRejected, GoalTimeout, send_goal, spinning_node
 
 __all__ = ["main"]
 
@@ -56,6 +57,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with spinning_node("transport_cli") as node:
             result = send_goal(node, Transport, "/executive/transport", goal, timeout=args.timeout, feedback=show)
+    except GoalInterrupted:
+        return 130
     except (GoalRejected, GoalTimeout) as error:
         print(f"transport: {error}", file=sys.stderr)
         return 2
