@@ -134,7 +134,8 @@ class ProjectionScene:
     not done while projecting: :meth:`publish` only queues the run, and a timer sends the queue
     once no run is in progress (:meth:`running`) and none has ended for :attr:`IDLE` seconds (runs
     of one projection come back to back; the ghosts follow half a second after the projection,
-    while the robot acts).
+    while the robot acts). A worker that never idles (runs back to back, e.g. for several
+    executives) sends its queue anyway once it holds :attr:`MAX_QUEUED` runs.
     """
 
     HISTORY = 16
@@ -142,6 +143,9 @@ class ProjectionScene:
     IDLE = 0.5
     """Seconds without a run ending before the queued runs' ghosts are sent (a loaded machine's
     executive may take a tenth of a second between two runs of one projection)."""
+    MAX_QUEUED = 16
+    """Queued runs that are sent even while runs go on. Each holds its job, tree and key frames: a
+    worker fed back to back without this bound grew from 121 to 581 MiB in 1200 runs."""
 
     def __init__(self, node: Node, worker: str, scenario: Scenario, *, enabled: bool = True) -> None:
         self._scenario = scenario
@@ -183,10 +187,11 @@ class ProjectionScene:
                 self._last_run = time.monotonic()
 
     def flush(self, *, force: bool = False) -> int:
-        """Send the queued runs if none runs and none ended for :attr:`IDLE` s (``force``: now); how many."""
+        """Send the queued runs if none runs and none ended for :attr:`IDLE` s, or :attr:`MAX_QUEUED`
+        wait (``force``: now); how many."""
         with self._lock:
             busy = self._running or time.monotonic() - self._last_run < self.IDLE
-            if not self._queue or (busy and not force):
+            if not self._queue or (busy and not force and len(self._queue) < self.MAX_QUEUED):
                 return 0
             runs, self._queue = self._queue, []
         for job, tree, failure, frames in runs:
