@@ -11,8 +11,11 @@ after the other: the five breakfast objects to the table, then back to the count
 After every goal it asks the stand-in for its true state (the soak may: it is a test harness,
 not the robot) and counts objects that are neither in a hand nor resting on furniture; every
 ten goals it reads each node's resident memory. It prints every failed goal, the longest run of
-failed goals in a row, objects lost, nodes that died and the memory per node after warm-up and
-at the end.
+failed goals in a row, objects lost, nodes that died and the memory per node after warm-up, at
+the end, its growth per goal over the second half of the goals and the goal after which it rose
+most. Memory that only rises in steps, at the goals with the most failures (their trees are
+the largest), is the allocators keeping a new peak, not a leak: it stays flat between such goals
+and the second half's growth per goal falls as the run gets longer; a leak keeps a steady slope.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import json
 import tempfile
 import time
 from dataclasses import asdict, dataclass
+from itertools import pairwise
 from pathlib import Path
 
 from foresight.geometry import Pose
@@ -103,6 +107,22 @@ def _rss_kib(pid: int) -> int | None:
     return None
 
 
+def _second_half_slope(samples: list[tuple[int, int | None]]) -> float:
+    """KiB per goal between the sample nearest the middle goal and the last one (NaN without both)."""
+    known = [(goal, kib) for goal, kib in samples if kib is not None]
+    if len(known) < 2:
+        return float("nan")
+    middle = min(known[:-1], key=lambda s: abs(s[0] - known[-1][0] / 2))
+    return (known[-1][1] - middle[1]) / (known[-1][0] - middle[0])
+
+
+def _largest_rise(samples: list[tuple[int, int | None]]) -> str:
+    """``"31-36"``: the sample interval (goals) after warm-up in which the memory rose most."""
+    known = [(goal, kib) for goal, kib in samples if kib is not None and goal > WARM_UP]
+    steps = [(b[1] - a[1], f"{a[0] + 1}-{b[0]}") for a, b in pairwise(known)]
+    return max(steps)[1] if steps else "-"
+
+
 def _longest_failing_run(rows: list[GoalRow]) -> int:
     longest = current = 0
     for row in rows:
@@ -182,12 +202,20 @@ def main() -> int:
     print(f"goals {len(rows)}, delivered {len(rows) - len(failed)}, failed {len(failed)}, {elapsed:.0f} s wall")
     print(f"longest run of failed goals in a row: {_longest_failing_run(rows)}")
     print(f"objects ever off a surface: {', '.join(lost) or 'none'}; nodes died: {', '.join(dead) or 'none'}")
-    print(f"resident memory (MiB): node, after warm-up (goal ≥ {WARM_UP}), at the end, growth")
+    print(
+        f"resident memory (MiB): node, after warm-up (goal > {WARM_UP}), at the end, growth;"
+        " KiB per goal over the second half; the goals after warm-up in which it rose most"
+    )
     for name, samples in rss.items():
         warm = next((kib for goal, kib in samples if goal > WARM_UP and kib is not None), None)
         last = samples[-1][1]
         if warm is not None and last is not None:
-            print(f"  {name:<20} {warm / 1024:7.1f} {last / 1024:7.1f} {100 * (last - warm) / warm:+6.1f} %")
+            print(
+                f"  {name:<20} {warm / 1024:7.1f} {last / 1024:7.1f} {100 * (last - warm) / warm:+6.1f} %"
+                f" {_second_half_slope(samples):+7.1f} KiB/goal  goal {_largest_rise(samples)}"
+            )
+    heavy = sorted(rows, key=lambda r: -r.failures)[:3]
+    print("most failures: " + ", ".join(f"goal {r.index + 1} ({r.failures})" for r in heavy))
     if args.json is not None:
         args.json.write_text(
             json.dumps(
