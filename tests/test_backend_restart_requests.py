@@ -1,4 +1,4 @@
-"""The first request after a backend restart is answered (issue 23).
+"""The first request after a backend restart is answered.
 
 After a SIGKILL the killed participant's endpoints stay in every client's graph until its Fast DDS
 lease expires, so ``service_is_ready()`` holds while the only server seen is dead. A request sent

@@ -1,4 +1,4 @@
-"""A client waiting for a goal learns that the executive died, and a signal ends its wait (issue 23).
+"""A client waiting for a goal learns that the executive died, and a signal ends its wait.
 
 Both through the ``transport`` CLI, as a user runs it (``foresight_ros.cli.action_client.send_goal``).
 """
