@@ -257,24 +257,27 @@ def call_service(
     timeout reports as before. A probe answered by a server of the same node costs one round
     trip (about a millisecond here).
 
+    ``timeout`` bounds the whole call, the wait for the service and the probes included, so a
+    caller that nests calls (perception asking for the ground truth inside a detection) can rely
+    on it.
+
     Raises :class:`BackendUnavailable` when the service is not there, does not answer, or fails,
     and :class:`~foresight.language.TaskCanceled` within :data:`CANCEL_POLL` s of ``cancel``
     saying stop (the answer, if it comes, is dropped).
     """
+    end = time.monotonic() + timeout
     if not client.service_is_ready() and not client.wait_for_service(timeout_sec=timeout):
         raise BackendUnavailable(f"{client.srv_name} is not available (waited {timeout:.1f} s)")
     if probe is not None:
-        _reach(client, probe, timeout, cancel)
+        _reach(client, probe, end, timeout, cancel)
     done = threading.Event()
     future = client.call_async(request)
     future.add_done_callback(lambda _: done.set())
-    waited = 0.0
-    while not done.wait(CANCEL_POLL if cancel is not None else timeout):
-        waited += CANCEL_POLL if cancel is not None else timeout
+    while not done.wait(max(0.0, min(CANCEL_POLL if cancel is not None else timeout, end - time.monotonic()))):
         if cancel is not None and cancel():
             client.remove_pending_request(future)
             raise TaskCanceled(f"canceled while waiting for {client.srv_name}")
-        if waited >= timeout:
+        if time.monotonic() >= end:
             client.remove_pending_request(future)
             raise BackendUnavailable(f"{client.srv_name} did not answer within {timeout:.1f} s")
     response = future.result()
@@ -283,11 +286,11 @@ def call_service(
     return response
 
 
-def _reach(client: Client, probe: Any, timeout: float, cancel: Callable[[], bool] | None) -> None:
-    """Send ``probe`` every :data:`PROBE_INTERVAL` s until one is answered; see :func:`call_service`."""
+def _reach(client: Client, probe: Any, end: float, timeout: float, cancel: Callable[[], bool] | None) -> None:
+    """Send ``probe`` every :data:`PROBE_INTERVAL` s until one is answered, at the latest by the
+    monotonic time ``end`` (the call's ``timeout`` after it began); see :func:`call_service`."""
     answered = threading.Event()
     sent: list[Any] = []
-    end = time.monotonic() + timeout
     try:
         while True:
             future = client.call_async(probe)

@@ -125,9 +125,12 @@ class Pr2MotionNode(Node):
             "File the true world is kept in after every motion and restored from at start; empty: none (a fresh world)",
         )
         self._state_file = Path(state_file) if state_file else None
+        self._save_failed = False
         saved = load(self._state_file) if self._state_file is not None and self._state_file.exists() else None
         if saved is not None:  # the world the robot is in, whatever this start's parameters say
             self._identity = saved.identity
+            # A reset that names no scenario or reality keeps the restored run's, not the parameters'.
+            self._scenario, self._mode = saved.identity.scenario, saved.identity.reality
         else:
             self._identity = RunIdentity(self._scenario, layout_seed, seed, self._mode, new_run_id())
         i = self._identity
@@ -246,9 +249,21 @@ class Pr2MotionNode(Node):
 
     def _save(self) -> None:
         """Keep the true world in the state file (after every motion and reset: a crash loses nothing)."""
-        if self._state_file is not None:
-            extra = {"grip_efforts": dict(self._efforts)}
+        if self._state_file is None:
+            return
+        extra = {"grip_efforts": dict(self._efforts)}
+        try:
             save(self._state_file, capture(self._reality, self._identity, extra))
+        except OSError as error:  # a full disk must not end the robot's driver mid-motion
+            if not self._save_failed:
+                self.get_logger().error(
+                    f"cannot write the state file {self._state_file}: {error}; a restart will not keep the world"
+                )
+            self._save_failed = True
+        else:
+            if self._save_failed:
+                self.get_logger().info(f"the state file {self._state_file} is written again")
+            self._save_failed = False
 
     def destroy_node(self) -> None:
         """Release the world."""
