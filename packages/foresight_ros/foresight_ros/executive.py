@@ -239,6 +239,7 @@ class Executive:
                 handle.abort()
                 return Transport.Result(success=False, failure_type=INVALID_GOAL, message=str(error))
             tree = self._new_tree()
+            self._robot.begin_goal(self._config.request_timeout)
             row, runs = self._transport(request, tree, handle, feedback=handle.publish_feedback)
             self._finish(handle, row.success, row.failure_type == CANCELED)
             recording = self._named_recording() if row.failure_type not in _UNFINISHED else ""
@@ -255,6 +256,7 @@ class Executive:
             started = time.monotonic()
             rows: list[ObjectRow] = []
             tree = self._new_tree()
+            self._robot.begin_goal(self._config.request_timeout)
             for index, (object_type, target) in enumerate(steps):
                 goal = Transport.Goal(object_type=object_type, target_location=target)
                 goal.projection_runs = handle.request.projection_runs

@@ -118,9 +118,7 @@ class RobotState:
 
     def wait_for_state(self, timeout: float) -> None:
         """Block (at most ``timeout`` s, the backends' request timeout: discovering ``pr2_motion`` can
-        take seconds) until the robot's pose and joints were heard at least once; then take the
-        backends' runs as they are now (:meth:`RunWatch.begin_goal`) and, before the first goal,
-        run the :meth:`before_first_goal` callbacks."""
+        take seconds) until the robot's pose and joints were heard at least once."""
         with self._joints_changed:
             heard = lambda: self._pose_heard and self._joints_stamp > -math.inf  # noqa: E731
             if not self._joints_changed.wait_for(heard, timeout):
@@ -128,10 +126,19 @@ class RobotState:
                     f"no robot state on {REAL.motion}/base_pose and joint_states within {timeout:g} s;"
                     " planning from the belief as it is"
                 )
+
+    def begin_goal(self, timeout: float) -> None:
+        """Once per goal, before it plans: wait for the robot's state (:meth:`wait_for_state`), take
+        the backends' runs as they are now (:meth:`RunWatch.begin_goal`: a reset between two objects
+        of one goal then still ends it) and, before the first goal, run the :meth:`before_first_goal`
+        callbacks; a callback that raises stays for the next goal."""
+        self.wait_for_state(timeout)
         self._real.runs.begin_goal()
-        first, self._first_goal = self._first_goal, None
-        for callback in first or ():
-            callback()
+        pending = self._first_goal or []
+        while pending:
+            pending[0]()
+            pending.pop(0)
+        self._first_goal = None
 
     def _forget_world(self) -> None:
         """The motion backend's world is another: forget its objects and holdings, keep the robot's own state."""

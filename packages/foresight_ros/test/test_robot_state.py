@@ -22,6 +22,7 @@ from foresight_ros.channels import ROBOT_STATE_QOS
 from foresight_ros.conversions import pose_from_stamped, pose_to_stamped
 from foresight_ros.dds import dds_environment
 from foresight_ros.launcher import NodeSet, executable
+from foresight_ros.process_module_client import RunWatch
 from foresight_ros.robot_state import RobotState
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
@@ -57,7 +58,7 @@ def test_an_executive_started_late_knows_the_robot_pose(pr2_motion: NodeSet) -> 
 
         late = SpunContext("late_executive")
         belief = BeliefHolder()
-        robot = RobotState(late.node, SimpleNamespace(state_stamp=0.0), belief, lambda: NO_COVARIANCE)  # type: ignore[arg-type]
+        robot = RobotState(late.node, SimpleNamespace(state_stamp=0.0, runs=RunWatch()), belief, lambda: NO_COVARIANCE)  # type: ignore[arg-type]
         robot.wait_for_state(10.0)  # the first state, bounded; without latching it never comes without a motion
         assert belief.state.robot_pose.distance_to(published) < 1e-9
         assert robot.with_robot_state(belief.state).joint_positions, "no joint state was heard"
@@ -85,7 +86,7 @@ def test_after_a_reset_a_goal_waits_for_the_reset_pose_not_only_the_joints() -> 
     final pose (another grasp chosen)."""
     node = SimpleNamespace(create_subscription=lambda *a, **k: None, get_logger=lambda: SimpleNamespace(warn=print))
     belief = BeliefHolder()
-    robot = RobotState(node, SimpleNamespace(state_stamp=0.0), belief, lambda: NO_COVARIANCE)  # type: ignore[arg-type]
+    robot = RobotState(node, SimpleNamespace(state_stamp=0.0, runs=RunWatch()), belief, lambda: NO_COVARIANCE)  # type: ignore[arg-type]
     robot._on_base_pose(_base_pose(3.0, 40))  # the run before ends at x = 3
     robot._on_joints(_joints(40))
     robot.restart_clock()  # /executive/reset
