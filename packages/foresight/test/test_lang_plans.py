@@ -197,3 +197,17 @@ def test_an_arm_that_cannot_tuck_backs_the_base_off_and_tucks() -> None:
     drives = [pose for name, pose in pm.calls if name == "navigate"]
     assert drives[0] == start.compose(Pose((-BACK_OFF, 0.0, 0.0))) and drives[-1] == goal
     assert [c for c in pm.calls if c[0] == "park_arm"][-2:] == [("park_arm", "left"), ("park_arm", "right")]
+
+
+class TuckingAlwaysCollides(FakeProcessModules):
+    def park_arm(self, arm: str) -> None:
+        raise ManipulationPoseInCollision(f"{arm} arm parking collides: milk-1/counter")
+
+
+def test_an_arm_that_cannot_tuck_anywhere_backs_off_once_and_names_the_collision() -> None:
+    ctx, _ = make_fake_context(seed=1)
+    pm = TuckingAlwaysCollides(ctx.deps.process_modules.world)
+    ctx = replace(ctx, deps=replace(ctx.deps, process_modules=pm))
+    with pytest.raises(ManipulationPoseInCollision, match="milk-1/counter"):
+        perform(an_action(type="navigating", location=Pose.from_xy_yaw(0.0, 0.5, 0.0)), ctx)
+    assert pm.count("navigate") == 1  # the one back-off, never the goal

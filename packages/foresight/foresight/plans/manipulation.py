@@ -61,11 +61,15 @@ def _tolerated(action: Designator) -> None:
 
 
 def _retreat(arm: str, approach: tuple[Pose, ...], opening: float | None) -> None:
-    """Open the hand to ``opening`` (None: keep the hold) and back out through ``approach`` reversed."""
-    with suppress(PlanFailure):
-        if opening is not None:
+    """Open the hand to ``opening`` (None: keep the hold) and back out through ``approach`` reversed.
+
+    Each step is tried on its own: a hand that did not open still backs out.
+    """
+    if opening is not None:
+        with suppress(PlanFailure):
             perform(an_action(type="setting-gripper", arm=arm, opening=opening))
-        if approach:
+    if approach:
+        with suppress(PlanFailure):
             perform(an_action(type="retreating", arm=arm, trajectory=tuple(reversed(approach))))
 
 

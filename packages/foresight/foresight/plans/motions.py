@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from ..belief import ARMS, ObjectBelief
 from ..designators import Designator
-from ..failures import ManipulationPoseInCollision, PerceptionObjectNotFound
+from ..failures import ManipulationPoseInCollision, PerceptionObjectNotFound, PlanFailure
 from ..geometry import Pose
 from ..language import Plan, current_context, current_task, groundings, plan
 from ..library import PlanRules
@@ -42,16 +42,25 @@ def _park_arms() -> None:
     """Tuck both arms (keeping held objects) before driving.
 
     An arm whose tucked pose collides here (a held object against the furniture the hand
-    worked at) gets one more try after the base backed away by :data:`BACK_OFF`; if that fails
-    too, the failure names the colliding pair.
+    worked at) gets one more try after the base backed away by :data:`BACK_OFF` (once per
+    navigation); if that fails too, or the base cannot back away, the tucking failure that names
+    the colliding pair is the one raised.
     """
     ctx = current_context()
     pm = ctx.deps.process_modules
+    backed_off = False
     for arm in ARMS:
         try:
             pm.park_arm(arm)
-        except ManipulationPoseInCollision:
-            ctx.belief.set_robot_pose(pm.navigate(ctx.belief.state.robot_pose.compose(Pose((-BACK_OFF, 0.0, 0.0)))))
+        except ManipulationPoseInCollision as failure:
+            if backed_off:
+                raise
+            backed_off = True
+            try:
+                away = pm.navigate(ctx.belief.state.robot_pose.compose(Pose((-BACK_OFF, 0.0, 0.0))))
+            except PlanFailure as error:
+                raise failure from error
+            ctx.belief.set_robot_pose(away)
             pm.park_arm(arm)
 
 
