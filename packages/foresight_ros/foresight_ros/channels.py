@@ -18,10 +18,13 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 __all__ = [
     "BELIEF_SCENE_TOPIC",
+    "LATCHED",
+    "PERCEPTION_RUN_TOPIC",
     "PROJECTION_PREFIX",
     "PROJECTION_SCENE_PATTERN",
     "PROJECTION_TASK_TREE_TOPIC",
     "REAL",
+    "REALITY_RUN_TOPIC",
     "REALITY_SCENE_TOPIC",
     "RECORDER_NODE",
     "RECORDER_STATUS_QOS",

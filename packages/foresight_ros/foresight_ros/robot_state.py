@@ -23,7 +23,7 @@ import threading
 from collections.abc import Callable
 from dataclasses import replace
 
-from foresight.belief import BeliefState, Covariance
+from foresight.belief import ARMS, BeliefState, Covariance
 from foresight.context import BeliefHolder
 from foresight_world import pr2
 from geometry_msgs.msg import PoseStamped
@@ -162,9 +162,7 @@ class RobotState:
                 dict(zip(msg.name, (float(p) for p in msg.position), strict=False))
             )
             efforts = dict(zip(msg.name, (float(e) for e in msg.effort), strict=False))
-            self._efforts = {
-                arm: max(abs(efforts.get(j, 0.0)) for j in pr2.finger_joints(arm)) for arm in ("left", "right")
-            }
+            self._efforts = {arm: max(abs(efforts.get(j, 0.0)) for j in pr2.finger_joints(arm)) for arm in ARMS}
             self._joints_stamp = stamp_to_seconds(msg.header.stamp)
             self._joints_changed.notify_all()
 

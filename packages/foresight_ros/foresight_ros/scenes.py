@@ -31,10 +31,9 @@ from foresight_world.scene import SceneFrame, belief_scene, ghost_scene, reality
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
-from .channels import BELIEF_SCENE_TOPIC, REALITY_SCENE_TOPIC, ROBOT_DESCRIPTION_TOPIC, projection_scene_topic
+from .channels import BELIEF_SCENE_TOPIC, LATCHED, REALITY_SCENE_TOPIC, ROBOT_DESCRIPTION_TOPIC, projection_scene_topic
 from .conversions import seconds_to_stamp
 from .scene_markers import ScenePublisher
 
@@ -54,9 +53,6 @@ def _steady_timer(node: Node, period: float, callback: Callable[[], object]) -> 
     )
 
 
-_LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
 class RealityScene:
     """``/reality/scene`` and ``/pr2/robot_description`` of the node that owns the stand-in.
 
@@ -69,7 +65,7 @@ class RealityScene:
 
     def __init__(self, node: Node, *, enabled: bool = True) -> None:
         self._scene = ScenePublisher(node, REALITY_SCENE_TOPIC, enabled=enabled)
-        self._description = node.create_publisher(String, ROBOT_DESCRIPTION_TOPIC, _LATCHED)
+        self._description = node.create_publisher(String, ROBOT_DESCRIPTION_TOPIC, LATCHED)
         self._description.publish(String(data=pr2.URDF_PATH.read_text()))
 
     def publish(self, scenario: Scenario, truth: BeliefState, furniture: Mapping[str, Pose], now: float) -> bool:

@@ -32,6 +32,7 @@ import uuid
 from pathlib import Path
 from typing import Any, cast
 
+from foresight.belief import ARMS
 from foresight_interfaces.msg import BeliefState as BeliefStateMsg
 from foresight_interfaces.srv import GroundTruth, Reset
 from foresight_world import pr2
@@ -219,7 +220,7 @@ class Pr2MotionNode(Node):
         """The effort on each finger joint: the gripper's commanded one while it is stalled on an object."""
         held = self._reality.world.held
         out: dict[str, float] = {}
-        for arm in ("left", "right"):
+        for arm in ARMS:
             effort = self._efforts.get(arm, 0.0) if arm in held else 0.0
             out.update(dict.fromkeys(pr2.finger_joints(arm), effort))
         return out

@@ -35,6 +35,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from ..channels import (
     BELIEF_SCENE_TOPIC,
+    LATCHED,
     PROJECTION_SCENE_PATTERN,
     PROJECTION_TASK_TREE_TOPIC,
     REALITY_SCENE_TOPIC,
@@ -55,7 +56,6 @@ __all__ = ["CONTEXT_TOPICS", "RECORDING_FAILED_EXIT", "TaskTreeRecorderNode", "m
 RECORDING_FAILED_EXIT = 1
 """Exit code of a recorder whose file is incomplete because writing failed (e.g. a full disk)."""
 
-_LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _SENSOR = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 _SCENES = QoSProfile(depth=16, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 """Latched like the scene publishers, deep enough for a projection's runs arriving at once."""
@@ -65,8 +65,8 @@ _DISCOVERY_PERIOD = 1.0
 CONTEXT_TOPICS: dict[str, tuple[str, QoSProfile]] = {
     "/pr2/joint_states": ("sensor_msgs/msg/JointState", ROBOT_STATE_QOS),
     "/pr2/base_pose": ("geometry_msgs/msg/PoseStamped", ROBOT_STATE_QOS),
-    "/reality/ground_truth": ("foresight_interfaces/msg/BeliefState", _LATCHED),
-    ROBOT_DESCRIPTION_TOPIC: ("std_msgs/msg/String", _LATCHED),
+    "/reality/ground_truth": ("foresight_interfaces/msg/BeliefState", LATCHED),
+    ROBOT_DESCRIPTION_TOPIC: ("std_msgs/msg/String", LATCHED),
     REALITY_SCENE_TOPIC: ("visualization_msgs/msg/MarkerArray", _SCENES),
     BELIEF_SCENE_TOPIC: ("visualization_msgs/msg/MarkerArray", _SCENES),
     PROJECTION_SCENE_PATTERN: ("visualization_msgs/msg/MarkerArray", _SCENES),

@@ -188,11 +188,6 @@ class QueuedRecorder:
             if self._on_error is not None:
                 self._on_error(error)
 
-    @property
-    def writing(self) -> bool:
-        """Whether every message so far went to the file (no write error, not closed)."""
-        return self.error is None and not self.recorder.closed
-
     def close(self, timeout: float = 30.0) -> None:
         """Write what is queued, then finish the file with its summary (idempotent).
 
