@@ -95,7 +95,7 @@ def test_a_signal_ends_a_client_waiting_for_its_goal(tmp_path: Path, processes: 
                 code = _exit_within(cli, 10.0)
                 took = time.monotonic() - asked
                 assert code is not None, f"{sig.name} did not end the waiting CLI: {log.read_text()[-1000:]}"
-                assert code != 0 and took < 3.0, f"{sig.name}: exit {code} after {took:.1f} s"
+                assert code == 130 and took < 3.0, f"{sig.name}: exit {code} after {took:.1f} s"
         finally:
             release.set()
             wait_until(lambda: len(ended) == len(started), 10.0)

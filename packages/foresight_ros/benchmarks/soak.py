@@ -31,12 +31,14 @@ from pathlib import Path
 from foresight.geometry import Pose
 from foresight_interfaces.action import Transport
 from foresight_interfaces.srv import GroundTruth
-from foresight_ros.cli.action_client import send_goal, spinning_node
+from foresight_ros.cli.action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
 from foresight_ros.cli.demo import start_system
 from foresight_ros.conversions import belief_from_msg, furniture_from_msgs
 from foresight_ros.launcher import NodeSet
 from foresight_ros.nodes.pr2_motion import GROUND_TRUTH_SERVICE
+from foresight_ros.process_module_client import BackendUnavailable, call_service
 from foresight_world.scenario import Scenario, load_scenario
+from rclpy.client import Client
 
 OBJECTS = ("milk", "cup", "cereal", "bowl", "spoon")
 TARGETS = ("table", "counter")
@@ -77,14 +79,13 @@ def _on_furniture(pose: Pose, furniture: dict[str, Pose], scenario: Scenario) ->
     return False
 
 
-def _off_surface(client: object, scenario: Scenario) -> tuple[str, ...]:
-    future = client.call_async(GroundTruth.Request(duration=0.0))  # type: ignore[attr-defined]
-    end = time.monotonic() + 10.0
-    while not future.done() and time.monotonic() < end:
-        time.sleep(0.01)
-    if not future.done():
-        return ("<no ground truth>",)
-    answer = future.result()
+def _off_surface(client: Client, scenario: Scenario) -> tuple[str, ...]:
+    """Objects the stand-in has neither in a hand nor resting on furniture (a read: duration 0)."""
+    read = GroundTruth.Request(duration=0.0)
+    try:
+        answer = call_service(client, read, 10.0, probe=read)
+    except BackendUnavailable as error:
+        return (f"<no ground truth: {error}>",)
     truth = belief_from_msg(answer.truth)
     furniture = furniture_from_msgs(answer.furniture)
     held = set(truth.held.values())
@@ -159,13 +160,17 @@ def main() -> int:
                 object_type = OBJECTS[index % len(OBJECTS)]
                 target = TARGETS[(index // len(OBJECTS)) % len(TARGETS)]
                 began = time.monotonic()
-                result = send_goal(
-                    node,
-                    Transport,
-                    "/executive/transport",
-                    Transport.Goal(object_type=object_type, target_location=target),
-                    timeout=args.timeout,
-                )
+                try:
+                    result = send_goal(
+                        node,
+                        Transport,
+                        "/executive/transport",
+                        Transport.Goal(object_type=object_type, target_location=target),
+                        timeout=args.timeout,
+                    )
+                except (GoalRejected, GoalTimeout) as error:  # lost, interrupted, timed out: report what ran
+                    print(f"[{index + 1:3d}/{args.goals}] no result: {error}", flush=True)
+                    break
                 row = GoalRow(
                     index,
                     object_type,
