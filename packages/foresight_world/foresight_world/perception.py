@@ -26,7 +26,7 @@ from foresight.belief_sampling import diagonal_covariance
 from foresight.geometry import Pose, quaternion_from_yaw, quaternion_multiply
 from foresight.process_modules import Detection
 
-from .visibility import is_visible
+from .visibility import is_visible, visible_fraction
 from .world import World
 
 __all__ = ["NO_NOISE", "Perception", "PerceptionNoise", "detect_objects", "detection_uncertainty", "flip_yaws"]
@@ -108,6 +108,22 @@ class Perception:
             self._detection(world, n, correction)
             for n in world.object_names()
             if (not object_type or world.types[n] == object_type) and n not in held and is_visible(world, n)
+        ]
+
+    def detect_held(
+        self, world: World, object_type: str, estimate: Pose | None = None, min_visible: float = 0.5
+    ) -> list[Detection]:
+        """Detections of the objects in the grippers of which at least ``min_visible`` is in sight.
+
+        A look at the robot's own hands: the camera's ray test does not care what a gripper
+        holds; the noise and the frame are those of :meth:`detect`.
+        """
+        correction = estimate.compose(world.base_pose().inverse()) if estimate is not None else None
+        return [
+            self._detection(world, h.name, correction)
+            for h in world.held.values()
+            if (not object_type or world.types[h.name] == object_type)
+            and visible_fraction(world, h.name) >= min_visible
         ]
 
     def _detection(self, world: World, name: str, correction: Pose | None) -> Detection:

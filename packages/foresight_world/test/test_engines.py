@@ -18,7 +18,7 @@ from foresight_world.collision import robot_collisions
 from foresight_world.kinematics import matrix_from_quaternion
 from foresight_world.knowledge import GeometricKnowledge
 from foresight_world.motion import SPEEDS
-from foresight_world.perception import NO_NOISE, PerceptionNoise, detect_objects
+from foresight_world.perception import NO_NOISE, Perception, PerceptionNoise, detect_objects
 from foresight_world.projection import ProjectionEngine
 from foresight_world.reality import MotionNoise, RealityEngine, SimClock
 from foresight_world.world import World
@@ -259,3 +259,19 @@ def test_an_arm_backs_out_of_a_contact_but_not_deeper_into_it(world: World):
     # Back along the approach to the pre-grasp pose: allowed, the contact only gets shallower.
     engine.move_arm("right", reach[:1])
     assert robot_collisions(world) == []
+
+
+def test_perception_sees_a_held_object_only_when_asked_and_enough_of_it_is_in_sight(world: World):
+    # What start-up recovery asks: a look at the robot's own hand.
+    engine = RealityEngine(world, 0, perception_noise=NO_NOISE, motion_noise=MotionNoise(0.0, 0.0))
+    engine.navigate(Pose.from_xy_yaw(2.2, 1.6, 0.0))
+    engine.move_arm("right", [world.base_pose().compose(Pose((0.5, -0.2, 1.0)))])
+    world.set_object_pose("cup-1", world.tool_pose("right"))
+    world.attach("right", "cup-1")
+    engine.look_at(world.tool_pose("right"))
+    perception = Perception(random.Random(0), NO_NOISE)
+    assert "cup-1" not in {d.name for d in perception.detect(world, "")}
+    (held,) = perception.detect_held(world, "", min_visible=0.5)
+    assert held.name == "cup-1" and held.pose.distance_to(world.object_pose("cup-1")) < 1e-9
+    assert perception.detect_held(world, "milk") == []
+    assert perception.detect_held(world, "", min_visible=1.01) == []

@@ -22,13 +22,11 @@ import sys
 import threading
 
 from foresight.failures import PerceptionObjectNotFound
-from foresight.geometry import Pose
 from foresight.process_modules import Detection
 from foresight_interfaces.srv import GroundTruth, Reset
 from foresight_world.mismatch import DEFAULT_REALITY
 from foresight_world.perception import Perception
 from foresight_world.reality import RealityModel, reality_model
-from foresight_world.visibility import visible_fraction
 from foresight_world.world import World
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.client import Client
@@ -110,21 +108,10 @@ class _Detector:
             estimate = pose_from_msg(answer.estimated_robot_pose)
             detections = self.perception.detect(world, object_type, estimate)
             if held:
-                detections += self._in_hands(world, object_type, estimate)
+                detections += self.perception.detect_held(world, object_type, estimate, HELD_VISIBLE_FRACTION)
         if not detections:
             raise PerceptionObjectNotFound(f"no {object_type or 'object'} in view")
         return detections
-
-    def _in_hands(self, world: World, object_type: str, estimate: Pose) -> list[Detection]:
-        """Detections of the objects in the grippers that are enough in sight, with the same noise model."""
-        correction = estimate.compose(world.base_pose().inverse())
-        names = [h.name for h in world.held.values() if not object_type or world.types[h.name] == object_type]
-        # The camera sees only bodies: the ray test does not care what a gripper holds.
-        return [
-            self.perception._detection(world, n, correction)
-            for n in names
-            if visible_fraction(world, n) >= HELD_VISIBLE_FRACTION
-        ]
 
 
 class PerceptionStubNode(Node):
