@@ -408,3 +408,12 @@ class RealityEngine:
     def ground_truth(self) -> BeliefState:
         """The true world state (a :class:`foresight.belief.BeliefState`)."""
         return self.world.ground_truth()
+
+    def noise_streams(self) -> dict[str, random.Random]:
+        """The engine's random streams by name: motion noise (shared with its perception),
+        localization, arm control — what a saved world keeps so that a restored run goes on alike."""
+        return {"motion": self.rng, "localization": self._localization, "arm": self._arm_rng}
+
+    def furniture_moved(self) -> None:
+        """Forget what is derived from where the furniture stands (the navigation grid)."""
+        self._free_grid = None

@@ -134,11 +134,6 @@ class RealityState:
             raise StateFileError(f"incomplete state: {type(error).__name__}: {error}") from error
 
 
-def _streams(reality: RealityEngine) -> dict[str, random.Random]:
-    # The engine's own streams: motion noise (shared with its perception), localization, arm control.
-    return {"motion": reality.rng, "localization": reality._localization, "arm": reality._arm_rng}
-
-
 def capture(reality: RealityEngine, identity: RunIdentity, extra: Mapping[str, Any] | None = None) -> RealityState:
     """The engine's whole true state now."""
     w = reality.world
@@ -151,7 +146,7 @@ def capture(reality: RealityEngine, identity: RunIdentity, extra: Mapping[str, A
         objects={n: (w.types[n], w.object_pose(n)) for n in w.object_names()},
         held={arm: (h.name, h.in_tool) for arm, h in w.held.items()},
         furniture=w.furniture_poses(),
-        rngs={k: _random_state(r) for k, r in _streams(reality).items()},
+        rngs={k: _random_state(r) for k, r in reality.noise_streams().items()},
         extra=dict(extra or {}),
     )
 
@@ -179,10 +174,10 @@ def restore(reality: RealityEngine, state: RealityState) -> None:
     w.update_held()
     reality.clock.reset(state.clock)
     reality.estimate = state.estimate
-    for key, rng in _streams(reality).items():
+    for key, rng in reality.noise_streams().items():
         if key in state.rngs:
             _set_random_state(rng, state.rngs[key])
-    reality._free_grid = None  # the map grid is derived from the (restored) furniture
+    reality.furniture_moved()
 
 
 def save(path: Path, state: RealityState) -> None:
