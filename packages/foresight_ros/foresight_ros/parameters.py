@@ -13,13 +13,14 @@ whole.) :func:`freeze_use_sim_time` makes rclpy's own ``use_sim_time`` read-only
 
 from __future__ import annotations
 
-import unicodedata
 from collections.abc import Callable
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+
+from .request_checks import has_control_characters
 
 __all__ = ["USE_SIM_TIME", "Check", "RuntimeParameters", "control_characters", "declare", "freeze_use_sim_time"]
 
@@ -33,7 +34,7 @@ def control_characters(value: object) -> str | None:
     """The reason a string (or each string of a list) is refused: it has control characters; else None."""
     texts = value if isinstance(value, (list, tuple)) else [value]
     for text in texts:
-        if isinstance(text, str) and any(unicodedata.category(c) == "Cc" for c in text):
+        if isinstance(text, str) and has_control_characters(text):
             return f"{text[:64]!r} contains control characters"  # repr escapes them: the reason survives the wire
     return None
 

@@ -38,6 +38,7 @@ __all__ = [
     "checked_point",
     "checked_pose",
     "checked_waypoints",
+    "has_control_characters",
 ]
 
 FRAMES = ("map", "")
@@ -61,6 +62,12 @@ _CONTINUOUS_RANGE = 100.0
 
 class InvalidRequest(ValueError):
     """A request that no backend should execute; the message says why."""
+
+
+def has_control_characters(text: str) -> bool:
+    """Whether ``text`` has characters that are not printable (control, format, line breaks): one
+    rule for names in requests, goals and parameters."""
+    return not text.isprintable()
 
 
 def _finite(values: Sequence[float], what: str) -> None:
@@ -104,7 +111,7 @@ def checked_name(value: str, what: str, *, empty: bool = False) -> str:
         raise InvalidRequest(f"{what} is empty")
     if len(value) > MAX_NAME_LENGTH:
         raise InvalidRequest(f"{what} is longer than {MAX_NAME_LENGTH} characters ({value[:32]!r}...)")
-    if not value.isprintable():
+    if has_control_characters(value):
         raise InvalidRequest(f"{what} contains control characters")
     return value
 
