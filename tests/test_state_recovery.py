@@ -13,7 +13,6 @@ from foresight_interfaces.action import Transport
 from foresight_interfaces.msg import BeliefState
 from foresight_interfaces.srv import GroundTruth, Reset
 from foresight_ros.cli.action_client import send_goal
-from foresight_ros.launcher import NodeSet
 from foresight_ros.process_module_client import call_service
 from foresight_ros.system_nodes import SystemOptions, ros_args, system_nodes
 from foresight_world import pr2
@@ -81,8 +80,9 @@ def _start_goal(client: Client, **fields: Any) -> dict[str, Any]:
     return out
 
 
-def _executive_args(nodes: NodeSet) -> list[str]:
-    node = next(n for n in system_nodes(SystemOptions(workers=1, projection_runs=0)) if n.executable == "executive")
+def _args(executable: str) -> list[str]:
+    """The ROS arguments the system starts ``executable`` with (to start it again)."""
+    node = next(n for n in system_nodes(SystemOptions(workers=1, projection_runs=0)) if n.executable == executable)
     return ros_args(node)
 
 
@@ -99,7 +99,7 @@ def test_a_killed_executive_restarted_delivers_what_the_hand_holds(tmp_path: Pat
         held = _held(_truth(client))
         name = f"{object_type}-1"
         assert list(held.values()) == [name], held
-        nodes.start("executive", name="executive_restarted", ros_args=_executive_args(nodes))
+        nodes.start("executive", name="executive_restarted", ros_args=_args("executive"))
         result = client.transport(object_type=object_type, target_location="table")
         log = (tmp_path / "executive_restarted.log").read_text()
         assert result.success, f"{result.failure_type}: {result.message}\n{log[-2000:]}"
@@ -129,6 +129,28 @@ def test_a_restarted_motion_backend_keeps_its_world_and_answers(tmp_path: Path) 
         assert result.success, f"{result.failure_type}: {result.message}"
         assert not _off_surfaces(_truth(client))
         assert "restored from" in (tmp_path / "pr2_motion_restarted.log").read_text()
+
+
+def test_a_perception_restarted_while_the_robot_carries_an_object_loses_nothing(tmp_path: Path) -> None:
+    with running_system(tmp_path, workers=1, projection_runs=0, real_time_factor=3.0) as (nodes, client):
+        goal = _start_goal(client, object_type="cup", target_location="table")
+        assert wait_until(lambda: _carried(_truth(client)), 120.0, step=0.1), f"never carried: {goal}"
+        old = next(n for n in nodes.nodes if n.name == "perception_stub")
+        old.signal(9)
+        assert old.wait(10.0) is not None
+        nodes.start("perception_stub", name="perception_restarted", ros_args=_args("perception_stub"))
+        goal["thread"].join(120.0)
+        assert "result" in goal, goal  # delivered (placing needs no detection) or failed: answered either way
+        if _held(_truth(client)):  # the goal failed with the cup in the hand: the next one delivers it
+            result = client.transport(object_type="cup", target_location="table")
+            assert result.success, f"{result.failure_type}: {result.message}"
+        result = client.transport(object_type="milk", target_location="table")
+        assert result.success, f"{result.failure_type}: {result.message}"
+        truth = _truth(client)
+        assert not _held(truth) and not _off_surfaces(truth), (_held(truth), _off_surfaces(truth))
+        for name in ("cup-1", "milk-1"):
+            p = next(o for o in truth.objects if o.name == name).pose.position
+            assert SCENARIO.locations["table"].contains(p.x, p.y), name
 
 
 @pytest.mark.parametrize("service", ["/reality/reset", "/perception/reset"])

@@ -72,7 +72,8 @@ class RunWatch:
         self._known: dict[str, str] = {}
         self._announced: dict[str, str] = {}
         self._changed: set[str] = set()
-        self._first_answer = False
+        self._answered: set[str] = set()
+        """The backends that answered the running goal: it relies on their runs."""
         self.on_world_change = on_world_change
 
     def announced(self, backend: str, run_id: str) -> None:
@@ -94,7 +95,7 @@ class RunWatch:
         changed = False
         with self._lock:
             self._changed.clear()
-            self._first_answer = True
+            self._answered.clear()
             for backend, run in self._announced.items():
                 if backend in self._known and self._known[backend] != run:
                     del self._known[backend]
@@ -103,14 +104,21 @@ class RunWatch:
             self.on_world_change()
 
     def check(self, backend: str, run_id: str, service: str) -> None:
-        """An answer of ``backend`` from run ``run_id``; raises :class:`BackendReset` if the run changed."""
+        """An answer of ``backend`` from run ``run_id``; raises :class:`BackendReset` if a run changed
+        that the goal relied on: a backend that had answered this goal before.
+
+        A change of a backend the goal has not heard from yet (an announcement that came late, a
+        perception restarted before the goal's first detection) touches nothing the goal decided:
+        the goal goes on in the new run (a new motion world clears the belief first).
+        """
         with self._lock:
             known = self._known.setdefault(backend, run_id) if run_id else ""
             if known != run_id:
                 self._known[backend] = run_id
                 self._changed.add(backend)
             changed, self._changed = sorted(self._changed), set()
-            first, self._first_answer = self._first_answer, False
+            relied_on = [b for b in changed if b in self._answered]
+            self._answered.add(backend)
             for b in changed:  # the new run is the one the next goal works in
                 if b != backend:
                     self._known[b] = self._announced.get(b, self._known.get(b, ""))
@@ -118,13 +126,13 @@ class RunWatch:
             return
         if MOTION in changed and self.on_world_change is not None:
             self.on_world_change()
-        if first:  # nothing of this goal happened in the old run (its announcement came late): go on
+        if not relied_on:
             return
         what = " and ".join(
             "the world was reset or started afresh" if b == MOTION else "perception was reset or restarted"
-            for b in changed
+            for b in relied_on
         )
-        if known != run_id:
+        if backend in relied_on and known != run_id:
             raise BackendReset(f"{service} answered from run {run_id}, not the goal's {known}: {what} during the goal")
         raise BackendReset(f"{what} during the goal (announced while {service} was being called)")
 
