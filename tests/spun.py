@@ -7,9 +7,14 @@ from __future__ import annotations
 
 import os
 import threading
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
+import pytest
 import rclpy
+from foresight_ros.launcher import NodeSet, executable
 from foresight_ros.runtime import YieldingExecutor
 from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.context import Context
@@ -96,3 +101,20 @@ class ParameterClient(SpunContext):
         request = GetParameters.Request(names=[name])
         (value,) = self.call(GetParameters, f"/{node}/get_parameters", request, timeout=60.0).values
         return parameter_value_to_python(value)
+
+
+@contextmanager
+def node_processes(log_dir: Path, *nodes: tuple[str, Sequence[str]]) -> Iterator[NodeSet]:
+    """The foresight_ros executables ``(name, ros_args)`` as processes on this run's domain, stopped
+    on exit; the test is skipped where they are not built."""
+    for name, _ in nodes:
+        try:
+            executable(name)
+        except FileNotFoundError as e:
+            pytest.skip(str(e))
+    os.environ["ROS_DOMAIN_ID"] = str(TEST_DOMAIN)
+    started = NodeSet(log_dir)
+    with started.running():
+        for name, args in nodes:
+            started.start(name, ros_args=args)
+        yield started

@@ -2,19 +2,17 @@
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
 import rclpy
-from foresight_ros.launcher import NodeSet, executable
 from foresight_ros.parameters import RuntimeParameters, declare, freeze_use_sim_time
 from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from spun import TEST_DOMAIN, ParameterClient
+from spun import TEST_DOMAIN, ParameterClient, node_processes
 
 
 @pytest.fixture()
@@ -93,15 +91,7 @@ def test_use_sim_time_is_read_only_once_frozen(context: Context) -> None:
 @pytest.fixture()
 def running(tmp_path: Path) -> Iterator[ParameterClient]:
     """The /clock source (pr2_motion, on its own clock) and the executive (on robot time) as processes."""
-    try:
-        executable("executive")
-    except FileNotFoundError as e:
-        pytest.skip(str(e))
-    os.environ["ROS_DOMAIN_ID"] = str(TEST_DOMAIN)
-    nodes = NodeSet(tmp_path)
-    with nodes.running():
-        nodes.start("pr2_motion")
-        nodes.start("executive", ros_args=["-p", "use_sim_time:=true"])
+    with node_processes(tmp_path, ("pr2_motion", ()), ("executive", ["-p", "use_sim_time:=true"])):
         caller = ParameterClient()
         try:
             yield caller

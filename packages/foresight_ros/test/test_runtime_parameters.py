@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -11,21 +10,15 @@ from typing import Any
 import pytest
 from foresight_interfaces.action import Transport
 from foresight_ros.cli.action_client import send_goal
-from foresight_ros.launcher import NodeSet, executable
-from spun import TEST_DOMAIN, ParameterClient
+from spun import ParameterClient, node_processes
+
+pytestmark = pytest.mark.system  # every test here starts an executive process
 
 
 @pytest.fixture()
 def executive(tmp_path: Path) -> Iterator[ParameterClient]:
     """An executive alone (no backends, no workers) and a client of its parameter services."""
-    try:
-        executable("executive")
-    except FileNotFoundError as e:
-        pytest.skip(str(e))
-    os.environ["ROS_DOMAIN_ID"] = str(TEST_DOMAIN)
-    nodes = NodeSet(tmp_path)
-    with nodes.running():
-        nodes.start("executive", ros_args=["-p", "projection_runs:=4"])
+    with node_processes(tmp_path, ("executive", ["-p", "projection_runs:=4"])):
         caller = ParameterClient()
         try:
             yield caller

@@ -2,26 +2,18 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
 from foresight_interfaces.srv import MoveTorso
-from foresight_ros.launcher import NodeSet, executable
-from spun import TEST_DOMAIN, SpunContext
+from spun import SpunContext, node_processes
 
 
 @pytest.mark.system
 def test_a_state_file_that_cannot_be_written_does_not_end_the_driver(tmp_path: Path) -> None:
-    try:
-        executable("pr2_motion")
-    except FileNotFoundError as e:
-        pytest.skip(str(e))
-    os.environ["ROS_DOMAIN_ID"] = str(TEST_DOMAIN)
-    nodes = NodeSet(tmp_path)
-    with nodes.running():
-        # /dev/null is no directory: every write fails (a full or read-only disk does the same).
-        driver = nodes.start("pr2_motion", ros_args=["-p", "state_file:=/dev/null/state.json"])
+    # /dev/null is no directory: every write fails (a full or read-only disk does the same).
+    with node_processes(tmp_path, ("pr2_motion", ["-p", "state_file:=/dev/null/state.json"])) as nodes:
+        (driver,) = nodes.nodes
         with SpunContext("state_file_client") as client:
             for height in (0.1, 0.2):
                 answer = client.call(MoveTorso, "/pr2/move_torso", MoveTorso.Request(height=height), timeout=30.0)
