@@ -88,7 +88,7 @@ def test_a_clock_jump_after_a_goal_keeps_its_result(system: _System, action: Any
     late = _wait(handle.get_result_async())
     assert late.status == GoalStatus.STATUS_ABORTED, f"status {late.status} (6 = aborted, 0 = unknown: erased)"
     message = late.result.message
-    assert "unknown object type 'spoon'" in message or "spoon" in message, message
+    assert "unknown object type 'spoon'" in message, message
 
 
 def test_results_still_expire_after_the_retention_in_steady_time(system: _System) -> None:
