@@ -9,6 +9,7 @@ answered at once without reaching the backend (see :func:`foresight_ros.process_
 from __future__ import annotations
 
 import traceback
+import uuid
 from collections.abc import Callable
 from typing import Any, Protocol
 
@@ -38,12 +39,17 @@ from .request_checks import (
     checked_waypoints,
 )
 
-__all__ = ["BACKEND_FAULT", "INVALID_REQUEST", "PROBE", "Perceiver", "ProcessModuleServer"]
+__all__ = ["BACKEND_FAULT", "INVALID_REQUEST", "PROBE", "Perceiver", "ProcessModuleServer", "new_run_id"]
 
 INVALID_REQUEST = "invalid-request"
 BACKEND_FAULT = "backend-fault"
 PROBE = "probe"
 """The message of a probe's answer."""
+
+
+def new_run_id() -> str:
+    """A fresh run's id (a backend's fresh start or reset), for ``ProcessModuleServer``'s ``run_id``."""
+    return uuid.uuid4().hex[:12]
 
 
 class Perceiver(Protocol):

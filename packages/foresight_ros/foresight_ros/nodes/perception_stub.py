@@ -33,13 +33,13 @@ from rclpy.client import Client
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from ..channels import PERCEPTION_RUN_TOPIC, REAL
+from ..channels import LATCHED, PERCEPTION_RUN_TOPIC, REAL
 from ..conversions import belief_from_msg, furniture_from_msgs, pose_from_msg, stamp_to_seconds
 from ..parameters import declare
 from ..process_module_client import call_service
-from ..process_module_server import ProcessModuleServer
+from ..process_module_server import ProcessModuleServer, new_run_id
 from ..runtime import run_node
-from .pr2_motion import GROUND_TRUTH_SERVICE, LATCHED, REALITY_DESCRIPTION, SEED_RANGE, check_reset, new_run_id
+from .pr2_motion import GROUND_TRUTH_SERVICE, REALITY_DESCRIPTION, SEED_RANGE, check_reset
 
 __all__ = [
     "DETECTION_DURATION",

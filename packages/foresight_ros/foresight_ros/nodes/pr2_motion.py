@@ -28,7 +28,6 @@ from __future__ import annotations
 import math
 import sys
 import time
-import uuid
 from pathlib import Path
 from typing import Any, cast
 
@@ -49,7 +48,7 @@ from std_msgs.msg import Header, String
 from ..channels import LATCHED, REAL, REALITY_RUN_TOPIC, ROBOT_STATE_QOS
 from ..conversions import belief_to_msg, furniture_to_msgs, pose_to_msg, pose_to_stamped, seconds_to_stamp
 from ..parameters import declare
-from ..process_module_server import ProcessModuleServer
+from ..process_module_server import ProcessModuleServer, new_run_id
 from ..runtime import run_node
 from ..scenes import RealityScene
 
@@ -73,11 +72,6 @@ SEED_RANGE = (0, 2**31 - 1)
 REALITY_DESCRIPTION = f"How reality differs from the robot's model: {', '.join(REALITY_MODES)}"
 MAX_OBSERVATION = 60.0
 """Longest robot time, s, one observation may ask the clock to pass (GroundTruth.duration)."""
-
-
-def new_run_id() -> str:
-    """A fresh run's id (a fresh start or a reset)."""
-    return uuid.uuid4().hex[:12]
 
 
 class _Gripping:
