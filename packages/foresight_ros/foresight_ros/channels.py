@@ -17,13 +17,21 @@ from dataclasses import dataclass
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 __all__ = [
+    "BASE_POSE_TOPIC",
     "BELIEF_SCENE_TOPIC",
+    "CLOCK_TOPIC",
+    "EXECUTIVE_RESET_SERVICE",
+    "GROUND_TRUTH_SERVICE",
+    "GROUND_TRUTH_TOPIC",
+    "JOINT_STATES_TOPIC",
     "LATCHED",
+    "PERCEPTION_RESET_SERVICE",
     "PERCEPTION_RUN_TOPIC",
     "PROJECTION_PREFIX",
     "PROJECTION_SCENE_PATTERN",
     "PROJECTION_TASK_TREE_TOPIC",
     "REAL",
+    "REALITY_RESET_SERVICE",
     "REALITY_RUN_TOPIC",
     "REALITY_SCENE_TOPIC",
     "RECORDER_NODE",
@@ -31,8 +39,10 @@ __all__ = [
     "RECORDER_STATUS_TOPIC",
     "ROBOT_DESCRIPTION_TOPIC",
     "ROBOT_STATE_QOS",
+    "SET_TABLE_ACTION",
     "TASK_TREE_SNAPSHOT_TOPIC",
     "TASK_TREE_TOPIC",
+    "TRANSPORT_ACTION",
     "Channels",
     "project_service",
     "projection_scene_topic",
@@ -64,6 +74,18 @@ ROBOT_STATE_QOS = QoSProfile(
     depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
 """``/pr2/base_pose`` and ``/pr2/joint_states``: latched, so a node that joins late gets the current state."""
+JOINT_STATES_TOPIC = "/pr2/joint_states"
+BASE_POSE_TOPIC = "/pr2/base_pose"
+GROUND_TRUTH_TOPIC = "/reality/ground_truth"
+"""Latched: the stand-in's true world state (for tests and the recorder; the executive never reads it)."""
+GROUND_TRUTH_SERVICE = "/reality/get_ground_truth"
+REALITY_RESET_SERVICE = "/reality/reset"
+PERCEPTION_RESET_SERVICE = "/perception/reset"
+EXECUTIVE_RESET_SERVICE = "/executive/reset"
+TRANSPORT_ACTION = "/executive/transport"
+SET_TABLE_ACTION = "/executive/set_table"
+CLOCK_TOPIC = "/clock"
+"""Robot time (pr2_motion publishes it): absolute by ROS convention; a namespaced launch remaps it."""
 
 
 @dataclass(frozen=True)

@@ -40,10 +40,13 @@ from rclpy.node import Node
 
 from .action_servers import retaining_action_server
 from .channels import (
+    EXECUTIVE_RESET_SERVICE,
     REAL,
     RECORDER_NODE,
+    SET_TABLE_ACTION,
     TASK_TREE_SNAPSHOT_TOPIC,
     TASK_TREE_TOPIC,
+    TRANSPORT_ACTION,
 )
 from .conversions import projection_runs_to_msgs, set_table_result_to_msg, transport_result_to_msg
 from .goals import InvalidGoal, TransportRequest, validate_transport
@@ -65,7 +68,7 @@ __all__ = [
     "ExecutiveConfig",
 ]
 
-RESET_SERVICE = "/executive/reset"
+RESET_SERVICE = EXECUTIVE_RESET_SERVICE
 RESULT_RETENTION = 60
 """Seconds of steady time a finished goal's request and result are kept for late clients (rclpy's
 default: 900 s of the node's clock)."""
@@ -153,8 +156,8 @@ class Executive:
         self._servers = [
             retaining_action_server(node, action, name, execute, group=action_group, retention=RESULT_RETENTION)
             for action, name, execute in (
-                (Transport, "/executive/transport", self._execute_transport),
-                (SetTable, "/executive/set_table", self._execute_set_table),
+                (Transport, TRANSPORT_ACTION, self._execute_transport),
+                (SetTable, SET_TABLE_ACTION, self._execute_set_table),
             )
         ]
 

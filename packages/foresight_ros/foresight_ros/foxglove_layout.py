@@ -22,6 +22,7 @@ from .channels import (
     REALITY_SCENE_TOPIC,
     TASK_TREE_SNAPSHOT_TOPIC,
     TASK_TREE_TOPIC,
+    projection_scene_topic,
 )
 
 __all__ = ["LAYOUT_TOPICS", "SCENE_PANEL_TOPICS", "layout", "layout_json", "main"]
@@ -29,8 +30,8 @@ __all__ = ["LAYOUT_TOPICS", "SCENE_PANEL_TOPICS", "layout", "layout_json", "main
 SCENE_PANEL_TOPICS: tuple[str, ...] = (
     REALITY_SCENE_TOPIC,
     BELIEF_SCENE_TOPIC,
-    "/projection/w0/scene",
-    "/projection/w1/scene",
+    projection_scene_topic("w0"),
+    projection_scene_topic("w1"),
 )
 """Scene topics the 3D panel shows at first (further workers' scenes are ticked in the panel)."""
 

@@ -26,7 +26,9 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from .channels import (
+    BASE_POSE_TOPIC,
     BELIEF_SCENE_TOPIC,
+    JOINT_STATES_TOPIC,
     PROJECTION_SCENE_PATTERN,
     PROJECTION_TASK_TREE_TOPIC,
     REALITY_SCENE_TOPIC,
@@ -51,8 +53,8 @@ SCENE_TOPICS: tuple[str, ...] = (REALITY_SCENE_TOPIC, BELIEF_SCENE_TOPIC, PROJEC
 VIEWED_TOPICS: tuple[str, ...] = (
     *SCENE_TOPICS,
     ROBOT_DESCRIPTION_TOPIC,
-    "/pr2/joint_states",
-    "/pr2/base_pose",
+    JOINT_STATES_TOPIC,
+    BASE_POSE_TOPIC,
     TASK_TREE_TOPIC,
     TASK_TREE_SNAPSHOT_TOPIC,
     PROJECTION_TASK_TREE_TOPIC,

@@ -22,6 +22,7 @@ from foresight_interfaces.srv import Reset
 from ..benchmark_document import Restart
 from ..benchmark_figures import WITH, ScenarioRun
 from ..benchmark_projection_modes import PROJECTION_MODES
+from ..channels import EXECUTIVE_RESET_SERVICE, PERCEPTION_RESET_SERVICE, REALITY_RESET_SERVICE, SET_TABLE_ACTION
 from ..conversions import object_row_from_msg
 from ..launcher import NodeSet
 from ..results import ObjectRow
@@ -46,7 +47,7 @@ SYSTEM_FAILURES = ("executive-busy", "backend-unavailable", "canceled")
 PROJECTION_UNAVAILABLE = "(without projection:"
 """How the executive marks an object it transported without projection because no worker was healthy."""
 
-RESET_SERVICES = ("/reality/reset", "/perception/reset", "/executive/reset")
+RESET_SERVICES = (REALITY_RESET_SERVICE, PERCEPTION_RESET_SERVICE, EXECUTIVE_RESET_SERVICE)
 READY_TIMEOUT = 90.0
 """Seconds a new node set may take until the action server and every reset service are seen."""
 RESET_TIMEOUT = 120.0
@@ -172,7 +173,7 @@ class System:
 
         end = time.monotonic() + READY_TIMEOUT
         # never destroyed: destroying a client while the node spins can break the executor
-        probe = ActionClient(self.node, SetTable, "/executive/set_table")
+        probe = ActionClient(self.node, SetTable, SET_TABLE_ACTION)
         if not probe.wait_for_server(timeout_sec=READY_TIMEOUT):
             raise NodeSetError(f"the executive's action server did not come up in {READY_TIMEOUT:.0f} s")
         for name in RESET_SERVICES:
@@ -210,13 +211,13 @@ class System:
         publishes at its reset (stamped 0) is taken, not dropped as older than the last motion.
         Reality and perception then reset together."""
         executive = Reset.Request(scenario="", layout_seed=spec.layout_seed, seed=spec.seed, reality=reality)
-        self._reset_together({"/executive/reset": executive})
+        self._reset_together({EXECUTIVE_RESET_SERVICE: executive})
         self._reset_together(
             {
-                "/reality/reset": Reset.Request(
+                REALITY_RESET_SERVICE: Reset.Request(
                     scenario="", layout_seed=spec.layout_seed, seed=spec.seed, reality=reality
                 ),
-                "/perception/reset": Reset.Request(
+                PERCEPTION_RESET_SERVICE: Reset.Request(
                     scenario="", layout_seed=spec.layout_seed, seed=spec.seed + 1, reality=reality
                 ),
             }
@@ -259,7 +260,7 @@ def _set_table(
     result = send_goal(
         node,
         SetTable,
-        "/executive/set_table",
+        SET_TABLE_ACTION,
         _goal(plan, runs, projection),
         timeout=timeout,
         server_timeout=60.0,

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from foresight_interfaces.action import SetTable
 
+from ..channels import SET_TABLE_ACTION
 from ..conversions import object_row_from_msg
 from ..launcher import NodeSet
 from ..results import ObjectRow
@@ -233,7 +234,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 result = send_goal(
                     node,
                     SetTable,
-                    "/executive/set_table",
+                    SET_TABLE_ACTION,
                     SetTable.Goal(projection_runs=args.projection_runs),
                     timeout=demo_timeout(args.timeout, args.real_time_factor),
                     server_timeout=60.0,

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 import rclpy
 from foresight_interfaces.action import Transport
 
+from ..channels import TRANSPORT_ACTION
 from .action_client import GoalInterrupted, GoalRejected, GoalTimeout, send_goal, spinning_node
 
 __all__ = ["main"]
@@ -56,7 +57,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     try:
         with spinning_node("transport_cli") as node:
-            result = send_goal(node, Transport, "/executive/transport", goal, timeout=args.timeout, feedback=show)
+            result = send_goal(node, Transport, TRANSPORT_ACTION, goal, timeout=args.timeout, feedback=show)
     except GoalInterrupted:
         return 130
     except (GoalRejected, GoalTimeout) as error:

@@ -33,7 +33,7 @@ from rclpy.client import Client
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from ..channels import LATCHED, PERCEPTION_RUN_TOPIC, REAL
+from ..channels import LATCHED, PERCEPTION_RESET_SERVICE, PERCEPTION_RUN_TOPIC, REAL
 from ..conversions import belief_from_msg, furniture_from_msgs, pose_from_msg, stamp_to_seconds
 from ..parameters import declare
 from ..process_module_client import call_service
@@ -53,7 +53,6 @@ __all__ = [
 DETECTION_DURATION = 1.0
 """Robot time one detection takes, seconds (DESIGN §6)."""
 
-PERCEPTION_RESET_SERVICE = "/perception/reset"
 HELD_VISIBLE_FRACTION = 0.5
 """Share of an object in a gripper that must be in sight for a look at the hand to report it."""
 

@@ -45,7 +45,18 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header, String
 
-from ..channels import LATCHED, REAL, REALITY_RUN_TOPIC, ROBOT_STATE_QOS
+from ..channels import (
+    BASE_POSE_TOPIC,
+    CLOCK_TOPIC,
+    GROUND_TRUTH_SERVICE,
+    GROUND_TRUTH_TOPIC,
+    JOINT_STATES_TOPIC,
+    LATCHED,
+    REAL,
+    REALITY_RESET_SERVICE,
+    REALITY_RUN_TOPIC,
+    ROBOT_STATE_QOS,
+)
 from ..conversions import belief_to_msg, furniture_to_msgs, pose_to_msg, pose_to_stamped, seconds_to_stamp
 from ..parameters import declare
 from ..process_module_server import ProcessModuleServer, new_run_id
@@ -65,9 +76,6 @@ __all__ = [
     "main",
 ]
 
-GROUND_TRUTH_TOPIC = "/reality/ground_truth"
-GROUND_TRUTH_SERVICE = "/reality/get_ground_truth"
-REALITY_RESET_SERVICE = "/reality/reset"
 SEED_RANGE = (0, 2**31 - 1)
 REALITY_DESCRIPTION = f"How reality differs from the robot's model: {', '.join(REALITY_MODES)}"
 MAX_OBSERVATION = 60.0
@@ -135,10 +143,10 @@ class Pr2MotionNode(Node):
             restore(self._reality, saved)
             self._efforts.update({str(a): float(e) for a, e in saved.extra.get("grip_efforts", {}).items()})
         self._run_publisher = self.create_publisher(String, REALITY_RUN_TOPIC, LATCHED)
-        self._joints = self.create_publisher(JointState, f"{REAL.motion}/joint_states", ROBOT_STATE_QOS)
-        self._base = self.create_publisher(PoseStamped, f"{REAL.motion}/base_pose", ROBOT_STATE_QOS)
+        self._joints = self.create_publisher(JointState, JOINT_STATES_TOPIC, ROBOT_STATE_QOS)
+        self._base = self.create_publisher(PoseStamped, BASE_POSE_TOPIC, ROBOT_STATE_QOS)
         self._truth = self.create_publisher(BeliefStateMsg, GROUND_TRUTH_TOPIC, LATCHED)
-        self._clock_publisher = self.create_publisher(Clock, "/clock", 10)
+        self._clock_publisher = self.create_publisher(Clock, CLOCK_TOPIC, 10)
         self._scene = RealityScene(
             self, enabled=declare(self, "reality_scene", True, "Publish the true robot, furniture and objects")
         )

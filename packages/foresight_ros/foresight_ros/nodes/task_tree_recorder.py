@@ -34,7 +34,10 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from ..channels import (
+    BASE_POSE_TOPIC,
     BELIEF_SCENE_TOPIC,
+    GROUND_TRUTH_TOPIC,
+    JOINT_STATES_TOPIC,
     LATCHED,
     PROJECTION_SCENE_PATTERN,
     PROJECTION_TASK_TREE_TOPIC,
@@ -63,9 +66,9 @@ _DISCOVERY_PERIOD = 1.0
 """Seconds between looks for new topics matching a ``*`` pattern."""
 
 CONTEXT_TOPICS: dict[str, tuple[str, QoSProfile]] = {
-    "/pr2/joint_states": ("sensor_msgs/msg/JointState", ROBOT_STATE_QOS),
-    "/pr2/base_pose": ("geometry_msgs/msg/PoseStamped", ROBOT_STATE_QOS),
-    "/reality/ground_truth": ("foresight_interfaces/msg/BeliefState", LATCHED),
+    JOINT_STATES_TOPIC: ("sensor_msgs/msg/JointState", ROBOT_STATE_QOS),
+    BASE_POSE_TOPIC: ("geometry_msgs/msg/PoseStamped", ROBOT_STATE_QOS),
+    GROUND_TRUTH_TOPIC: ("foresight_interfaces/msg/BeliefState", LATCHED),
     ROBOT_DESCRIPTION_TOPIC: ("std_msgs/msg/String", LATCHED),
     REALITY_SCENE_TOPIC: ("visualization_msgs/msg/MarkerArray", _SCENES),
     BELIEF_SCENE_TOPIC: ("visualization_msgs/msg/MarkerArray", _SCENES),
