@@ -12,7 +12,9 @@ RUN pip3 install --break-system-packages --no-cache-dir \
 WORKDIR /ws
 COPY packages/ src/
 COPY colcon.meta .
-RUN . /opt/ros/jazzy/setup.sh \
+# packages/tf2_msgs stands in for the tf2_msgs wheel the pip environment lacks; here the real
+# ros-jazzy-tf2-msgs is used (rosdep installs it for foresight_ros), so the copy goes.
+RUN rm -rf src/tf2_msgs && . /opt/ros/jazzy/setup.sh \
     && apt-get update \
     && rosdep install --from-paths src --ignore-src -y \
     && rm -rf /var/lib/apt/lists/* \
