@@ -17,7 +17,7 @@ from typing import Any
 
 import pytest
 from foresight_interfaces.msg import TaskTreeSnapshot
-from foresight_ros.channels import REALITY_SCENE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC, projection_scene_topic
+from foresight_ros.channels import REALITY_SCENE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC, projection_scene_topic, resolve
 from foresight_ros.cli.task_tree import main as task_tree
 from foresight_ros.recording import Recording, read_recording
 from foxglove_client import FoxgloveClient
@@ -57,10 +57,10 @@ def session(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Session]:
     ):
         viewer = FoxgloveClient(f"ws://127.0.0.1:{port}", timeout=30.0)
         try:
-            viewer.wait_for_channel(REALITY_SCENE_TOPIC, timeout=30.0)
-            viewer.subscribe(REALITY_SCENE_TOPIC)
+            viewer.wait_for_channel(resolve(REALITY_SCENE_TOPIC), timeout=30.0)
+            viewer.subscribe(resolve(REALITY_SCENE_TOPIC))
             result = client.set_table(object_types=list(OBJECTS), projection_runs=2, timeout=400.0)
-            for topic in (projection_scene_topic("w0"), TASK_TREE_SNAPSHOT_TOPIC):
+            for topic in (resolve(projection_scene_topic("w0")), resolve(TASK_TREE_SNAPSHOT_TOPIC)):
                 viewer.wait_for_channel(topic, timeout=30.0)
                 viewer.subscribe(topic)
             viewer.receive_for(3.0)  # latched replays and the last snapshot (at most 1 s old)
@@ -89,16 +89,20 @@ def test_task_tree_durations_are_robot_time(session: Session, capsys: pytest.Cap
 
 def test_the_viewer_serves_the_scenes_and_the_tree(session: Session) -> None:
     viewer = session.viewer
-    for topic in (REALITY_SCENE_TOPIC, projection_scene_topic("w0")):
+    for topic in (resolve(REALITY_SCENE_TOPIC), resolve(projection_scene_topic("w0"))):
         channel = viewer.channels[topic]
         assert (channel["encoding"], channel["schemaEncoding"]) == ("cdr", "ros2msg")
         scene = deserialize_message(viewer.wait_for_message(topic), MarkerArray)
         assert scene.markers and all(m.header.frame_id == "map" for m in scene.markers), topic
-    ghosts = [deserialize_message(d, MarkerArray) for t, _, d in viewer.messages if t == projection_scene_topic("w0")]
+    ghosts = [
+        deserialize_message(d, MarkerArray) for t, _, d in viewer.messages if t == resolve(projection_scene_topic("w0"))
+    ]
     assert any(m.text.startswith("run ") for g in ghosts for m in g.markers)  # labelled runs
 
     snapshots = [
-        deserialize_message(d, TaskTreeSnapshot) for t, _, d in viewer.messages if t == TASK_TREE_SNAPSHOT_TOPIC
+        deserialize_message(d, TaskTreeSnapshot)
+        for t, _, d in viewer.messages
+        if t == resolve(TASK_TREE_SNAPSHOT_TOPIC)
     ]
     assert snapshots, "no task-tree snapshot"
     last = snapshots[-1]

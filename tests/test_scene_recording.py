@@ -19,6 +19,7 @@ from foresight_ros.channels import (
     REALITY_SCENE_TOPIC,
     ROBOT_DESCRIPTION_TOPIC,
     projection_scene_topic,
+    resolve,
 )
 from foresight_ros.cli import task_tree
 from foresight_ros.recording import read_recording
@@ -30,11 +31,11 @@ pytestmark = pytest.mark.system
 
 MARKERS = "visualization_msgs/msg/MarkerArray"
 SCENES = {
-    REALITY_SCENE_TOPIC: MARKERS,
-    BELIEF_SCENE_TOPIC: MARKERS,
-    projection_scene_topic("w0"): MARKERS,
-    projection_scene_topic("w1"): MARKERS,
-    ROBOT_DESCRIPTION_TOPIC: "std_msgs/msg/String",
+    resolve(REALITY_SCENE_TOPIC): MARKERS,
+    resolve(BELIEF_SCENE_TOPIC): MARKERS,
+    resolve(projection_scene_topic("w0")): MARKERS,
+    resolve(projection_scene_topic("w1")): MARKERS,
+    resolve(ROBOT_DESCRIPTION_TOPIC): "std_msgs/msg/String",
 }
 
 
@@ -47,7 +48,7 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Path, o
         # The executive itself waits for the recorder before a goal's first event (recording is set).
         ghosts: list[MarkerArray] = []
         for worker in ("w0", "w1"):
-            client.node.create_subscription(MarkerArray, projection_scene_topic(worker), ghosts.append, 64)
+            client.node.create_subscription(MarkerArray, resolve(projection_scene_topic(worker)), ghosts.append, 64)
         time.sleep(2.0)  # this node's ghost subscriptions are matched
         result = client.transport(object_type="milk", target_location="table")
         # A worker sends its ghosts once it is idle (ProjectionScene.IDLE): the last projection's may
@@ -73,7 +74,7 @@ def test_the_recording_holds_every_scene_topic_with_full_schemas(recorded) -> No
             assert schema.name == type_name and schema.encoding == "ros2msg"
             assert channels[topic].message_encoding == "cdr"
             assert summary.statistics.channel_message_counts.get(channels[topic].id, 0) >= 1, topic
-        marker_schema = summary.schemas[channels[REALITY_SCENE_TOPIC].schema_id].data.decode()
+        marker_schema = summary.schemas[channels[resolve(REALITY_SCENE_TOPIC)].schema_id].data.decode()
         for dependency in ("MSG: visualization_msgs/Marker", "MSG: geometry_msgs/Pose", "MSG: std_msgs/ColorRGBA"):
             assert dependency in marker_schema  # the full definition, every dependency included
     from mcap_ros2.decoder import DecoderFactory
@@ -96,10 +97,10 @@ def test_rosbags_reads_the_scene_topics(recorded) -> None:
             assert connections[topic].msgtype == type_name
             (qos,) = connections[topic].ext.offered_qos_profiles
             assert qos.durability == QosDurability.TRANSIENT_LOCAL, topic
-        wanted = [connections[REALITY_SCENE_TOPIC], connections[ROBOT_DESCRIPTION_TOPIC]]
+        wanted = [connections[resolve(REALITY_SCENE_TOPIC)], connections[resolve(ROBOT_DESCRIPTION_TOPIC)]]
         decoded = {c.topic: reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=wanted)}
-    assert decoded[ROBOT_DESCRIPTION_TOPIC].data == pr2.URDF_PATH.read_text()
-    scene = decoded[REALITY_SCENE_TOPIC]
+    assert decoded[resolve(ROBOT_DESCRIPTION_TOPIC)].data == pr2.URDF_PATH.read_text()
+    scene = decoded[resolve(REALITY_SCENE_TOPIC)]
     assert {m.ns for m in scene.markers} >= {"robot", "furniture", "objects"}
     assert all(m.header.frame_id == "map" for m in scene.markers)
 
@@ -148,6 +149,6 @@ def test_a_real_run_s_final_scene_is_the_stand_in_s_state_after_its_last_motion(
     rec = read_recording(path, keep_messages=True)
     assert not rec.unreadable, rec.unreadable  # the executive waited for its recorder
     real = [t for t in rec.tree_ids() if t.startswith("real")][-1]
-    scenes = [data for topic, _, data in rec.messages if topic == REALITY_SCENE_TOPIC]
+    scenes = [data for topic, _, data in rec.messages if topic == resolve(REALITY_SCENE_TOPIC)]
     assert len(scenes) >= 2, "a scene per motion"
     assert run_scene(rec, real) == shapes_from_markers(deserialize_message(scenes[-1], MarkerArray))

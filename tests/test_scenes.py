@@ -27,6 +27,7 @@ from foresight_ros.channels import (
     REALITY_SCENE_TOPIC,
     ROBOT_DESCRIPTION_TOPIC,
     projection_scene_topic,
+    resolve,
 )
 from foresight_ros.conversions import belief_from_msg
 from foresight_ros.scene_markers import SCENE_QOS
@@ -241,7 +242,11 @@ def test_ghosts_one_per_run_coloured_and_labelled_only_on_projection(watched) ->
         ]
         assert outside == [], f"{name} publishes {outside}"
     marker_topics = {t for t, types in topics.items() if "visualization_msgs/msg/MarkerArray" in types}
-    assert marker_topics == {REALITY_SCENE_TOPIC, BELIEF_SCENE_TOPIC, *(projection_scene_topic(w) for w in WORKERS)}
+    assert marker_topics == {
+        resolve(REALITY_SCENE_TOPIC),
+        resolve(BELIEF_SCENE_TOPIC),
+        *(resolve(projection_scene_topic(w)) for w in WORKERS),
+    }
 
 
 def test_scenes_switched_off_publish_nothing(tmp_path: Path) -> None:

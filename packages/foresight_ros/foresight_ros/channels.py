@@ -1,17 +1,25 @@
 """Names of the real and projection channels (the sleepwalking rule lives here).
 
-Real motions are served under ``/pr2``, real perception under ``/perception``. Projection
-lives under ``/projection``: worker ``w`` serves whole projected runs on
-``/projection/<w>/project`` and every worker publishes its runs' trees on
-``/projection/task_tree`` and its runs' ghost scenes on ``/projection/<w>/scene``. The real
-robot's scene is ``/reality/scene`` (the stand-in's truth), the executive's belief
-``/executive/belief_scene``; neither ever shows a projected run. The executive's real process
-modules are the only client of the real channels, and no projection worker has a client of any:
-projecting cannot move the robot.
+Every name is relative (``pr2/navigate``), so a node started in a namespace (``--ros-args -r
+__ns:=/robot1``, or a launch file's ``namespace``) serves ``/robot1/pr2/navigate`` and two robots
+share one ROS domain; :func:`resolve` gives the name a node in a namespace uses (the node
+itself: ``Node.resolve_topic_name``, which applies remappings too). Only :data:`CLOCK_TOPIC`
+(``/clock``) is absolute, by ROS convention; a namespaced launch remaps it (and ``/tf``,
+``/tf_static``) into the namespace.
+
+Real motions are served under ``pr2``, real perception under ``perception``. Projection lives
+under ``projection``: worker ``w`` serves whole projected runs on ``projection/<w>/project``
+and every worker publishes its runs' trees on ``projection/task_tree`` and its runs' ghost
+scenes on ``projection/<w>/scene``. The real robot's scene is ``reality/scene`` (the
+stand-in's truth), the executive's belief ``executive/belief_scene``; neither ever shows a
+projected run. The executive's real process modules are the only client of the real channels,
+and no projection worker has a client of any: projecting cannot move the robot. In a namespace
+all of these move together, so the rule holds per robot.
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -25,6 +33,7 @@ __all__ = [
     "GROUND_TRUTH_TOPIC",
     "JOINT_STATES_TOPIC",
     "LATCHED",
+    "NAMESPACED_REMAPS",
     "PERCEPTION_RESET_SERVICE",
     "PERCEPTION_RUN_TOPIC",
     "PROJECTION_PREFIX",
@@ -44,48 +53,54 @@ __all__ = [
     "TASK_TREE_TOPIC",
     "TRANSPORT_ACTION",
     "Channels",
+    "any_namespace",
+    "normalized_namespace",
     "project_service",
     "projection_scene_topic",
+    "resolve",
 ]
 
-PROJECTION_PREFIX = "/projection"
-TASK_TREE_TOPIC = "/executive/task_tree"
+PROJECTION_PREFIX = "projection"
+TASK_TREE_TOPIC = "executive/task_tree"
 RECORDER_NODE = "task_tree_recorder"
 """The recorder's node name: an executive with a ``recording`` waits for it before a goal's first event."""
-RECORDER_STATUS_TOPIC = f"/{RECORDER_NODE}/status"
+RECORDER_STATUS_TOPIC = f"{RECORDER_NODE}/status"
 """Latched ``diagnostic_msgs/DiagnosticStatus``: OK while the recorder writes every message to the
 file its ``path`` value names, ERROR from its first write error on (a full disk)."""
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 """A latched state topic: a node that joins late gets the current value."""
 RECORDER_STATUS_QOS = LATCHED
-REALITY_RUN_TOPIC = "/reality/run"
+REALITY_RUN_TOPIC = "reality/run"
 """Latched ``std_msgs/String``: the stand-in's run id (a reset or a fresh world is a new run)."""
-PERCEPTION_RUN_TOPIC = "/perception/run"
+PERCEPTION_RUN_TOPIC = "perception/run"
 """Latched ``std_msgs/String``: the perception stub's run id."""
-TASK_TREE_SNAPSHOT_TOPIC = "/executive/task_tree_snapshot"
+TASK_TREE_SNAPSHOT_TOPIC = "executive/task_tree_snapshot"
 """Latched: the latest state of every task of the real tree in progress (for viewers that join late)."""
-PROJECTION_TASK_TREE_TOPIC = "/projection/task_tree"
-REALITY_SCENE_TOPIC = "/reality/scene"
-BELIEF_SCENE_TOPIC = "/executive/belief_scene"
-ROBOT_DESCRIPTION_TOPIC = "/pr2/robot_description"
+PROJECTION_TASK_TREE_TOPIC = f"{PROJECTION_PREFIX}/task_tree"
+REALITY_SCENE_TOPIC = "reality/scene"
+BELIEF_SCENE_TOPIC = "executive/belief_scene"
+ROBOT_DESCRIPTION_TOPIC = "pr2/robot_description"
 PROJECTION_SCENE_PATTERN = f"{PROJECTION_PREFIX}/*/scene"
 """Every worker's scene topic (``*`` one worker name), e.g. for a recorder that finds them as they appear."""
 ROBOT_STATE_QOS = QoSProfile(
     depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
-"""``/pr2/base_pose`` and ``/pr2/joint_states``: latched, so a node that joins late gets the current state."""
-JOINT_STATES_TOPIC = "/pr2/joint_states"
-BASE_POSE_TOPIC = "/pr2/base_pose"
-GROUND_TRUTH_TOPIC = "/reality/ground_truth"
+"""``pr2/base_pose`` and ``pr2/joint_states``: latched, so a node that joins late gets the current state."""
+JOINT_STATES_TOPIC = "pr2/joint_states"
+BASE_POSE_TOPIC = "pr2/base_pose"
+GROUND_TRUTH_TOPIC = "reality/ground_truth"
 """Latched: the stand-in's true world state (for tests and the recorder; the executive never reads it)."""
-GROUND_TRUTH_SERVICE = "/reality/get_ground_truth"
-REALITY_RESET_SERVICE = "/reality/reset"
-PERCEPTION_RESET_SERVICE = "/perception/reset"
-EXECUTIVE_RESET_SERVICE = "/executive/reset"
-TRANSPORT_ACTION = "/executive/transport"
-SET_TABLE_ACTION = "/executive/set_table"
+GROUND_TRUTH_SERVICE = "reality/get_ground_truth"
+REALITY_RESET_SERVICE = "reality/reset"
+PERCEPTION_RESET_SERVICE = "perception/reset"
+EXECUTIVE_RESET_SERVICE = "executive/reset"
+TRANSPORT_ACTION = "executive/transport"
+SET_TABLE_ACTION = "executive/set_table"
 CLOCK_TOPIC = "/clock"
-"""Robot time (pr2_motion publishes it): absolute by ROS convention; a namespaced launch remaps it."""
+"""Robot time (pr2_motion publishes it): absolute by ROS convention; a namespaced launch remaps it
+(:data:`NAMESPACED_REMAPS`)."""
+NAMESPACED_REMAPS: tuple[tuple[str, str], ...] = (("/tf", "tf"), ("/tf_static", "tf_static"), (CLOCK_TOPIC, "clock"))
+"""What a node in a namespace remaps (as Nav2 does): two robots' clocks and transforms stay apart."""
 
 
 @dataclass(frozen=True)
@@ -96,22 +111,46 @@ class Channels:
     perception: str
 
     def motion_service(self, name: str) -> str:
-        """E.g. ``/pr2/navigate``."""
+        """E.g. ``pr2/navigate``."""
         return f"{self.motion}/{name}"
 
     def perception_service(self, name: str) -> str:
-        """E.g. ``/perception/detect``."""
+        """E.g. ``perception/detect``."""
         return f"{self.perception}/{name}"
 
 
-REAL = Channels(motion="/pr2", perception="/perception")
+REAL = Channels(motion="pr2", perception="perception")
 
 
 def project_service(worker: str) -> str:
-    """The projection service of worker ``worker``, e.g. ``/projection/w0/project``."""
+    """The projection service of worker ``worker``, e.g. ``projection/w0/project``."""
     return f"{PROJECTION_PREFIX}/{worker}/project"
 
 
 def projection_scene_topic(worker: str) -> str:
-    """The ghost scene topic of worker ``worker``, e.g. ``/projection/w0/scene``."""
+    """The ghost scene topic of worker ``worker``, e.g. ``projection/w0/scene``."""
     return f"{PROJECTION_PREFIX}/{worker}/scene"
+
+
+def normalized_namespace(namespace: str) -> str:
+    """``namespace`` as ROS spells it: ``""``, ``"/"`` → ``"/"``; ``robot1/`` → ``/robot1``."""
+    return "/" + namespace.strip("/")
+
+
+def resolve(name: str, namespace: str = "/") -> str:
+    """``name`` as a node in ``namespace`` resolves it (an absolute name stays; no remapping).
+
+    Also for the ``*`` patterns (:data:`PROJECTION_SCENE_PATTERN`) that ``Node.resolve_topic_name``
+    refuses: e.g. ``resolve("projection/*/scene", "/robot1")`` is ``/robot1/projection/*/scene``.
+    """
+    if name.startswith("/"):
+        return name
+    namespace = normalized_namespace(namespace)
+    return f"{namespace.rstrip('/')}/{name}"
+
+
+def any_namespace(name: str) -> re.Pattern[str]:
+    """A pattern of ``name`` (a relative name, ``*`` one name) in the root or any namespace, for full
+    matches against recorded topics: ``reality/scene`` matches ``/reality/scene`` and
+    ``/robot1/reality/scene``, not ``/reality/scene_debug``."""
+    return re.compile("(?:/[^/]+)*/" + re.escape(name.lstrip("/")).replace(r"\*", "[^/]+"))

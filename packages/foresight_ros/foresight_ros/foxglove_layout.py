@@ -23,15 +23,14 @@ from .channels import (
     TASK_TREE_SNAPSHOT_TOPIC,
     TASK_TREE_TOPIC,
     projection_scene_topic,
+    resolve,
 )
 
 __all__ = ["LAYOUT_TOPICS", "SCENE_PANEL_TOPICS", "layout", "layout_json", "main"]
 
-SCENE_PANEL_TOPICS: tuple[str, ...] = (
-    REALITY_SCENE_TOPIC,
-    BELIEF_SCENE_TOPIC,
-    projection_scene_topic("w0"),
-    projection_scene_topic("w1"),
+SCENE_PANEL_TOPICS: tuple[str, ...] = tuple(
+    resolve(t)  # the full names a viewer in the root namespace serves
+    for t in (REALITY_SCENE_TOPIC, BELIEF_SCENE_TOPIC, projection_scene_topic("w0"), projection_scene_topic("w1"))
 )
 """Scene topics the 3D panel shows at first (further workers' scenes are ticked in the panel)."""
 
@@ -41,15 +40,15 @@ _RAW = "RawMessages!tasktree"
 
 # Root tasks only: events whose parent_path is empty (one line per transporting task).
 _STATUS_SERIES = (
-    (f'{TASK_TREE_TOPIC}{{parent_path==""}}.status', "real root task status", "#4e98e2"),
-    (f'{PROJECTION_TASK_TREE_TOPIC}{{parent_path==""}}.status', "projected run status", "#f5774d"),
+    (f'{resolve(TASK_TREE_TOPIC)}{{parent_path==""}}.status', "real root task status", "#4e98e2"),
+    (f'{resolve(PROJECTION_TASK_TREE_TOPIC)}{{parent_path==""}}.status', "projected run status", "#f5774d"),
 )
 
 LAYOUT_TOPICS: tuple[str, ...] = (
     *SCENE_PANEL_TOPICS,
-    TASK_TREE_TOPIC,
-    PROJECTION_TASK_TREE_TOPIC,
-    TASK_TREE_SNAPSHOT_TOPIC,
+    resolve(TASK_TREE_TOPIC),
+    resolve(PROJECTION_TASK_TREE_TOPIC),
+    resolve(TASK_TREE_SNAPSHOT_TOPIC),
 )
 """Every topic the layout names."""
 
@@ -97,7 +96,7 @@ def _plot() -> dict[str, Any]:
 
 def _raw() -> dict[str, Any]:
     return {
-        "topicPath": TASK_TREE_SNAPSHOT_TOPIC,
+        "topicPath": resolve(TASK_TREE_SNAPSHOT_TOPIC),
         "diffEnabled": False,
         "diffMethod": "custom",
         "diffTopicPath": "",

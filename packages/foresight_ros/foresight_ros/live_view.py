@@ -35,6 +35,7 @@ from .channels import (
     ROBOT_DESCRIPTION_TOPIC,
     TASK_TREE_SNAPSHOT_TOPIC,
     TASK_TREE_TOPIC,
+    resolve,
 )
 from .recording import SCHEMA_ENCODING, RecordingError, message_class, message_definition
 
@@ -111,7 +112,7 @@ class LiveView:
 
     def __init__(self, node: Node, patterns: Sequence[str], host: str = "127.0.0.1", port: int = 0) -> None:
         self._node = node
-        self._patterns = tuple(patterns)
+        self._patterns = tuple(resolve(p, node.get_namespace()) for p in patterns)  # relative: in its namespace
         self._lock = threading.Lock()
         self._topics: dict[str, ServedTopic] = {}
         self._by_channel: dict[int, ServedTopic] = {}

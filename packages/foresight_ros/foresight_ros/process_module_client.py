@@ -196,7 +196,7 @@ class RosProcessModules:
         if stamp > 0.0:
             self.state_stamp = stamp
         backend = PERCEPTION if key == "detect" else MOTION
-        self.runs.check(backend, response.outcome.run_id, self._clients[key].srv_name)
+        self.runs.check(backend, response.outcome.run_id, self._clients[key].service_name)
         _raise_on_failure(response.outcome)
         return response
 
@@ -275,7 +275,7 @@ def call_service(
     """
     end = time.monotonic() + timeout
     if not client.service_is_ready() and not client.wait_for_service(timeout_sec=timeout):
-        raise BackendUnavailable(f"{client.srv_name} is not available (waited {timeout:.1f} s)")
+        raise BackendUnavailable(f"{client.service_name} is not available (waited {timeout:.1f} s)")
     if probe is not None:
         _reach(client, probe, end, timeout, cancel)
     done = threading.Event()
@@ -284,13 +284,13 @@ def call_service(
     while not done.wait(max(0.0, min(CANCEL_POLL if cancel is not None else timeout, end - time.monotonic()))):
         if cancel is not None and cancel():
             client.remove_pending_request(future)
-            raise TaskCanceled(f"canceled while waiting for {client.srv_name}")
+            raise TaskCanceled(f"canceled while waiting for {client.service_name}")
         if time.monotonic() >= end:
             client.remove_pending_request(future)
-            raise BackendUnavailable(f"{client.srv_name} did not answer within {timeout:.1f} s")
+            raise BackendUnavailable(f"{client.service_name} did not answer within {timeout:.1f} s")
     response = future.result()
     if response is None:
-        raise BackendUnavailable(f"{client.srv_name} call failed: {future.exception()}")
+        raise BackendUnavailable(f"{client.service_name} call failed: {future.exception()}")
     return response
 
 
@@ -307,10 +307,10 @@ def _reach(client: Client, probe: Any, end: float, timeout: float, cancel: Calla
             next_probe = time.monotonic() + PROBE_INTERVAL
             while not answered.wait(min(CANCEL_POLL, max(0.0, next_probe - time.monotonic()))):
                 if cancel is not None and cancel():
-                    raise TaskCanceled(f"canceled while waiting for {client.srv_name}")
+                    raise TaskCanceled(f"canceled while waiting for {client.service_name}")
                 if time.monotonic() >= end:
                     raise BackendUnavailable(
-                        f"{client.srv_name} did not answer within {timeout:.1f} s (no answer to a probe)"
+                        f"{client.service_name} did not answer within {timeout:.1f} s (no answer to a probe)"
                     )
                 if time.monotonic() >= next_probe:
                     break

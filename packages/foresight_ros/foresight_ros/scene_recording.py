@@ -23,7 +23,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.serialization import deserialize_message
 from visualization_msgs.msg import MarkerArray
 
-from .channels import PROJECTION_PREFIX, REALITY_SCENE_TOPIC
+from .channels import PROJECTION_SCENE_PATTERN, REALITY_SCENE_TOPIC, any_namespace, resolve
 from .recording import METADATA_NAME, Recording, RecordingError
 from .scene_markers import shapes_from_markers
 
@@ -32,7 +32,7 @@ __all__ = ["SCENE_TYPE", "run_scene"]
 SCENE_TYPE = "visualization_msgs/msg/MarkerArray"
 """The schema name of a scene channel; a scene topic recorded with another type is not read."""
 _Msg = TypeVar("_Msg")
-_GHOST_TOPIC = re.compile(re.escape(PROJECTION_PREFIX) + "/[^/]+/scene")
+_GHOST_TOPIC = any_namespace(PROJECTION_SCENE_PATTERN)
 """A worker's scene topic (:data:`~foresight_ros.channels.PROJECTION_SCENE_PATTERN`)."""
 
 
@@ -76,12 +76,14 @@ def run_scene(rec: Recording, tree_id: str) -> list[Shape]:
     ``rec`` must be read with ``keep_messages=True``.
     """
     rec.tree(tree_id)  # a known, readable tree
-    reality = _scenes(rec, re.compile(re.escape(REALITY_SCENE_TOPIC)))
+    reality = _scenes(rec, any_namespace(REALITY_SCENE_TOPIC))
     if not tree_id.startswith("projection"):
         end = _last_event_time(rec, tree_id)
         before = [shapes for _, stamp, shapes in reality if stamp <= end]
         if not before:
-            raise RecordingError(f"{rec.path}: no {REALITY_SCENE_TOPIC} recorded before tree {tree_id!r} ended")
+            raise RecordingError(
+                f"{rec.path}: no {resolve(REALITY_SCENE_TOPIC)} recorded before tree {tree_id!r} ended"
+            )
         return before[-1]
     ghosts = [shapes for _, _, shapes in _scenes(rec, _GHOST_TOPIC) if _names_tree(shapes, tree_id)]
     if not ghosts:

@@ -7,6 +7,7 @@ import json
 import os
 from pathlib import Path
 
+from foresight_ros.channels import resolve
 from foresight_ros.foxglove_layout import LAYOUT_TOPICS, layout, layout_json
 from foresight_ros.live_view import VIEWED_TOPICS
 
@@ -28,7 +29,7 @@ def test_the_layout_has_a_3d_panel_a_status_plot_and_the_raw_tree() -> None:
 
 def test_every_layout_topic_is_served() -> None:
     for topic in LAYOUT_TOPICS:
-        assert any(fnmatch.fnmatchcase(topic, pattern) for pattern in VIEWED_TOPICS), topic
+        assert any(fnmatch.fnmatchcase(topic, resolve(pattern)) for pattern in VIEWED_TOPICS), topic
     shown = json.dumps(layout())
     for topic in LAYOUT_TOPICS:
         assert topic in shown

@@ -301,7 +301,7 @@ def test_definitions_and_qos_text() -> None:
         message_definition("foresight_interfaces/msg/NoSuchType")
     from foresight_ros.nodes.task_tree_recorder import CONTEXT_TOPICS
 
-    latched = CONTEXT_TOPICS["/reality/ground_truth"][1]
+    latched = CONTEXT_TOPICS["reality/ground_truth"][1]
     back = qos_from_yaml(qos_profiles_yaml(latched))
     assert back.durability == DurabilityPolicy.TRANSIENT_LOCAL and back.depth == 1
     assert "durability: transient_local" in qos_profiles_yaml(latched)

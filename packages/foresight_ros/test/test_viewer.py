@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 from foresight_interfaces.msg import TaskTreeEvent, TaskTreeSnapshot
-from foresight_ros.channels import TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC
+from foresight_ros.channels import TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC, resolve
 from foresight_ros.live_view import VIEWED_TOPICS, LiveView, ServedTopic, subscription_qos
 from foresight_ros.recording import message_definition
 from foresight_ros.task_tree_publisher import SNAPSHOT_QOS, TASK_TREE_QOS, TaskTreePublisher
@@ -59,9 +59,9 @@ def test_a_late_client_decodes_the_latched_scene_and_live_events(spun: SpunConte
     scene.publish(_scene())  # before the viewer and long before the client: latched
     view = LiveView(spun.add_node("viewer_under_test"), VIEWED_TOPICS, port=0)
     try:
-        _wait(lambda: {"/reality/scene", TASK_TREE_TOPIC} <= set(view.discover()) | set(view.topics))
+        _wait(lambda: {"/reality/scene", resolve(TASK_TREE_TOPIC)} <= set(view.discover()) | set(view.topics))
         assert "/not/viewed" not in view.topics
-        assert view.topics["/reality/scene"].latched and not view.topics[TASK_TREE_TOPIC].latched
+        assert view.topics["/reality/scene"].latched and not view.topics[resolve(TASK_TREE_TOPIC)].latched
         _wait(lambda: view.topics["/reality/scene"].messages == 1)
 
         client = FoxgloveClient(f"ws://127.0.0.1:{view.port}")
@@ -80,11 +80,11 @@ def test_a_late_client_decodes_the_latched_scene_and_live_events(spun: SpunConte
             assert (marker.ns, marker.id, marker.header.frame_id) == ("furniture", 3, "map")
             assert (marker.pose.position.x, marker.pose.position.y, marker.scale.z) == (1.25, -0.5, 0.4)
 
-            client.wait_for_channel(TASK_TREE_TOPIC)
-            client.subscribe(TASK_TREE_TOPIC)
+            client.wait_for_channel(resolve(TASK_TREE_TOPIC))
+            client.subscribe(resolve(TASK_TREE_TOPIC))
             client.receive_for(0.5)  # the subscription reaches the server
             events.publish(TaskTreeEvent(tree_id="real/1", path="transporting", name="transporting", status=1))
-            event = deserialize_message(client.wait_for_message(TASK_TREE_TOPIC), TaskTreeEvent)
+            event = deserialize_message(client.wait_for_message(resolve(TASK_TREE_TOPIC)), TaskTreeEvent)
             assert (event.tree_id, event.path, event.status) == ("real/1", "transporting", 1)
         finally:
             client.close()

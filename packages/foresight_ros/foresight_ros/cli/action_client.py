@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
@@ -99,9 +99,10 @@ class LockedActionClient(ActionClient):  # type: ignore[misc]
 
 
 @contextmanager
-def spinning_node(name: str) -> Iterator[Node]:
-    """rclpy initialised and a node spun in a background thread; all of it shut down on exit."""
-    rclpy.init()
+def spinning_node(name: str, args: Sequence[str] | None = None) -> Iterator[Node]:
+    """rclpy initialised (with ``args``' ``--ros-args``; None: the process's) and a node spun in a
+    background thread; all of it shut down on exit."""
+    rclpy.init(args=None if args is None else list(args))
     node = rclpy.create_node(name)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
@@ -133,8 +134,10 @@ def send_goal(
     :class:`GoalTimeout`: :class:`GoalLost` within :data:`LOST_BOUND` s when the server that
     accepted the goal dies, :class:`GoalInterrupted` within a fraction of a second when the
     node's context is shut down (rclpy's handler of SIGINT and SIGTERM does that), so a signal
-    ends the wait. ``on_accepted`` gets the goal handle (e.g. to cancel it).
+    ends the wait. ``on_accepted`` gets the goal handle (e.g. to cancel it). A relative ``name``
+    is the action in ``node``'s namespace (``--ros-args -r __ns:=/robot1``).
     """
+    name = node.resolve_topic_name(name)  # the full name, in messages too
     client, fresh = _client(node, action_type, name)
     if not client.wait_for_server(timeout_sec=server_timeout):
         _check_context(node, name)

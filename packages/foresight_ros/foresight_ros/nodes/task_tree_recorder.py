@@ -1,11 +1,17 @@
-"""``ros2 run foresight_ros task_tree_recorder``: the real and every projected task tree, to MCAP.
+"""``ros2 run foresight_ros task_tree_recorder``: the real and every projected task tree, to a rosbag2 bag.
 
-One rosbag2-compatible MCAP file per session (see :mod:`foresight_ros.recording`). The
+One rosbag2 bag directory per session — ``<output>/<name>_0.mcap`` and its ``metadata.yaml``
+(see :mod:`foresight_ros.recording`), or one MCAP file when ``output`` ends in ``.mcap``. The
 callbacks only hand the raw CDR bytes to a :class:`~foresight_ros.recording.QueuedRecorder`,
 whose thread writes them and ends a chunk every ``flush_interval`` seconds, so a kill -9 loses at
-most that much. SIGINT/SIGTERM finish the file with its summary.
+most that much (``metadata.yaml`` is rewritten at each flush). SIGINT/SIGTERM finish the file with
+its summary and the final ``metadata.yaml``.
 
-Parameters: ``output`` (file; default ``<run_dir>/task_trees.mcap``), ``run_dir`` (default
+Besides the task trees it records by default the context a viewer or a replay needs
+(:data:`CONTEXT_TOPICS`): the robot's state and description, the scenes, the latched task-tree
+snapshot and ``/clock`` (one message per motion of the stand-in, like its joint states).
+
+Parameters: ``output`` (bag directory; default ``<run_dir>/task_trees``), ``run_dir`` (default
 ``runs/<UTC timestamp>``), ``record_context`` and ``context_topics`` (``/topic`` of a known
 type or ``/topic:pkg/msg/Type``; a ``*`` matches one name and such topics are recorded as they
 appear, e.g. every worker's ``/projection/*/scene``; a type that is not installed is a startup
@@ -36,6 +42,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ..channels import (
     BASE_POSE_TOPIC,
     BELIEF_SCENE_TOPIC,
+    CLOCK_TOPIC,
     GROUND_TRUTH_TOPIC,
     JOINT_STATES_TOPIC,
     LATCHED,
@@ -47,12 +54,22 @@ from ..channels import (
     RECORDER_STATUS_TOPIC,
     ROBOT_DESCRIPTION_TOPIC,
     ROBOT_STATE_QOS,
+    TASK_TREE_SNAPSHOT_TOPIC,
     TASK_TREE_TOPIC,
+    resolve,
 )
 from ..parameters import declare
-from ..recording import EVENT_TYPE, McapRecorder, QueuedRecorder, RecordingError, message_class, message_definition
+from ..recording import (
+    EVENT_TYPE,
+    BagRecorder,
+    McapRecorder,
+    QueuedRecorder,
+    RecordingError,
+    message_class,
+    message_definition,
+)
 from ..runtime import run_node
-from ..task_tree_publisher import TASK_TREE_QOS
+from ..task_tree_publisher import SNAPSHOT_QOS, TASK_TREE_QOS
 
 __all__ = ["CONTEXT_TOPICS", "RECORDING_FAILED_EXIT", "TaskTreeRecorderNode", "main"]
 
@@ -62,6 +79,8 @@ RECORDING_FAILED_EXIT = 1
 _SENSOR = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 _SCENES = QoSProfile(depth=16, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 """Latched like the scene publishers, deep enough for a projection's runs arriving at once."""
+_CLOCK = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+"""What pr2_motion offers on /clock (depth 10, as ``create_publisher(Clock, ..., 10)``)."""
 _DISCOVERY_PERIOD = 1.0
 """Seconds between looks for new topics matching a ``*`` pattern."""
 
@@ -73,6 +92,8 @@ CONTEXT_TOPICS: dict[str, tuple[str, QoSProfile]] = {
     REALITY_SCENE_TOPIC: ("visualization_msgs/msg/MarkerArray", _SCENES),
     BELIEF_SCENE_TOPIC: ("visualization_msgs/msg/MarkerArray", _SCENES),
     PROJECTION_SCENE_PATTERN: ("visualization_msgs/msg/MarkerArray", _SCENES),
+    TASK_TREE_SNAPSHOT_TOPIC: ("foresight_interfaces/msg/TaskTreeSnapshot", SNAPSHOT_QOS),
+    CLOCK_TOPIC: ("rosgraph_msgs/msg/Clock", _CLOCK),
 }
 """Context recorded by default: type and the QoS the publishers offer."""
 
@@ -101,7 +122,9 @@ class TaskTreeRecorderNode(Node):
         super().__init__(RECORDER_NODE, enable_rosout=False)
         stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
         run_dir = declare(self, "run_dir", "", "Run folder (default runs/<UTC timestamp>)") or f"runs/{stamp}"
-        output = declare(self, "output", "", "MCAP file (default <run_dir>/task_trees.mcap)")
+        output = declare(
+            self, "output", "", "Bag directory (default <run_dir>/task_trees); a name ending in .mcap: one MCAP file"
+        )
         record_context = declare(self, "record_context", True, "Also record the context topics")
         context = declare(
             self,
@@ -120,17 +143,22 @@ class TaskTreeRecorderNode(Node):
         if record_context:
             for entry in context:
                 topic, _, type_name = str(entry).partition(":")
+                known = CONTEXT_TOPICS.get(topic) or CONTEXT_TOPICS.get(topic.lstrip("/"))  # /clock is absolute
                 if type_name:
-                    topics[topic] = (type_name, CONTEXT_TOPICS.get(topic, (type_name, _SENSOR))[1])
-                elif topic in CONTEXT_TOPICS:
-                    topics[topic] = CONTEXT_TOPICS[topic]
+                    topics[topic] = (type_name, known[1] if known else _SENSOR)
+                elif known:
+                    topics[topic] = known
                 else:
                     self.get_logger().warning(f"context topic {topic}: unknown type, give it as {topic}:pkg/msg/Type")
+        # The full names in this node's namespace (and remappings): what the graph and the file show.
+        topics = {
+            resolve(t, self.get_namespace()) if "*" in t else self.resolve_topic_name(t): v for t, v in topics.items()
+        }
         for topic, (type_name, _) in topics.items():
             _check_type(topic, type_name)  # a ``*`` topic too: its type is needed only once one appears
-        path = Path(output or Path(run_dir) / "task_trees.mcap")
+        path = Path(output or Path(run_dir) / "task_trees")
         started = datetime.now(UTC).isoformat()
-        recorder = McapRecorder(
+        recorder = (McapRecorder if path.suffix == ".mcap" else BagRecorder)(
             path,
             {
                 "seed": str(seed),
@@ -179,8 +207,9 @@ class TaskTreeRecorderNode(Node):
 
     @property
     def path(self) -> Path:
-        """The file being written."""
-        return self._writer.recorder.path
+        """The bag directory (or the file) being written."""
+        recorder = self._writer.recorder
+        return recorder.directory if isinstance(recorder, BagRecorder) else recorder.path
 
     @property
     def received(self) -> int:
