@@ -54,6 +54,7 @@ __all__ = [
     "TRANSPORT_ACTION",
     "Channels",
     "any_namespace",
+    "clear_scene_service",
     "normalized_namespace",
     "project_service",
     "projection_scene_topic",
@@ -130,6 +131,11 @@ def project_service(worker: str) -> str:
 def projection_scene_topic(worker: str) -> str:
     """The ghost scene topic of worker ``worker``, e.g. ``projection/w0/scene``."""
     return f"{PROJECTION_PREFIX}/{worker}/scene"
+
+
+def clear_scene_service(worker: str) -> str:
+    """Worker ``worker``'s ``std_srvs/Trigger`` clearing its ghosts, e.g. ``projection/w0/clear_scene``."""
+    return f"{PROJECTION_PREFIX}/{worker}/clear_scene"
 
 
 def normalized_namespace(namespace: str) -> str:
