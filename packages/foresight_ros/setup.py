@@ -25,6 +25,7 @@ setup(
             "executive = foresight_ros.nodes.executive:main",
             "projection_world = foresight_ros.nodes.projection_world:main",
             "pr2_motion = foresight_ros.nodes.pr2_motion:main",
+            "robot_state_publisher = foresight_ros.nodes.robot_state_publisher:main",
             "perception_stub = foresight_ros.nodes.perception_stub:main",
             "task_tree_recorder = foresight_ros.nodes.task_tree_recorder:main",
             "viewer = foresight_ros.nodes.viewer:main",

@@ -1,6 +1,7 @@
 """The executive's view of the robot: the localization estimate into the belief, the latest joint state.
 
-The base pose goes straight into the belief; a pose published before the last motion's answer
+The base pose goes straight into the belief, and from it ``map → odom`` onto ``/tf``
+(:class:`~foresight_ros.localization_frame.LocalizationFrame`); a pose published before the last motion's answer
 is dropped (the topic and the service are separate channels, so it may arrive after the answer
 and would move the believed base back). Both topics are latched (:data:`ROBOT_STATE_QOS`), so an
 executive that starts after ``pr2_motion`` still learns where the robot is, and a goal waits for
@@ -34,6 +35,7 @@ from std_msgs.msg import String
 
 from .channels import LATCHED, PERCEPTION_RUN_TOPIC, REAL, REALITY_RUN_TOPIC, ROBOT_STATE_QOS
 from .conversions import pose_from_stamped, stamp_to_seconds
+from .localization_frame import LocalizationFrame
 from .process_module_client import MOTION, PERCEPTION, RosProcessModules
 
 __all__ = ["RUN_TOPICS", "STATE_WAIT", "RobotState"]
@@ -70,6 +72,7 @@ class RobotState:
         self._pose_heard = False
         self._joints_changed = threading.Condition()
         group = MutuallyExclusiveCallbackGroup()
+        self._localization = LocalizationFrame(node, group)  # map → odom on /tf from each accepted estimate
         for msg_type, topic, callback in (
             (PoseStamped, "base_pose", self._on_base_pose),
             (JointState, "joint_states", self._on_joints),
@@ -94,7 +97,9 @@ class RobotState:
     def _on_base_pose(self, msg: PoseStamped) -> None:
         if stamp_to_seconds(msg.header.stamp) < self._real.state_stamp - 1e-9:
             return
-        self._belief.set_robot_pose(pose_from_stamped(msg))
+        pose = pose_from_stamped(msg)
+        self._belief.set_robot_pose(pose)
+        self._localization.estimate(msg.header.stamp, pose)
         with self._joints_changed:
             self._pose_heard = True
             self._joints_changed.notify_all()

@@ -4,18 +4,24 @@ One table for every way the system is started: ``demo``, ``benchmark`` and the s
 (through :func:`foresight_ros.cli.demo.start_system` and :mod:`foresight_ros.launcher`) and the
 ROS launch file ``launch/foresight.launch.py`` (its arguments are :data:`LAUNCH_ARGUMENTS`, parsed
 by :func:`options_from_launch`). Both read :func:`system_nodes`, so they cannot drift apart.
-Pure data and formatting: no rclpy, no launch.
+A system in a namespace (``/robot1``) has every node there, with ``/tf``, ``/tf_static`` and
+``/clock`` remapped into it (:data:`~foresight_ros.channels.NAMESPACED_REMAPS`), so several
+systems share one ROS domain. Pure data and formatting: no launch, no node.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+
+from .channels import NAMESPACED_REMAPS, normalized_namespace
 
 __all__ = [
     "DEFAULT_VIEWER_PORT",
     "EXECUTIVE_REQUEST_TIMEOUT",
     "LAUNCH_ARGUMENTS",
+    "LOG_LEVELS",
     "LONGEST_MOTION",
     "MIN_REAL_TIME_FACTOR",
     "PERCEPTION_REQUEST_TIMEOUT",
@@ -46,6 +52,10 @@ STATE_FILES = {"pr2_motion": "pr2_motion_state.json"}
 stand-in's world survives a restart of its node, as a real kitchen does."""
 MIN_REAL_TIME_FACTOR = 0.125
 """The slowest pace the table starts: at it the paced timeouts stay within the nodes' 600 s limit."""
+LOG_LEVELS = ("debug", "info", "warn", "error", "fatal")
+"""What ``--log-level`` takes (rcutils' severities)."""
+_NAMESPACE = re.compile(r"(/[A-Za-z_][A-Za-z0-9_]*)+")
+"""An absolute ROS namespace of one or more names (rcl's rule: no empty names, none beginning with a digit)."""
 
 
 def paced_timeout(timeout: float, real_time_factor: float | None) -> float | None:
@@ -84,6 +94,12 @@ class SystemOptions:
     """Port of the Foxglove WebSocket viewer; None: no viewer."""
     use_sim_time: bool = True
     """Every node but the clock's source (pr2_motion) follows /clock: one time base."""
+    namespace: str = ""
+    """Namespace of every node (``/robot1``); ``""`` or ``/``: the root."""
+    params_file: str | None = None
+    """A ROS parameter file (``config/foresight.yaml``) every node reads; the options above override it."""
+    log_level: str | None = None
+    """Every node's log level (:data:`LOG_LEVELS`); None: info."""
 
     def __post_init__(self) -> None:
         if self.workers < 1:  # the executive needs one (projection_runs 0 turns projection off)
@@ -93,6 +109,12 @@ class SystemOptions:
             raise ValueError(f"real_time_factor must be 0 or {MIN_REAL_TIME_FACTOR}..100, not {rtf}")
         if self.viewer_port is not None and not 0 <= self.viewer_port <= 65535:
             raise ValueError(f"viewer port must be 0..65535, not {self.viewer_port}")
+        namespace = normalized_namespace(self.namespace)
+        if namespace != "/" and not _NAMESPACE.fullmatch(namespace):
+            raise ValueError(f"namespace must be names of letters, digits and _ (e.g. /robot1), not {self.namespace!r}")
+        object.__setattr__(self, "namespace", "" if namespace == "/" else namespace)
+        if self.log_level is not None and self.log_level.lower() not in LOG_LEVELS:
+            raise ValueError(f"log level must be one of {', '.join(LOG_LEVELS)}, not {self.log_level!r}")
 
 
 @dataclass(frozen=True)
@@ -102,6 +124,12 @@ class NodeLaunch:
     executable: str
     name: str
     parameters: Mapping[str, ParameterValue] = field(default_factory=dict)
+    namespace: str = ""
+    """``""``: the root namespace (or the one a launch file pushes)."""
+    remappings: tuple[tuple[str, str], ...] = ()
+    params_file: str | None = None
+    """Read before ``parameters``, which override it."""
+    log_level: str | None = None
 
 
 def _set(params: dict[str, ParameterValue], name: str, value: ParameterValue | None) -> None:
@@ -111,6 +139,23 @@ def _set(params: dict[str, ParameterValue], name: str, value: ParameterValue | N
 
 def system_nodes(options: SystemOptions) -> list[NodeLaunch]:
     """The nodes of one Foresight system, in start order (the recorder first: it misses nothing)."""
+    return [_placed(node, options) for node in _nodes(options)]
+
+
+def _placed(node: NodeLaunch, options: SystemOptions) -> NodeLaunch:
+    """``node`` in the options' namespace, with their parameter file and log level."""
+    return NodeLaunch(
+        node.executable,
+        node.name,
+        node.parameters,
+        namespace=options.namespace,
+        remappings=NAMESPACED_REMAPS if options.namespace else (),
+        params_file=options.params_file,
+        log_level=None if options.log_level is None else options.log_level.lower(),
+    )
+
+
+def _nodes(options: SystemOptions) -> list[NodeLaunch]:
     o = options
     sim: dict[str, ParameterValue] = {"use_sim_time": True} if o.use_sim_time else {}
     nodes: list[NodeLaunch] = []
@@ -128,6 +173,7 @@ def system_nodes(options: SystemOptions) -> list[NodeLaunch]:
     _set(motion, "real_time_factor", o.real_time_factor)
     _set(motion, "reality_scene", o.scenes)
     nodes.append(NodeLaunch("pr2_motion", "pr2_motion", motion))  # publishes /clock: never follows it
+    nodes.append(NodeLaunch("robot_state_publisher", "robot_state_publisher", dict(sim)))  # the URDF's links on TF
     perception: dict[str, ParameterValue] = {"scenario": o.scenario, "seed": o.seed + 1}
     _set(perception, "reality", o.reality)
     _set(perception, "request_timeout", paced_timeout(PERCEPTION_REQUEST_TIMEOUT, o.real_time_factor))
@@ -166,10 +212,19 @@ def parameter_text(value: ParameterValue) -> str:
 
 
 def ros_args(node: NodeLaunch) -> list[str]:
-    """The node's ``--ros-args``: its name (a remap where it differs) and ``-p`` per parameter."""
-    args = ["-r", f"__node:={node.name}"] if node.name != node.executable else []
+    """The node's ``--ros-args``: its namespace and remappings, its name (a remap where it differs),
+    its parameter file, ``-p`` per parameter (they override the file) and its log level."""
+    args = ["-r", f"__ns:={node.namespace}"] if node.namespace else []
+    for source, target in node.remappings:
+        args += ["-r", f"{source}:={target}"]
+    if node.name != node.executable:
+        args += ["-r", f"__node:={node.name}"]
+    if node.params_file:
+        args += ["--params-file", node.params_file]
     for name, value in node.parameters.items():
         args += ["-p", f"{name}:={parameter_text(value)}"]
+    if node.log_level:
+        args += ["--log-level", node.log_level]
     return args
 
 
@@ -202,6 +257,14 @@ LAUNCH_ARGUMENTS: tuple[LaunchArgument, ...] = (
     ),
     LaunchArgument("scenes", "", "Scene topics on or off (true/false); empty = the nodes' default (on)"),
     LaunchArgument("use_sim_time", "true", "Follow the robot's /clock (task-tree times in robot time)"),
+    LaunchArgument("namespace", "", "Namespace of every node, e.g. /robot1 (/tf, /tf_static, /clock remapped into it)"),
+    LaunchArgument(
+        "params_file",
+        "",
+        "Parameter file of every node (the arguments above override it); empty = none"
+        " (the launch file's default: the installed config/foresight.yaml)",
+    ),
+    LaunchArgument("log_level", "", f"Log level of every node ({', '.join(LOG_LEVELS)}); empty = info"),
 )
 
 
@@ -254,4 +317,7 @@ def options_from_launch(values: Mapping[str, str]) -> SystemOptions:
         scenes=None if optional("scenes") is None else _bool("scenes", v["scenes"]),
         viewer_port=_int("viewer_port", v["viewer_port"]) if _bool("viewer", v["viewer"]) else None,
         use_sim_time=_bool("use_sim_time", v["use_sim_time"]),
+        namespace=v["namespace"].strip(),
+        params_file=optional("params_file"),
+        log_level=optional("log_level"),
     )

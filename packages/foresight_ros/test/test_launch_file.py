@@ -137,7 +137,14 @@ def test_launch_file_starts_what_the_demo_starts(launch_module: types.ModuleType
 
 def test_launch_arguments_select_nodes() -> None:
     names = [n.name for n in system_nodes(options_from_launch({"workers": "2"}))]
-    assert names == ["pr2_motion", "perception_stub", "projection_world_w0", "projection_world_w1", "executive"]
+    assert names == [
+        "pr2_motion",
+        "robot_state_publisher",
+        "perception_stub",
+        "projection_world_w0",
+        "projection_world_w1",
+        "executive",
+    ]
     names = [n.name for n in system_nodes(options_from_launch({"recording": "a.mcap", "viewer": "true"}))]
     assert names[0] == "task_tree_recorder" and names[-1] == "viewer"
 
@@ -154,6 +161,7 @@ def test_the_demo_starts_the_nodes_it_started_before_the_table() -> None:
             ["-p", "scenario:=breakfast", "-p", "seed:=3", "-p", "output:=/r/t.mcap", *sim],
         ),
         ("pr2_motion", ["-p", "scenario:=breakfast", "-p", "seed:=3", "-p", "reality:=ideal"]),
+        ("robot_state_publisher", sim),
         ("perception_stub", ["-p", "scenario:=breakfast", "-p", "seed:=4", "-p", "reality:=ideal", *sim]),
         *(
             (

@@ -1,7 +1,8 @@
 """The PR2's URDF as a kinematic tree: every link's pose from a base pose and joint positions.
 
 Pure numpy over the shipped ``data/pr2.urdf`` (no pybullet): what a robot_state_publisher
-computes for TF, here for scene markers and offscreen pictures. Joint positions are URDF
+computes for TF (:meth:`RobotModel.joint_poses`, sent by the ``robot_state_publisher`` node), and
+every link's pose for scene markers and offscreen pictures. Joint positions are URDF
 names (:func:`foresight_world.pr2.urdf_joint_positions` turns a world's gripper gaps into the
 finger joints); a joint left out stays at 0.
 """
@@ -153,17 +154,36 @@ class RobotModel:
         """Names of the joints that a joint state sets (everything but ``fixed``)."""
         return tuple(j.name for j in self.joints if j.kind != "fixed")
 
+    @property
+    def links(self) -> tuple[str, ...]:
+        """Every link, the root first, each after its parent."""
+        return (self.root, *(j.child for j in self.joints))
+
+    def joint_transform(self, joint: RobotJoint, position: float = 0.0) -> Matrix:
+        """4×4 pose of ``joint``'s child link in its parent link at ``position`` (what TF carries)."""
+        motion = _motion(joint, position)
+        t = self._origins[joint.name]
+        return t if motion is None else t @ motion
+
+    def joint_poses(self, joints: Mapping[str, float], *, fixed: bool) -> list[tuple[RobotJoint, Pose]]:
+        """Each fixed (``fixed=True``) or movable joint with its child's pose in the parent link.
+
+        What a robot_state_publisher sends: the fixed joints once on ``/tf_static``, the movable
+        ones from every joint state on ``/tf``; a joint left out of ``joints`` is at 0.
+        """
+        return [
+            (j, _pose(self.joint_transform(j, float(joints.get(j.name, 0.0))), j.parent))
+            for j in self.joints
+            if (j.kind == "fixed") == fixed
+        ]
+
     def link_transforms(self, base: Pose, joints: Mapping[str, float]) -> dict[str, Matrix]:
         """4×4 transform of every link frame in the base pose's frame (the root link at ``base``)."""
         out = {self.root: _transform(matrix_from_quaternion(base.orientation), np.asarray(base.position))}
         for j in self.joints:
             t = out[j.parent] @ self._origins[j.name]
-            q = float(joints.get(j.name, 0.0))
-            if j.kind in ("revolute", "continuous") and q:
-                t = t @ _transform(_axis_angle(np.asarray(j.axis), q), np.zeros(3))
-            elif j.kind == "prismatic" and q:
-                t = t @ _transform(np.eye(3), np.asarray(j.axis) * q)
-            out[j.child] = t
+            motion = _motion(j, float(joints.get(j.name, 0.0)))
+            out[j.child] = t if motion is None else t @ motion
         return out
 
     def link_poses(self, base: Pose, joints: Mapping[str, float]) -> dict[str, Pose]:
@@ -181,6 +201,15 @@ class RobotModel:
             (box, Pose((c[0], c[1], c[2]), (q[0], q[1], q[2], q[3]), base.frame))
             for box, c, q in zip(self.boxes, centres.tolist(), quats.tolist(), strict=True)
         ]
+
+
+def _motion(joint: RobotJoint, position: float) -> Matrix | None:
+    """The 4×4 motion of a joint at ``position`` about or along its axis; None for none."""
+    if joint.kind in ("revolute", "continuous") and position:
+        return _transform(_axis_angle(np.asarray(joint.axis), position), np.zeros(3))
+    if joint.kind == "prismatic" and position:
+        return _transform(np.eye(3), np.asarray(joint.axis) * position)
+    return None
 
 
 def _quaternions(rot: Matrix) -> Matrix:

@@ -1,7 +1,8 @@
 """``ros2 run foresight_ros pr2_motion``: the real-side motion backend, driving the reality stand-in.
 
 Serves /pr2/{navigate,move_torso,look_at,move_arm,gripper} and publishes /pr2/joint_states,
-/pr2/base_pose and /clock (the simulated robot clock). It alone moves the stand-in's ground
+/pr2/base_pose, the odometry ``odom → base_footprint`` on /tf (:func:`foresight_ros.frames.odometry`:
+exact, in a frame at the true map's place) and /clock (the simulated robot clock). It alone moves the stand-in's ground
 truth, which it shares only with the perception stub: on /reality/get_ground_truth (asked at
 every detection, so perception never sees a stale state; with the localization estimate and
 the true furniture poses) and, for recorders and tests, on the latched topic
@@ -58,10 +59,12 @@ from ..channels import (
     ROBOT_STATE_QOS,
 )
 from ..conversions import belief_to_msg, furniture_to_msgs, pose_to_msg, pose_to_stamped, seconds_to_stamp
+from ..frames import BASE_FRAME, odometry
 from ..parameters import declare
 from ..process_module_server import ProcessModuleServer, new_run_id
 from ..runtime import run_node
 from ..scenes import RealityScene
+from ..tf_messages import TfPublisher
 
 __all__ = [
     "GROUND_TRUTH_SERVICE",
@@ -147,6 +150,7 @@ class Pr2MotionNode(Node):
         self._base = self.create_publisher(PoseStamped, BASE_POSE_TOPIC, ROBOT_STATE_QOS)
         self._truth = self.create_publisher(BeliefStateMsg, GROUND_TRUTH_TOPIC, LATCHED)
         self._clock_publisher = self.create_publisher(Clock, CLOCK_TOPIC, 10)
+        self._odometry = TfPublisher(self)
         self._scene = RealityScene(
             self, enabled=declare(self, "reality_scene", True, "Publish the true robot, furniture and objects")
         )
@@ -238,9 +242,10 @@ class Pr2MotionNode(Node):
                 name=[n for n, _ in joints],
                 position=[float(v) for _, v in joints],
                 effort=[efforts.get(n, 0.0) for n, _ in joints],
-                header=Header(stamp=stamp, frame_id="map"),
+                header=Header(stamp=stamp),  # joint positions have no frame (ROS leaves it empty)
             )
         )
+        self._odometry.publish([(BASE_FRAME, odometry(self._reality.world.base_pose()))], stamp)
         base = pose_to_stamped(self._reality.estimate)  # what localization says, not the truth
         base.header.stamp = stamp
         self._base.publish(base)
