@@ -1,5 +1,7 @@
-# Defaults of every Foresight node (pass with: --ros-args --params-file config/foresight.yaml).
-executive:
+# Defaults of every Foresight node: the launch file's params_file (pass by hand with
+# --ros-args --params-file config/foresight.yaml). "/**/<node>" matches the node in any namespace
+# (/robot1/executive too); projection worker w<N> is the node projection_world_w<N>.
+/**/executive:
   ros__parameters:
     scenario: breakfast          # scenario name (foresight_world) or path to a YAML file
     projection_runs: 4           # runs per with_projected_task_tree (the paper: 4); 0 = off; settable at run time
@@ -16,14 +18,21 @@ executive:
     localization_yaw_sigma: 0.008727  # rad (0.5°)
     belief_scene: true           # publish /executive/belief_scene (believed robot, objects with uncertainty)
     use_sim_time: false
-projection_world:
+/**/projection_world_w0:
   ros__parameters:
     scenario: breakfast
-    worker: w0                   # serves /projection/<worker>/...
+    worker: w0                   # serves projection/<worker>/... (in the node's namespace)
     reach_margin: 0.015          # m the base may be off while a waypoint counts as reachable (1.5 σ of the base error); 0 = off
     projection_scene: true       # publish each run's key frames as ghosts on /projection/<worker>/scene
     use_sim_time: false
-pr2_motion:
+/**/projection_world_w1:        # the demo's second worker (add a section per further worker)
+  ros__parameters:
+    scenario: breakfast
+    worker: w1
+    reach_margin: 0.015
+    projection_scene: true
+    use_sim_time: false
+/**/pr2_motion:
   ros__parameters:
     scenario: breakfast
     seed: 0                      # seed of the reality stand-in's noise and map error
@@ -32,14 +41,14 @@ pr2_motion:
     real_time_factor: 0.0        # 0 = as fast as possible; 1 = the robot's own pace
     reality_scene: true          # publish /reality/scene (true robot, furniture, objects)
     use_sim_time: false
-perception_stub:
+/**/perception_stub:
   ros__parameters:
     scenario: breakfast
     seed: 0                      # seed of the perception noise
     reality: mismatch            # ideal: no noise; noise: flips redrawn; mismatch: flips persist per viewpoint
     request_timeout: 5.0         # s the stand-in may take for its ground truth
     use_sim_time: false
-viewer:
+/**/viewer:
   ros__parameters:
     host: 127.0.0.1              # the Foxglove WebSocket binds loopback only (no authentication)
     port: 8765                   # 0 = any free port (the log says which)

@@ -13,6 +13,7 @@ import subprocess
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 
 from ament_index_python.packages import get_package_prefix
@@ -86,6 +87,12 @@ class NodeProcess:
             return None
 
 
+def _prefix(namespace: str) -> str:
+    """``robot1.`` for ``/robot1`` (``a.b.`` for ``/a/b``); ``""`` for the root."""
+    names = namespace.strip("/")
+    return names.replace("/", ".") + "." if names else ""
+
+
 class NodeSet:
     """Several node processes that are stopped together: SIGINT, then SIGKILL after a deadline."""
 
@@ -105,21 +112,24 @@ class NodeSet:
         return node
 
     def launch(self, node: NodeLaunch) -> NodeProcess:
-        """Start one node of :func:`foresight_ros.system_nodes.system_nodes` (what the launch file starts).
+        """Start one node of :func:`foresight_ros.system_nodes.system_nodes` (what the launch file starts):
+        in its namespace, with its remappings, parameter file and log level.
 
         A node that keeps its state (:data:`~foresight_ros.system_nodes.STATE_FILES`) gets its
         ``state_file`` in the run folder, so a restart (:meth:`start` with :meth:`state_file`) goes
         on in the same world; a launch begins a run, so a file left by an earlier run is removed.
+        A node in a namespace is named (process, log file, state file) with it: ``robot1.executive``,
+        so one set can hold two robots' systems.
         """
         if node.executable in STATE_FILES and "state_file" not in node.parameters:
-            path = self.state_file(node.executable)
+            path = self.state_file(node.executable, node.namespace)
             path.unlink(missing_ok=True)
-            node = NodeLaunch(node.executable, node.name, {**node.parameters, "state_file": str(path)})
-        return self.start(node.executable, name=node.name, ros_args=ros_args(node))
+            node = replace(node, parameters={**node.parameters, "state_file": str(path)})
+        return self.start(node.executable, name=_prefix(node.namespace) + node.name, ros_args=ros_args(node))
 
-    def state_file(self, executable_name: str) -> Path:
-        """Where a node of this set keeps its state (see :meth:`launch`)."""
-        return (self.log_dir / STATE_FILES[executable_name]).resolve()
+    def state_file(self, executable_name: str, namespace: str = "") -> Path:
+        """Where a node of this set (in ``namespace``) keeps its state (see :meth:`launch`)."""
+        return (self.log_dir / (_prefix(namespace) + STATE_FILES[executable_name])).resolve()
 
     def stop(self, sig: int = signal.SIGINT, deadline: float = 5.0) -> dict[str, int | None]:
         """Stop every node; returns each one's exit code (None where SIGKILL was needed)."""

@@ -14,6 +14,7 @@ from typing import Any
 
 import pytest
 import yaml
+from foresight_ros.channels import NAMESPACED_REMAPS
 from foresight_ros.cli.demo import start_system
 from foresight_ros.system_nodes import (
     EXECUTIVE_REQUEST_TIMEOUT,
@@ -69,7 +70,8 @@ def launch_module(monkeypatch: pytest.MonkeyPatch) -> types.ModuleType:
 
 
 def _launched(module: types.ModuleType, values: dict[str, str]) -> tuple[list[_Recorded], list[Any]]:
-    """The declared arguments and the Node actions the launch file makes for ``values``."""
+    """The declared arguments and the Node actions the launch file makes for ``values`` (the
+    declared defaults for the rest)."""
     description = module.generate_launch_description()
     (entities,) = description.args
     declared = [e for e in entities if type(e).__name__ == "DeclareLaunchArgument"]
@@ -79,16 +81,24 @@ def _launched(module: types.ModuleType, values: dict[str, str]) -> tuple[list[_R
 
 
 def _as_launch(nodes: list[NodeLaunch]) -> list[dict[str, Any]]:
-    return [
-        {
+    """The launch_ros Node arguments of ``nodes``: what a launch file must ask for to start them."""
+    launched = []
+    for n in nodes:
+        node: dict[str, Any] = {
             "package": "foresight_ros",
             "executable": n.executable,
             "name": n.name,
-            "parameters": [dict(n.parameters)],
+            "parameters": [*([n.params_file] if n.params_file else []), dict(n.parameters)],
             "output": "screen",
         }
-        for n in nodes
-    ]
+        if n.namespace:
+            node["namespace"] = n.namespace.lstrip("/")
+        if n.remappings:
+            node["remappings"] = list(n.remappings)
+        if n.log_level:
+            node["ros_arguments"] = ["--log-level", n.log_level]
+        launched.append(node)
+    return launched
 
 
 class _FakeNodeSet:
@@ -109,12 +119,15 @@ class _FakeNodeSet:
         {"viewer": "true", "viewer_port": "9001", "reality": "ideal", "layout_seed": "5", "reach_margin": "0.02"},
         {"workers": "1", "use_sim_time": "false", "candidate_order": "fixed", "scenario": "/k/kitchen.yaml"},
         {"scenes": "false", "workers": "2", "real_time_factor": "1.0"},
+        {"namespace": "/robot1", "params_file": "", "log_level": "debug", "workers": "2"},
+        {"namespace": "robot2/", "params_file": "/k/mine.yaml", "recording": "/tmp/r.mcap", "viewer": "true"},
     ],
 )
 def test_launch_file_starts_what_the_demo_starts(launch_module: types.ModuleType, values: dict[str, str]) -> None:
     declared, launched = _launched(launch_module, values)
     assert [a.args[0] for a in declared] == [a.name for a in LAUNCH_ARGUMENTS]
-    options = options_from_launch(values)
+    # What the launch file's declared defaults give (its params_file: the installed config).
+    options = options_from_launch({a.args[0]: a.kwargs["default_value"] for a in declared} | values)
     demo = _FakeNodeSet()
     start_system(
         demo,  # type: ignore[arg-type]
@@ -131,8 +144,43 @@ def test_launch_file_starts_what_the_demo_starts(launch_module: types.ModuleType
         scenes=options.scenes,
         viewer_port=options.viewer_port,
         use_sim_time=options.use_sim_time,
+        namespace=options.namespace,
+        params_file=None if options.params_file is None else Path(options.params_file),
+        log_level=options.log_level,
     )
     assert [n.kwargs for n in launched] == _as_launch(demo.started) == _as_launch(system_nodes(options))
+
+
+def test_the_launch_file_reads_the_installed_config_by_default(launch_module: types.ModuleType) -> None:
+    declared, launched = _launched(launch_module, {})
+    (params_file,) = [a.kwargs["default_value"] for a in declared if a.args[0] == "params_file"]
+    assert Path(params_file).name == "foresight.yaml" and Path(params_file).parent.name == "config"
+    assert yaml.safe_load(Path(params_file).read_text()) == yaml.safe_load(CONFIG_FILE.read_text())  # installed
+    assert all(n.kwargs["parameters"][0] == params_file for n in launched)
+    assert all("namespace" not in n.kwargs and "remappings" not in n.kwargs for n in launched)
+
+
+def test_a_namespaced_system_keeps_its_clock_and_transforms() -> None:
+    """In /robot1 every node is there, /tf, /tf_static and /clock remapped into it (as Nav2 does)."""
+    nodes = system_nodes(options_from_launch({"namespace": "/robot1", "workers": "2", "log_level": "WARN"}))
+    assert {n.namespace for n in nodes} == {"/robot1"}
+    assert NAMESPACED_REMAPS == (("/tf", "tf"), ("/tf_static", "tf_static"), ("/clock", "clock"))
+    executive = next(n for n in nodes if n.executable == "executive")
+    args = ros_args(executive)
+    assert args[:8] == ["-r", "__ns:=/robot1", "-r", "/tf:=tf", "-r", "/tf_static:=tf_static", "-r", "/clock:=clock"]
+    assert args[-2:] == ["--log-level", "warn"]
+    worker = next(n for n in nodes if n.name == "projection_world_w1")
+    args = ros_args(NodeLaunch(worker.executable, worker.name, worker.parameters, "/robot1", params_file="/p.yaml"))
+    assert args[:6] == ["-r", "__ns:=/robot1", "-r", "__node:=projection_world_w1", "--params-file", "/p.yaml"]
+    assert args.index("--params-file") < args.index("-p")  # the table's values override the file's
+    assert all(n.namespace == "" and n.remappings == () for n in system_nodes(options_from_launch({"namespace": "/"})))
+
+
+def test_the_config_file_sets_every_node_in_any_namespace() -> None:
+    """Its sections are ``/**/<node>``: a bare ``executive:`` would not reach /robot1/executive."""
+    config = yaml.safe_load(CONFIG_FILE.read_text())
+    names = {n.name for n in system_nodes(SystemOptions(workers=2, recording="r.mcap", viewer_port=0))}
+    assert set(config) == {f"/**/{name}" for name in names - {"task_tree_recorder", "robot_state_publisher"}}
 
 
 def test_launch_arguments_select_nodes() -> None:
@@ -205,6 +253,10 @@ def test_parameter_text() -> None:
         ({"workers": "0"}, "workers must be at least 1"),
         ({"real_time_factor": "0.01"}, "real_time_factor must be 0 or 0.125..100"),
         ({"real_time_factor": "-1"}, "real_time_factor must be 0 or 0.125..100"),
+        ({"namespace": "/robot 1"}, "namespace must be names of letters"),
+        ({"namespace": "/1robot"}, "namespace must be names of letters"),
+        ({"namespace": "/a//b"}, "namespace must be names of letters"),
+        ({"log_level": "loud"}, "log level must be one of debug, info, warn, error, fatal"),
     ],
 )
 def test_bad_launch_arguments_are_refused(values: dict[str, str], message: str) -> None:
@@ -237,8 +289,8 @@ def test_an_unpaced_robot_keeps_the_nodes_default_timeouts(factor: float | None)
 
 def test_the_base_timeouts_are_the_nodes_defaults() -> None:
     config = yaml.safe_load(CONFIG_FILE.read_text())
-    assert config["executive"]["ros__parameters"]["request_timeout"] == EXECUTIVE_REQUEST_TIMEOUT
-    assert config["perception_stub"]["ros__parameters"]["request_timeout"] == PERCEPTION_REQUEST_TIMEOUT
+    assert config["/**/executive"]["ros__parameters"]["request_timeout"] == EXECUTIVE_REQUEST_TIMEOUT
+    assert config["/**/perception_stub"]["ros__parameters"]["request_timeout"] == PERCEPTION_REQUEST_TIMEOUT
 
 
 def test_no_projection_worker_is_refused() -> None:

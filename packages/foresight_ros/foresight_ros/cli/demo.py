@@ -27,8 +27,18 @@ from ..results import ObjectRow
 from ..system_nodes import DEFAULT_VIEWER_PORT, SystemOptions, system_nodes
 from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
 
-__all__ = ["TABLE_ROBOT_TIME", "demo_timeout", "main", "results_table", "start_system"]
+__all__ = [
+    "RECORDING_NAME",
+    "TABLE_LEGEND",
+    "TABLE_ROBOT_TIME",
+    "demo_timeout",
+    "main",
+    "results_table",
+    "start_system",
+]
 
+RECORDING_NAME = "task_trees"
+"""The run folder's recording: a rosbag2 bag directory (``task_trees/task_trees_0.mcap`` and ``metadata.yaml``)."""
 UNPACED_TIMEOUT = 900.0
 """Seconds the demo waits for the table when pr2_motion runs as fast as it can."""
 TABLE_ROBOT_TIME = 1200.0
@@ -130,9 +140,12 @@ def start_system(
     scenes: bool | None = None,
     viewer_port: int | None = None,
     use_sim_time: bool = True,
+    namespace: str = "",
+    params_file: Path | None = None,
+    log_level: str | None = None,
 ) -> None:
     """Start the reality stand-in, perception, ``workers`` projection worlds, the executive and,
-    with ``recording``, the task-tree recorder writing that MCAP file, with ``viewer_port`` the
+    with ``recording``, the task-tree recorder writing that bag directory, with ``viewer_port`` the
     Foxglove viewer: the nodes of :func:`foresight_ros.system_nodes.system_nodes` (the launch
     file's too). ``worker_scenario`` gives the projection worlds another semantic map than the
     rest (e.g. one that is out of date).
@@ -141,7 +154,8 @@ def start_system(
     (executive), ``reach_margin`` (projection_world) and ``real_time_factor`` (pr2_motion's pace)
     set those node parameters; None keeps the node's default. ``scenes`` switches every scene
     topic on or off (``reality_scene``, ``projection_scene``, ``belief_scene``). ``use_sim_time``:
-    every node but pr2_motion follows its /clock."""
+    every node but pr2_motion follows its /clock. ``namespace`` (``/robot1``) puts every node there,
+    ``params_file`` is a parameter file they read (the arguments override it), ``log_level`` theirs."""
     options = SystemOptions(
         scenario=scenario,
         workers=workers,
@@ -157,30 +171,48 @@ def start_system(
         scenes=scenes,
         viewer_port=viewer_port,
         use_sim_time=use_sim_time,
+        namespace=namespace,
+        params_file=None if params_file is None else str(params_file),
+        log_level=log_level,
     )
     for node in system_nodes(options):
         nodes.launch(node)
 
 
+TABLE_LEGEND = (
+    "delivered: the object is on its target; failures: failures the robot met in reality while transporting it "
+    "(for a delivered object each one was recovered from, by a retry or another choice); projection: successful "
+    "of all projected runs and their wall-clock seconds; robot time: simulated seconds of the transport."
+)
+"""What :func:`results_table`'s columns mean (printed under it)."""
+
+
 def results_table(rows: Sequence[ObjectRow], execution_time: float) -> str:
-    """The per-object results as a Markdown table (the paper's Table VI); ``execution_time``: the goal's robot time."""
+    """The per-object results as a Markdown table (the paper's Table VI); ``execution_time``: the goal's robot time.
+
+    Only the demo prints it; the benchmark's documents have their own tables (``benchmark_tables``).
+    """
     lines = [
-        "| object | success | failures | arm | grasp | projection success "
-        "| proj. time (s) | infer. time (s) | robot time (s) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| object | delivered | failures | arm | grasp | projection runs ok | projection (s, wall) | robot time (s) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
         proj = f"{row.projection_successes} of {row.projection_runs}" if row.projection_runs else "off"
+        failures = f"{row.failures} recovered" if row.success and row.failures else str(row.failures)
         lines.append(
-            f"| {row.object_type} | {'yes' if row.success else 'NO: ' + row.failure_type} | {row.failures} "
+            f"| {row.object_type} | {'yes' if row.success else 'NO: ' + row.failure_type} | {failures} "
             f"| {row.arm or '-'} | {row.grasp or '-'} | {proj} | {row.projection_time:.2f} "
-            f"| {row.inference_time:.4f} | {row.execution_time:.1f} |"
+            f"| {row.execution_time:.1f} |"
         )
-    total_failures = sum(r.failures for r in rows)
+    failures, recovered = sum(r.failures for r in rows), sum(r.failures for r in rows if r.success)
+    total = (
+        f"{failures} recovered"
+        if recovered == failures > 0
+        else f"{failures}" + (f" ({recovered} recovered)" if recovered else "")
+    )
     lines.append(
-        f"| **total** | {sum(r.success for r in rows)} of {len(rows)} | {total_failures} | | | "
-        f"| {sum(r.projection_time for r in rows):.2f} | {sum(r.inference_time for r in rows):.4f} "
-        f"| {execution_time:.1f} |"
+        f"| **total** | {sum(r.success for r in rows)} of {len(rows)} | {total} | | | "
+        f"| {sum(r.projection_time for r in rows):.2f} | {execution_time:.1f} |"
     )
     return "\n".join(lines)
 
@@ -201,7 +233,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     started = time.monotonic()
     print(f"demo: run folder {run_dir}", flush=True)
     with nodes.running():
-        recording = (run_dir / "task_trees.mcap").resolve()
+        recording = (run_dir / RECORDING_NAME).resolve()
         start_system(
             nodes,
             args.scenario,
@@ -249,11 +281,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         rows = [object_row_from_msg(r) for r in result.objects]
         print()
         print(results_table(rows, result.execution_time))
+        print(TABLE_LEGEND)
         print()
         print(f"{result.message}; wall time {time.monotonic() - started:.1f} s; logs in {nodes.log_dir}")
         if result.recording:
             where = result.recording
-            print(f"task trees: {where} (task_tree projections {where} --object milk)", flush=True)
+            print(
+                f"task trees: {where}, a rosbag2 bag (task_tree list {where}; "
+                f"task_tree projections {where} --object milk)",
+                flush=True,
+            )
         else:  # the executive names a recording only while the recorder reports writing it
             print(f"task trees: not recorded, see task_tree_recorder.log in {nodes.log_dir}", flush=True)
         (run_dir / "results.json").write_text(json.dumps([r.to_json() for r in rows], indent=2) + "\n")
