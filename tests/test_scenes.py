@@ -90,7 +90,7 @@ def watched(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Transpor
         assert wait_until(lambda: watcher[REALITY_SCENE_TOPIC] and watcher[ROBOT_DESCRIPTION_TOPIC], 20.0)
         result = client.transport(object_type="cup", target_location="table")
         assert result.success and len(result.projection) == 4, result.message
-        ghosts = lambda: sum(len(watcher[projection_scene_topic(w)]) for w in WORKERS)  # noqa: E731
+        ghosts = lambda: sum(len(ghost_runs(watcher, w)) for w in WORKERS)  # noqa: E731
         assert wait_until(lambda: ghosts() >= len(result.projection), 10.0), "ghost runs missing"
         time.sleep(1.0)  # the last state after the last motion
         graph = {
@@ -104,6 +104,11 @@ def watched(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Transpor
         time.sleep(1.5)
         idle = {t: len(watcher[t]) - n for t, n in before.items()}
     yield result, watcher, (graph, topics, idle)
+
+
+def ghost_runs(watcher: SceneWatcher, worker: str) -> list[MarkerArray]:
+    """The messages of ``worker``'s scene that show a run (not those that only clear: a new goal)."""
+    return [msg for msg in watcher[projection_scene_topic(worker)] if _shapes(msg)]
 
 
 def _shapes(msg: MarkerArray, ns: str | None = None) -> list[Marker]:
@@ -171,7 +176,7 @@ def _first_ghost_objects(watcher: SceneWatcher) -> list[list[Pose]]:
     """For each ghost run, the cup pose of its first key frame (the belief the run started from)."""
     out = []
     for w in WORKERS:
-        for msg in watcher[projection_scene_topic(w)]:
+        for msg in ghost_runs(watcher, w):
             cylinders = [m for m in _shapes(msg) if m.type == Marker.CYLINDER and m.scale.z == pytest.approx(0.1)]
             out.append([_pose(m) for m in cylinders[:1]])
     return out
@@ -212,8 +217,8 @@ def test_ghosts_one_per_run_coloured_and_labelled_only_on_projection(watched) ->
     runs = {r.run: r for r in result.projection}
     seen = {}
     for w in WORKERS:
-        for msg in watcher[projection_scene_topic(w)]:
-            runs_shown = {m.ns.partition("/")[0] for m in msg.markers}
+        for msg in ghost_runs(watcher, w):
+            runs_shown = {m.ns.partition("/")[0] for m in msg.markers if m.ns}
             assert len(runs_shown) == 1, runs_shown  # one run per message, its key frames and label
             index = int(next(iter(runs_shown)).removeprefix("run-"))
             assert f"run-{index}/label" in {m.ns for m in msg.markers}
@@ -222,9 +227,10 @@ def test_ghosts_one_per_run_coloured_and_labelled_only_on_projection(watched) ->
     for index, (w, msg) in seen.items():
         run = runs[index]
         assert run.worker == w
-        # It replaces an older run with this index: every namespace it fills is cleared first.
+        # The worker's first run of the projection clears all its ghosts first, a later one its own namespaces.
         cleared = {m.ns for m in msg.markers if m.action == Marker.DELETEALL}
-        assert {m.ns for m in _shapes(msg)} <= cleared
+        first = msg is ghost_runs(watcher, w)[0]
+        assert cleared == {""} if first else {m.ns for m in _shapes(msg)} <= cleared
         assert label_tree(msg) == run.tree_id
         label = [m for m in _shapes(msg) if m.type == Marker.TEXT_VIEW_FACING][-1]
         assert label.text.startswith(f"run {index}: {'succeeded' if run.success else 'failed'}")

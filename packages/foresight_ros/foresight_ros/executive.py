@@ -314,6 +314,7 @@ class Executive:
         # The recorder's status is latched: right after its discovery it may still be on its way.
         self._recording_session = self._recorder.session(recording, timeout=min(timeout, 2.0)) if recording else None
         self._goals += 1
+        self._projection.new_goal()  # every worker's ghosts of the last goal go
         tree = TaskTree(real_tree_id(self._goals), self._clock)
         tree.add_listener(self._real_events)
         return tree

@@ -6,6 +6,7 @@ segment, seed); the worker answers with the run's task tree, which comes back as
 :class:`~foresight.projection_contract.ProjectionRunResult` naming the worker and its time.
 One round trip per run keeps the cost of a run in the worker's geometry, and runs on different
 workers execute in parallel processes. Workers are ordinary nodes on the same ROS domain: they may run on other hosts.
+When a goal starts, :meth:`RosProjection.new_goal` has every worker clear its ghosts.
 """
 
 from __future__ import annotations
@@ -22,16 +23,21 @@ from foresight.projection_contract import ProjectionJob, ProjectionRunResult, Pr
 from foresight_interfaces.srv import Project
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
+from rclpy.task import Future
+from std_srvs.srv import Trigger
 
-from .channels import project_service
+from .channels import clear_scene_service, project_service
 from .conversions import job_to_request, tree_from_snapshot
 from .process_module_client import CANCEL_POLL, BackendUnavailable, call_service
 
-__all__ = ["SUSPENSION", "RosProjection"]
+__all__ = ["CLEAR_WAIT", "SUSPENSION", "RosProjection"]
 
 
 SUSPENSION = 30.0
 """Seconds a worker that missed its deadline stays out of the pool before it is tried again."""
+CLEAR_WAIT = 1.0
+"""Seconds a worker's first run of a goal waits for the worker to answer the goal's clear (a lost
+or late answer only delays that run; the worker answers at once)."""
 
 
 class RosProjection:
@@ -65,6 +71,11 @@ class RosProjection:
         self._clients = {
             w: node.create_client(Project, project_service(w), callback_group=callback_group) for w in self._names
         }
+        self._clear_clients = {
+            w: node.create_client(Trigger, clear_scene_service(w), callback_group=callback_group) for w in self._names
+        }
+        self._clearing: dict[str, tuple[Future, threading.Event]] = {}
+        """Worker → its unanswered clear of this goal (its next run waits for it)."""
         self._free = set(self._names)
         self._suspended: dict[str, tuple[float, str]] = {}
         """Worker → (time it may be tried again, why it was taken out)."""
@@ -115,6 +126,30 @@ class RosProjection:
                 self._suspended.pop(worker, None)
             self._changed.notify_all()
 
+    def new_goal(self) -> None:
+        """A goal starts: every worker that is there clears its ghosts (the last goal's), also one this
+        goal will not use. Nothing waits here; a worker's next run waits (at most :data:`CLEAR_WAIT`)
+        for its answer, so its clear comes before that run's ghosts."""
+        with self._changed:
+            for worker, client in self._clear_clients.items():
+                stale = self._clearing.pop(worker, None)
+                if stale is not None:
+                    client.remove_pending_request(stale[0])
+                if not client.service_is_ready():
+                    continue  # not started (nothing shown) or gone
+                done = threading.Event()
+                future = client.call_async(Trigger.Request())
+                future.add_done_callback(lambda _, done=done: done.set())
+                self._clearing[worker] = (future, done)
+
+    def _cleared(self, worker: str) -> None:
+        """Wait (bounded) until ``worker`` answered this goal's clear, if it has not yet."""
+        with self._changed:
+            pending = self._clearing.pop(worker, None)
+        if pending is not None and not pending[1].wait(CLEAR_WAIT):
+            self._clear_clients[worker].remove_pending_request(pending[0])
+            self._logger.warn(f"projection worker {worker} did not answer its clear_scene in {CLEAR_WAIT:g} s")
+
     def project(self, job: ProjectionJob) -> ProjectionRunResult:
         """Run ``job`` on a free healthy worker, on another one if it misses its deadline; its result.
 
@@ -130,6 +165,7 @@ class RosProjection:
             tried.add(worker)
             failed = ""
             try:
+                self._cleared(worker)
                 belief = self._refresh(job.belief) if self._refresh else job.belief
                 request = job_to_request(replace(job, belief=belief))
                 response = call_service(self._clients[worker], request, self.timeout, cancel=self.cancel)

@@ -8,7 +8,10 @@ The content comes from :mod:`foresight_world.scene`; this only decides when to p
 - :class:`BeliefScene`: when the executive's belief or its latest joint state changed (a
   quarter-second check of two references, no work while nothing changes);
 - :class:`ProjectionScene`: a moment after a projection, each run's key frames as ghosts in the
-  namespaces ``run-<index>/<frame>`` (only on ``/projection/<worker>/scene``).
+  namespaces ``run-<index>/<frame>`` (only on ``/projection/<worker>/scene``). A worker shows one
+  projection: the first run of a new one (:func:`projection_key`) starts with a ``DELETEALL`` of
+  all the worker's ghosts, and :meth:`ProjectionScene.new_goal` (the executive calls it on every
+  worker when a goal starts) clears them.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from .channels import BELIEF_SCENE_TOPIC, LATCHED, REALITY_SCENE_TOPIC, ROBOT_DE
 from .conversions import seconds_to_stamp
 from .scene_markers import ScenePublisher
 
-__all__ = ["BELIEF_CHECK_PERIOD", "BeliefScene", "ProjectionScene", "RealityScene", "run_label"]
+__all__ = ["BELIEF_CHECK_PERIOD", "BeliefScene", "ProjectionScene", "RealityScene", "projection_key", "run_label"]
 
 BELIEF_CHECK_PERIOD = 0.25
 """Seconds between the belief scene's checks for a changed belief."""
@@ -106,6 +109,17 @@ class BeliefScene:
         return self._scene.publish(belief_scene(self._scenario, shown), self._clock.now().to_msg())
 
 
+def projection_key(job: ProjectionJob) -> tuple[str, int]:
+    """Which projection a run belongs to: its tree-id prefix and its seed less its run index.
+
+    Both are the same for every run of one projection and differ for the next: the prefix names
+    the goal and its top-level task (:func:`foresight.ids.projection_prefix`), and run ``i`` of a
+    projection is seeded ``base + i`` (:func:`foresight.ids.run_seed`) with run index ``first + i``,
+    while a re-projection (same prefix) draws a new ``base``. Modulo 2³², as the request's seed.
+    """
+    return job.tree_id.rpartition("/")[0], (job.seed - job.run_index) % 2**32
+
+
 def run_label(job: ProjectionJob, tree: TaskTree, failure: PlanFailure | None) -> str:
     """``run 2: succeeded`` (or ``failed: <failure>``), the tree id, the run's arm, grasp and base poses."""
     lines = [f"run {job.run_index}" + (" (belief sample)" if job.sample_seed is not None else "")]
@@ -123,8 +137,13 @@ def run_label(job: ProjectionJob, tree: TaskTree, failure: PlanFailure | None) -
     return "\n".join(lines)
 
 
+_Run = tuple[ProjectionJob, TaskTree, PlanFailure | None, list[SceneFrame]]
+_NEW_GOAL = None
+"""The queue's mark of a new goal (:meth:`ProjectionScene.new_goal`): the ghosts sent before it go."""
+
+
 class ProjectionScene:
-    """``/projection/<worker>/scene``: one MarkerArray of ghosts per projected run.
+    """``/projection/<worker>/scene``: one MarkerArray of ghosts per projected run, one projection at a time.
 
     Building and sending a run's ghosts costs about a sixth of the run (measured here), so it is
     not done while projecting: :meth:`publish` only queues the run, and a timer sends the queue
@@ -132,6 +151,13 @@ class ProjectionScene:
     of one projection come back to back; the ghosts follow half a second after the projection,
     while the robot acts). A worker that never idles (runs back to back, e.g. for several
     executives) sends its queue anyway once it holds :attr:`MAX_QUEUED` runs.
+
+    The first run of a projection other than the one shown (:func:`projection_key`) starts with a
+    ``DELETEALL`` of every ghost of the worker (namespace ``""``); a later run of the same one
+    clears only its own namespaces. :meth:`new_goal` queues a message that is only a
+    ``DELETEALL``, sent after the runs queued before it: every run still reaches the topic (and a
+    recording, which ``task_tree render`` reads), and a viewer is left with nothing of the old
+    goal, a late one too (the latched history ends with the clear).
     """
 
     HISTORY = 16
@@ -147,12 +173,14 @@ class ProjectionScene:
         self._scenario = scenario
         self._clock = node.get_clock()
         self._scene = ScenePublisher(node, projection_scene_topic(worker), enabled=enabled, depth=self.HISTORY)
-        self._queue: list[tuple[ProjectionJob, TaskTree, PlanFailure | None, list[SceneFrame]]] = []
+        self._queue: list[_Run | None] = []
         self._lock = threading.Lock()
         self._last_run = 0.0
         self._running = False
+        self._shown: tuple[str, int] | None = None
+        """The projection whose ghosts the topic shows (None: none, or not known yet)."""
         self._namespaces: dict[int, set[str]] = {}
-        """Per run index, the namespaces its last ghosts filled (the next run with that index clears them)."""
+        """Per run index of the shown projection, the namespaces its ghosts filled."""
         if enabled:
             _steady_timer(node, self.IDLE, self.flush)
 
@@ -176,26 +204,49 @@ class ProjectionScene:
     def publish(
         self, job: ProjectionJob, tree: TaskTree, failure: PlanFailure | None, frames: list[SceneFrame]
     ) -> None:
-        """Queue the run's ghosts (they replace an earlier run with the same index when sent)."""
+        """Queue the run's ghosts (a new projection's first run replaces every ghost shown)."""
         if self._scene.enabled:
             with self._lock:
                 self._queue.append((job, tree, failure, frames))
                 self._last_run = time.monotonic()
 
+    def new_goal(self) -> None:
+        """Clear the ghosts once the runs queued so far are sent (the next run starts a projection anew)."""
+        if self._scene.enabled:
+            with self._lock:
+                self._queue.append(_NEW_GOAL)
+
     def flush(self, *, force: bool = False) -> int:
-        """Send the queued runs if none runs and none ended for :attr:`IDLE` s, or :attr:`MAX_QUEUED`
-        wait (``force``: now); how many."""
+        """Send the queue if no run runs and none ended for :attr:`IDLE` s, or :attr:`MAX_QUEUED` runs
+        wait (``force``: now); how many queued runs and goal marks it took."""
         with self._lock:
             busy = self._running or time.monotonic() - self._last_run < self.IDLE
             if not self._queue or (busy and not force and len(self._queue) < self.MAX_QUEUED):
                 return 0
-            runs, self._queue = self._queue, []
-        for job, tree, failure, frames in runs:
-            label = run_label(job, tree, failure)
-            ns = f"run-{job.run_index}"
-            shapes = ghost_scene(frames, self._scenario.object_types, ns, success=failure is None, label=label)
+            items, self._queue = self._queue, []
+        for item in items:
+            stamp = self._clock.now().to_msg()
+            if item is _NEW_GOAL:
+                self._shown = None
+                self._namespaces.clear()
+                self._scene.publish([], stamp, clear=None)  # not again if nothing came since
+                continue
+            job, tree, failure, frames = item
+            shapes = ghost_scene(
+                frames,
+                self._scenario.object_types,
+                f"run-{job.run_index}",
+                success=failure is None,
+                label=run_label(job, tree, failure),
+            )
             filled = {s.ns for s in shapes}
-            old = self._namespaces.get(job.run_index, set())
+            key = projection_key(job)
+            clear: list[str] | None = None  # a new projection: everything goes
+            if key == self._shown:
+                clear = sorted(self._namespaces.get(job.run_index, set()) | filled)
+            else:
+                self._shown = key
+                self._namespaces.clear()
             self._namespaces[job.run_index] = filled
-            self._scene.publish(shapes, self._clock.now().to_msg(), clear=sorted(old | filled))
-        return len(runs)
+            self._scene.publish(shapes, stamp, clear=clear)
+        return len(items)

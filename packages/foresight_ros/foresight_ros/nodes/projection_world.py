@@ -7,7 +7,9 @@ publishes that tree on /projection/task_tree (the final state of every task, one
 TaskTreeEvent each: a run takes a few tens of milliseconds, and publishing every intermediate
 state would cost more than the geometry). It has no client of any real channel,
 so projecting can never move the robot. Start as many as you like, each with its own
-``worker`` name, on this host or any other on the same ROS domain.
+``worker`` name, on this host or any other on the same ROS domain. Its ghosts
+(/projection/<worker>/scene) show one projection at a time; /projection/<worker>/clear_scene
+(``std_srvs/Trigger``, called by the executive when a goal starts) clears them.
 """
 
 from __future__ import annotations
@@ -22,8 +24,9 @@ from foresight_world.projection import REACH_MARGIN
 from foresight_world.worker import ProjectionWorker
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
+from std_srvs.srv import Trigger
 
-from ..channels import PROJECTION_TASK_TREE_TOPIC, project_service
+from ..channels import PROJECTION_TASK_TREE_TOPIC, clear_scene_service, project_service
 from ..conversions import job_from_request, tree_to_snapshot
 from ..parameters import declare
 from ..request_checks import checked_belief
@@ -59,6 +62,10 @@ class ProjectionWorldNode(Node):
         self.create_service(
             Project, project_service(self.worker), self._project, callback_group=MutuallyExclusiveCallbackGroup()
         )
+        # Its own group: answered at once, also while a run projects (the clear waits in the ghost queue).
+        self.create_service(
+            Trigger, clear_scene_service(self.worker), self._clear, callback_group=MutuallyExclusiveCallbackGroup()
+        )
         self.get_logger().info(
             f"projection world {self.worker} ready: {project_service(self.worker)} (reach margin {margin:.3f} m)"
         )
@@ -88,6 +95,13 @@ class ProjectionWorldNode(Node):
             self._events.publish(task)
         self._scene.publish(job, result.tree, failure, self._worker.frames)
         response.wall_time = time.perf_counter() - started
+        return response
+
+    def _clear(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        """A new goal: the ghosts go once the runs queued before are sent."""
+        self._scene.new_goal()
+        response.success = True
+        response.message = "ghosts cleared after the queued runs" if self._scene.enabled else "projection_scene is off"
         return response
 
     def destroy_node(self) -> None:
