@@ -149,7 +149,7 @@ class System:
         started = time.monotonic()
         variant = self.settings.variant
         nodes = self.nodes = NodeSet(self.log_dir / f"nodes-{len(self.startup_wall) + 1}")
-        recording = (nodes.log_dir / "task_trees.mcap").resolve() if self.settings.record else None
+        recording = (nodes.log_dir / "task_trees").resolve() if self.settings.record else None  # a bag directory
         start_system(
             nodes,
             self.settings.plan.node_arg,

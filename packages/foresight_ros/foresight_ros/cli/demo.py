@@ -18,11 +18,13 @@ from collections.abc import Sequence
 from datetime import datetime
 from pathlib import Path
 
+from foresight.ids import REAL_PREFIX
 from foresight_interfaces.action import SetTable
 
 from ..channels import SET_TABLE_ACTION
 from ..conversions import object_row_from_msg
 from ..launcher import NodeSet
+from ..recording import RecordingError, read_recording
 from ..results import ObjectRow
 from ..system_nodes import DEFAULT_VIEWER_PORT, SystemOptions, system_nodes
 from .action_client import GoalRejected, GoalTimeout, send_goal, spinning_node
@@ -35,6 +37,7 @@ __all__ = [
     "main",
     "results_table",
     "start_system",
+    "wait_for_recording",
 ]
 
 RECORDING_NAME = "task_trees"
@@ -217,6 +220,28 @@ def results_table(rows: Sequence[ObjectRow], execution_time: float) -> str:
     return "\n".join(lines)
 
 
+def wait_for_recording(recording: Path, objects: int, timeout: float = 10.0) -> bool:
+    """Wait until ``recording`` holds the last real tree with ``objects`` ended top-level tasks; whether it did.
+
+    The result can arrive before the recorder has taken the goal's last events (it records every
+    topic in one queue, and the nodes are stopped right after the result): stopping it then would
+    leave the last transport "running" in the recording.
+    """
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            rec = read_recording(recording)
+            real = [t for t in rec.tree_ids() if t.startswith(REAL_PREFIX)]
+            roots = rec.tree(real[-1]).roots if real else []
+            if len(roots) >= objects and all(root.ended_at is not None for root in roots):
+                return True
+        except RecordingError:
+            pass  # not written yet
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.25)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point."""
     parser = _parser()
@@ -279,6 +304,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
             return 2
         rows = [object_row_from_msg(r) for r in result.objects]
+        if result.recording and not wait_for_recording(Path(result.recording), len(rows)):
+            print(f"demo: {result.recording} may lack the goal's last events (the recorder lags)", file=sys.stderr)
         print()
         print(results_table(rows, result.execution_time))
         print(TABLE_LEGEND)

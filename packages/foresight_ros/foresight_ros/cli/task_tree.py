@@ -10,6 +10,9 @@
     task_tree repair FILE [-o OUT]
     task_tree render FILE [--tree ID] -o run.png
 
+FILE is a rosbag2 bag directory (what the recorder writes: ``metadata.yaml`` and one MCAP file)
+or an MCAP file.
+
 Exit code 0 on success, 1 when the file, a tree or a task cannot be found or read (or
 Graphviz is missing), 2 on usage errors. Every error is one line on stderr,
 ``task_tree: <file>: <reason>``; recorded text (names, failure messages, metadata) reaches the
@@ -34,7 +37,8 @@ from foresight.render import format_value, printable, render_tree, tree_to_dot
 from foresight.task_tree import TaskTree
 
 from ..channels import TASK_TREE_TOPIC
-from ..recording import Recording, RecordingError, projection_rows, read_recording, repair_recording
+from ..recording import Recording, RecordingError, projection_rows, read_recording, repair_bag, repair_recording
+from .task_tree_list import list_recording
 from .task_tree_live import UsageError, play, warn_incomplete, watch
 from .task_tree_render import add_parser as add_render_parser
 from .task_tree_render import render
@@ -79,9 +83,16 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--topics", nargs="+", help="only these topics")
     p.add_argument("--wait", type=float, default=2.0, help="seconds to wait for subscribers first")
 
-    p = sub.add_parser("repair", help="rewrite an unfinished recording into a complete MCAP (reindex)")
+    p = sub.add_parser(
+        "repair", help="rewrite an unfinished recording complete (reindex); a bag's metadata.yaml is rebuilt"
+    )
     p.add_argument("file", type=Path)
-    p.add_argument("-o", "--output", type=Path, help="the complete file (default: FILE with .repaired.mcap)")
+    p.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        help="the complete file (default: FILE with .repaired.mcap) or bag directory (default: the bag, in place)",
+    )
 
     p = sub.add_parser("watch", help="print the live tree whenever it changes")
     p.add_argument("--topic", default=TASK_TREE_TOPIC)
@@ -104,35 +115,6 @@ def _selected(rec: Recording, tree_ids: Sequence[str] | None, every: bool = True
 def _check_path(tree: TaskTree, path: str | None) -> None:
     if path and path not in tree:
         raise RecordingError(f"no task {printable(path, 80)!r} in tree {printable(tree.tree_id)!r}")
-
-
-def _cmd_list(args: argparse.Namespace) -> int:
-    rec = read_recording(args.file)
-    warn_incomplete(rec)
-    state = "complete" if rec.complete else "unfinished"
-    print(f"{printable(str(rec.path))}  ({state}, {rec.path.stat().st_size} bytes)")
-    for name, values in rec.metadata.items():
-        text = ", ".join(f"{k}={v}" for k, v in values.items())
-        print(f"metadata {printable(name, 80)}: {printable(text, 2000)}")
-    print("topics:")
-    for info in rec.topics.values():
-        print(f"  {printable(info.topic, 80):28s} {printable(info.type_name, 80):40s} {info.messages:6d} msgs")
-    print("trees:")
-    for tree_id in rec.tree_ids():
-        tree = rec.tree(tree_id)
-        root = tree.roots[0] if tree.roots else None
-        status = f"{root.status}" if root else "-"
-        duration = f"{root.duration:.2f}s" if root and root.duration is not None else "-"
-        missing = rec.missing_events(tree_id)
-        lost = f"  MISSING {missing} events" if missing else ""
-        events = len(rec.events[tree_id])
-        line = (
-            f"{printable(tree_id, 80):28s} {len(tree):4d} tasks {events:5d} events  {status:10s} {duration:>8s}{lost}"
-        )
-        print("  " + line)
-    for tree_id in rec.unreadable:
-        print(f"  {printable(tree_id, 80):28s} left out: events it needs were not recorded (see the note)")
-    return 0
 
 
 def _cmd_show(args: argparse.Namespace) -> int:
@@ -266,11 +248,12 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_repair(args: argparse.Namespace) -> int:
-    output = args.output if args.output is not None else args.file.with_suffix(".repaired.mcap")
-    if not args.file.is_file():
-        raise RecordingError(f"{args.file}: no such file")
+    bag = args.file.is_dir()
+    output = args.output if args.output is not None or bag else args.file.with_suffix(".repaired.mcap")
+    if not bag and not args.file.is_file():
+        raise RecordingError(f"{args.file}: no such file or bag directory")
     try:
-        result = repair_recording(args.file, output)
+        result = repair_bag(args.file, output) if bag else repair_recording(args.file, output)
     except RecordingError as e:
         raise RecordingError(f"{args.file}: {e}") from None
     except OSError as e:
@@ -281,16 +264,17 @@ def _cmd_repair(args: argparse.Namespace) -> int:
         state = f"dropped a truncated tail of {result.tail_bytes} bytes at offset {result.tail_offset}"
     else:
         state = "no truncated tail (the file stopped between records)"
+    target = (output or args.file) if bag else output
     print(
-        f"{printable(str(args.file))} -> {printable(str(output))}: recovered {result.messages} messages on "
+        f"{printable(str(args.file))} -> {printable(str(target))}: recovered {result.messages} messages on "
         f"{result.channels} channels ({result.schemas} schemas, {result.metadata} metadata, "
-        f"{result.attachments} attachments); {state}"
+        f"{result.attachments} attachments); {state}" + ("; metadata.yaml rebuilt" if bag else "")
     )
     return 0
 
 
 _COMMANDS = {
-    "list": _cmd_list,
+    "list": list_recording,
     "show": _cmd_show,
     "projections": _cmd_projections,
     "failures": _cmd_failures,

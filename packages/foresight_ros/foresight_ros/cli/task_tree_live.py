@@ -30,9 +30,13 @@ class UsageError(Exception):
 def warn_incomplete(rec: Recording) -> None:
     """Say on stderr that ``rec`` is unfinished (and how to repair it) and which trees it sets aside."""
     if not rec.complete:
+        fix = (
+            f"`task_tree repair {printable(str(rec.bag))}` completes the bag for rosbag2 and rosbags"
+            if rec.bag is not None
+            else "`task_tree repair` makes it a complete MCAP file"
+        )
         print(
-            f"note: {printable(str(rec.path))} is not finished ({rec.error}); showing its complete records "
-            "(`task_tree repair` makes it a complete MCAP file)",
+            f"note: {printable(str(rec.path))} is not finished ({rec.error}); showing its complete records ({fix})",
             file=sys.stderr,
         )
     for reason in rec.unreadable.values():

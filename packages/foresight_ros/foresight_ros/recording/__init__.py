@@ -1,20 +1,33 @@
-"""Task trees in MCAP: rosbag2-compatible files written, read back within limits, and repaired.
+"""Task trees in MCAP: rosbag2 bag directories and files written, read back within limits, and repaired.
 
 - :mod:`~foresight_ros.recording.schema`: what rosbag2 writes about a topic — the ``ros2msg``
   schema text (:func:`message_definition`, also what a Foxglove channel needs), the type hash,
   the offered QoS as YAML and back;
-- :mod:`~foresight_ros.recording.writer`: :class:`McapRecorder` (one file) and
-  :class:`QueuedRecorder` (its writer thread, what the ``task_tree_recorder`` node uses);
+- :mod:`~foresight_ros.recording.bag`: a bag directory's ``metadata.yaml`` written, rebuilt
+  (:func:`bag_info`) and read (:func:`recording_file`: the MCAP file of a directory or a file);
+- :mod:`~foresight_ros.recording.writer`: :class:`McapRecorder` (one file), :class:`BagRecorder`
+  (a bag directory) and :class:`QueuedRecorder` (the writer thread the ``task_tree_recorder`` uses);
 - :mod:`~foresight_ros.recording.records`: MCAP records read within limits, :class:`RecordingError`;
 - :mod:`~foresight_ros.recording.reader`: :func:`read_recording` (every event and tree checked),
   :func:`projection_rows`, :func:`playback_schedule`;
-- :mod:`~foresight_ros.recording.repair`: :func:`repair_recording` (an unfinished file made complete).
+- :mod:`~foresight_ros.recording.repair`: :func:`repair_recording` (an unfinished file made complete)
+  and :func:`repair_bag` (a bag's file and its ``metadata.yaml``).
 
 Queries over the trees are :mod:`foresight.introspection`'s; renderings are :mod:`foresight.render`'s.
 """
 
 from __future__ import annotations
 
+from .bag import (
+    BAG_METADATA,
+    BagInfo,
+    BagTopic,
+    bag_file_name,
+    bag_info,
+    metadata_yaml,
+    recording_file,
+    write_metadata,
+)
 from .reader import (
     EVENT_BYTES,
     MAX_EVENTS_BASE,
@@ -28,7 +41,7 @@ from .reader import (
     read_recording,
 )
 from .records import ReadStatus, RecordingError, iter_records
-from .repair import RepairResult, repair_recording
+from .repair import RepairResult, repair_bag, repair_recording
 from .schema import (
     EVENT_TYPE,
     SCHEMA_ENCODING,
@@ -38,9 +51,10 @@ from .schema import (
     qos_profiles_yaml,
     type_hash,
 )
-from .writer import METADATA_NAME, McapRecorder, QueuedRecorder
+from .writer import METADATA_NAME, BagRecorder, McapRecorder, QueuedRecorder
 
 __all__ = [
+    "BAG_METADATA",
     "EVENT_BYTES",
     "EVENT_TYPE",
     "MAX_EVENTS_BASE",
@@ -48,6 +62,9 @@ __all__ = [
     "MAX_TREE_DEPTH",
     "METADATA_NAME",
     "SCHEMA_ENCODING",
+    "BagInfo",
+    "BagRecorder",
+    "BagTopic",
     "McapRecorder",
     "QueuedRecorder",
     "ReadStatus",
@@ -55,15 +72,21 @@ __all__ = [
     "RecordingError",
     "RepairResult",
     "TopicInfo",
+    "bag_file_name",
+    "bag_info",
     "build_tree",
     "iter_records",
     "message_class",
     "message_definition",
+    "metadata_yaml",
     "playback_schedule",
     "projection_rows",
     "qos_from_yaml",
     "qos_profiles_yaml",
     "read_recording",
+    "recording_file",
+    "repair_bag",
     "repair_recording",
     "type_hash",
+    "write_metadata",
 ]

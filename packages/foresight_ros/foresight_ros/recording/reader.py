@@ -31,6 +31,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.serialization import deserialize_message
 
 from ..conversions import event_from_msg
+from .bag import recording_file
 from .records import ReadStatus, RecordingError, iter_records
 from .schema import EVENT_TYPE
 
@@ -84,7 +85,10 @@ class Recording:
     """
 
     path: Path
+    """The MCAP file."""
     complete: bool
+    bag: Path | None = None
+    """The bag directory it was read from (None: the file was named)."""
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
     topics: dict[str, TopicInfo] = field(default_factory=dict)
     messages: list[tuple[str, int, bytes]] = field(default_factory=list)
@@ -259,16 +263,16 @@ def _check_tree(rec: Recording, tree_id: str) -> None:
 
 
 def read_recording(path: str | os.PathLike[str], *, keep_messages: bool = False) -> Recording:
-    """Read a recording front to back and check it; an unfinished file gives what its complete records hold.
+    """Read a recording — a bag directory or an MCAP file — front to back and check it; an unfinished
+    file gives what its complete records hold.
 
     Raises :class:`RecordingError` (message ``<path>: <reason>``) for a missing, malformed or
     hostile file (see :mod:`foresight_ros.recording.records` for the limits), bad task-tree events
     or a broken tree.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise RecordingError(f"{path}: no such file")
-    rec = Recording(path=path, complete=False)
+    given = Path(path)
+    path = recording_file(given)
+    rec = Recording(path=path, complete=False, bag=given if given.is_dir() else None)
     status = ReadStatus()
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}

@@ -2,7 +2,9 @@
 
 The records come from :func:`~foresight_ros.recording.records.iter_records`, so a hostile file
 is refused with a :class:`RecordingError` before anything is written, and the output replaces
-its target only once it is complete.
+its target only once it is complete. :func:`repair_bag` does it to a bag directory's file and then
+rebuilds its ``metadata.yaml`` from the repaired file (counts, times and topics, like ``ros2 bag
+reindex``), also where that file is missing.
 """
 
 from __future__ import annotations
@@ -15,9 +17,11 @@ from pathlib import Path
 from mcap.records import Attachment, Channel, Header, Message, Metadata, Schema
 from mcap.writer import CompressionType, Writer
 
+from .bag import BAG_METADATA, bag_file_name, bag_info, recording_file, write_metadata
 from .records import ReadStatus, RecordingError, iter_records
+from .writer import METADATA_NAME
 
-__all__ = ["RepairResult", "repair_recording"]
+__all__ = ["RepairResult", "repair_bag", "repair_recording"]
 
 
 @dataclass(frozen=True)
@@ -109,3 +113,22 @@ def repair_recording(source: str | os.PathLike[str], output: str | os.PathLike[s
         tail_bytes=status.tail_bytes,
         reason=status.error,
     )
+
+
+def repair_bag(source: str | os.PathLike[str], output: str | os.PathLike[str] | None = None) -> RepairResult:
+    """Repair bag directory ``source`` in place, or into the new bag directory ``output``.
+
+    Its MCAP file (named by ``metadata.yaml``, or the directory's only one) is rewritten complete
+    (:func:`repair_recording`), then ``metadata.yaml`` is rebuilt from it; leftovers of a
+    ``metadata.yaml`` being replaced when the recorder was killed are removed.
+    """
+    source = Path(source)
+    file = recording_file(source)
+    target = source if output is None else Path(output)
+    target.mkdir(parents=True, exist_ok=True)
+    same = target.resolve() == source.resolve()
+    result = repair_recording(file, target / (file.name if same else bag_file_name(target)))
+    write_metadata(target, bag_info(result.output, METADATA_NAME))
+    for leftover in target.glob(f".{BAG_METADATA}.*.tmp"):
+        leftover.unlink(missing_ok=True)
+    return result

@@ -1,11 +1,13 @@
-"""Writing rosbag2-compatible MCAP files, directly or from a queue drained by a writer thread.
+"""Writing rosbag2-compatible MCAP files and bag directories, directly or from a queue drained by a thread.
 
 :class:`McapRecorder` follows what rosbag2 writes (DESIGN §4): profile ``ros2``, message
 encoding ``cdr``, schemas ``pkg/msg/Type`` with encoding ``ros2msg`` and the full definition
 text (:func:`~foresight_ros.recording.schema.message_definition`), and per channel
 ``offered_qos_profiles`` (and ``topic_type_hash``) metadata. Chunks are ZSTD-compressed and
 small, and :meth:`McapRecorder.flush` ends the chunk in progress, so a recorder killed with
-``kill -9`` leaves every flushed message readable.
+``kill -9`` leaves every flushed message readable. :class:`BagRecorder` writes the same file into a
+rosbag2 bag directory (:mod:`~foresight_ros.recording.bag`) and rewrites its ``metadata.yaml`` at
+every flush and at close, so a killed recorder's bag lists what its file holds.
 
 :class:`QueuedRecorder` is what a recording node needs: its subscription callbacks only
 :meth:`~QueuedRecorder.put` the raw CDR bytes; a thread writes them and ends a chunk every
@@ -19,16 +21,18 @@ import queue
 import threading
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import IO
 
 from mcap.writer import CompressionType, Writer
 from rclpy.qos import QoSProfile
 
+from .bag import BagInfo, BagTopic, bag_file_name, write_metadata
 from .records import RecordingError
 from .schema import SCHEMA_ENCODING, message_definition, qos_profiles_yaml, type_hash
 
-__all__ = ["METADATA_NAME", "McapRecorder", "QueuedRecorder"]
+__all__ = ["METADATA_NAME", "BagRecorder", "McapRecorder", "QueuedRecorder"]
 
 METADATA_NAME = "foresight"
 """Name of the MCAP metadata record with seed, scenario and version."""
@@ -49,10 +53,14 @@ class McapRecorder:
         self._file: IO[bytes] = open(self.path, "wb")  # noqa: SIM115 — closed in close()
         self._writer = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._writer.start(profile="ros2", library="foresight task_tree_recorder")
-        self._writer.add_metadata(METADATA_NAME, {str(k): str(v) for k, v in metadata.items()})
+        self.metadata = {str(k): str(v) for k, v in metadata.items()}
+        self._writer.add_metadata(METADATA_NAME, self.metadata)
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
         self._sequence: dict[int, int] = {}
+        self._topics: dict[str, BagTopic] = {}
+        self._first_ns: int | None = None
+        self._last_ns: int | None = None
         self.messages = 0
         self.closed = False
 
@@ -73,6 +81,7 @@ class McapRecorder:
         )
         self._channels[topic] = channel
         self._sequence[channel] = 0
+        self._topics[topic] = BagTopic(topic, type_name, qos, digest or "")
         return channel
 
     def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
@@ -87,6 +96,13 @@ class McapRecorder:
         )
         self._sequence[channel] += 1
         self.messages += 1
+        self._first_ns = log_time_ns if self._first_ns is None else min(self._first_ns, log_time_ns)
+        self._last_ns = log_time_ns if self._last_ns is None else max(self._last_ns, log_time_ns)
+
+    def bag_info(self) -> BagInfo:
+        """What has been written so far, as a bag's ``metadata.yaml`` describes it."""
+        topics = [replace(t, messages=self._sequence[self._channels[name]]) for name, t in self._topics.items()]
+        return BagInfo(self.path.name, topics, self._first_ns, self._last_ns, self.metadata)
 
     def flush(self) -> None:
         """End the chunk in progress and push it to the OS: it survives a kill -9 from here on."""
@@ -108,6 +124,36 @@ class McapRecorder:
                 self._writer.finish()
         finally:
             self._file.close()
+
+
+class BagRecorder(McapRecorder):
+    """A rosbag2 bag directory: ``<directory>/<name>_0.mcap`` and its ``metadata.yaml``.
+
+    ``metadata.yaml`` is written at once (an empty bag), rewritten atomically at every
+    :meth:`flush` (a kill -9 leaves it as of the last flush, matching the flushed messages) and at
+    :meth:`close`. ``task_tree repair`` rebuilds it from the file.
+    """
+
+    def __init__(
+        self, directory: str | os.PathLike[str], metadata: Mapping[str, str], chunk_size: int = 64 * 1024
+    ) -> None:
+        self.directory = Path(directory)
+        super().__init__(self.directory / bag_file_name(self.directory), metadata, chunk_size)
+        write_metadata(self.directory, self.bag_info())
+
+    def flush(self) -> None:
+        """End the chunk in progress and rewrite ``metadata.yaml`` to match."""
+        super().flush()
+        write_metadata(self.directory, self.bag_info())
+
+    def close(self, *, finish: bool = True) -> None:
+        """Finish the file (see :meth:`McapRecorder.close`), then write the final ``metadata.yaml``
+        (not after a failed write: the file is unfinished, the last flush's metadata stays)."""
+        if self.closed:
+            return
+        super().close(finish=finish)
+        if finish:
+            write_metadata(self.directory, self.bag_info())
 
 
 _STOP = object()
