@@ -1,4 +1,4 @@
-"""A minimal Foxglove WebSocket client for tests (websocket-client): advertise, subscribe, message data."""
+"""A minimal Foxglove WebSocket client for tests (websocket-client): advertise, subscribe, message data, time."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import websocket
 
 SUBPROTOCOLS = ["foxglove.sdk.v1", "foxglove.websocket.v1"]
 _MESSAGE_DATA = 1
+_TIME = 2
 
 
 class FoxgloveClient:
@@ -31,6 +32,8 @@ class FoxgloveClient:
         self.channels: dict[str, dict[str, Any]] = {}
         self._subscriptions: dict[int, str] = {}
         self.messages: list[tuple[str, int, bytes]] = []
+        self.times: list[int] = []
+        """The server's time broadcasts (ns), in order (with the ``time`` capability)."""
 
     def _receive(self, deadline: float) -> None:
         self.ws.settimeout(max(0.05, deadline - time.monotonic()))
@@ -42,6 +45,8 @@ class FoxgloveClient:
             if frame and frame[0] == _MESSAGE_DATA:
                 subscription, log_time = struct.unpack_from("<IQ", frame, 1)
                 self.messages.append((self._subscriptions[subscription], log_time, frame[13:]))
+            elif frame and frame[0] == _TIME:
+                self.times.append(struct.unpack_from("<Q", frame, 1)[0])
             return
         message = json.loads(frame)
         if message.get("op") == "serverInfo":

@@ -9,11 +9,20 @@ topics come and go with the workers). A topic whose publishers are all latched (
 local: the scenes, the robot description, the task-tree snapshot) is subscribed latched, and
 its last :data:`LATCHED_HISTORY` messages are sent again when a client subscribes, so a viewer
 that joins late sees it.
+
+Transforms go out as the ROS ``tf2_msgs/msg/TFMessage`` of ``/tf`` and ``/tf_static``, which
+Foxglove's 3D panel reads as it reads foxglove_bridge's (no second copy in Foxglove's own
+``FrameTransforms`` schema: the panel would get every frame twice). When the clock topic
+(``/clock``, robot time) is served, the server advertises Foxglove's ``time`` capability: each
+``/clock`` message is broadcast as the server's time, and every message goes out stamped with the
+latest robot time (as foxglove_bridge does with ``use_sim_time``), so Foxglove's timeline runs on
+the robot's clock, not the wall clock.
 """
 
 from __future__ import annotations
 
 import fnmatch
+import socket
 import threading
 import time
 from collections import deque
@@ -21,14 +30,17 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import foxglove
-from foxglove.websocket import ChannelView, Client, ServerListener, WebSocketServer
+from foxglove.websocket import Capability, ChannelView, Client, ServerListener, WebSocketServer
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rosgraph_msgs.msg import Clock
 
 from .channels import (
     BASE_POSE_TOPIC,
     BELIEF_SCENE_TOPIC,
     JOINT_STATES_TOPIC,
+    NAMESPACED_REMAPS,
     PROJECTION_SCENE_PATTERN,
     PROJECTION_TASK_TREE_TOPIC,
     REALITY_SCENE_TOPIC,
@@ -40,19 +52,29 @@ from .channels import (
 from .recording import SCHEMA_ENCODING, RecordingError, message_class, message_definition
 
 __all__ = [
+    "CLOCK_TYPE",
     "LATCHED_HISTORY",
+    "ROBOT_TOPICS",
     "SCENE_TOPICS",
     "VIEWED_TOPICS",
+    "VIEW_STARTUP",
     "LiveView",
     "ServedTopic",
     "subscription_qos",
+    "wait_until_listening",
 ]
 
 SCENE_TOPICS: tuple[str, ...] = (REALITY_SCENE_TOPIC, BELIEF_SCENE_TOPIC, PROJECTION_SCENE_PATTERN)
 """The 3D scenes (visualization_msgs/MarkerArray in frame ``map``); ``*`` is any projection worker."""
 
+ROBOT_TOPICS: tuple[str, ...] = tuple(relative for _, relative in NAMESPACED_REMAPS)
+"""``tf``, ``tf_static`` and ``clock``: relative, so in the root namespace ``/tf``, ``/tf_static`` and
+``/clock``, and in a namespaced launch (which remaps them into the namespace) the namespace's own."""
+CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
+
 VIEWED_TOPICS: tuple[str, ...] = (
     *SCENE_TOPICS,
+    *ROBOT_TOPICS,
     ROBOT_DESCRIPTION_TOPIC,
     JOINT_STATES_TOPIC,
     BASE_POSE_TOPIC,
@@ -118,10 +140,15 @@ class LiveView:
         self._by_channel: dict[int, ServedTopic] = {}
         self._skipped: set[str] = set()
         self._context = foxglove.Context()
+        self.robot_time = self.serves(resolve("clock", node.get_namespace()))
+        """Whether the server advertises ``time`` (robot time from the served clock topic)."""
+        self._now: int | None = None
+        """The latest robot time (ns) from the clock topic; None before its first message."""
         self._server: WebSocketServer = foxglove.start_server(
             name="foresight",
             host=host,
             port=port,
+            capabilities=[Capability.Time] if self.robot_time else [],
             context=self._context,
             server_listener=_LatchedReplay(self),
         )
@@ -175,12 +202,24 @@ class LiveView:
             self._by_channel[channel.id()] = served
         self._node.create_subscription(message_class(type_name), topic, self._forward(served), qos, raw=True)
 
+    def _log_time(self) -> int:
+        """A message's time: the latest robot time with ``time`` advertised (0 before the first), else wall time."""
+        if not self.robot_time:
+            return time.time_ns()
+        return self._now or 0
+
     def _forward(self, served: ServedTopic) -> Callable[[bytes], None]:
+        clock = self.robot_time and served.type_name == CLOCK_TYPE
+
         def on_message(data: bytes) -> None:
+            if clock:
+                stamp = deserialize_message(data, Clock).clock
+                self._now = stamp.sec * 1_000_000_000 + stamp.nanosec
+                self._server.broadcast_time(self._now)
             with served.lock:  # after a replay under way, never amid it
                 served.recent.append(data)  # a volatile topic's is 0 long
                 served.messages += 1
-                served.channel.log(data, log_time=time.time_ns())
+                served.channel.log(data, log_time=self._log_time())
 
         return on_message
 
@@ -190,9 +229,11 @@ class LiveView:
             served = self._by_channel.get(channel_id)
         if served is None:
             return
+        if self._now is not None:  # the client's clock first: its replayed messages are not at time 0
+            self._server.broadcast_time(self._now)
         with served.lock:  # a live message waits: a late client's last message is the newest
             for data in list(served.recent):
-                served.channel.log(data, log_time=time.time_ns())
+                served.channel.log(data, log_time=self._log_time())
 
     def close(self) -> None:
         """Stop the server (its clients are disconnected)."""
@@ -208,3 +249,20 @@ class _LatchedReplay(ServerListener):
     def on_subscribe(self, client: Client, channel: ChannelView) -> None:
         """A client subscribed to ``channel``."""
         self._view.replay(channel.id)
+
+
+VIEW_STARTUP = 30.0
+"""Seconds a client of a starting viewer (the demo) waits for it to accept connections."""
+
+
+def wait_until_listening(host: str, port: int, timeout: float) -> bool:
+    """Whether a TCP connection to ``host``:``port`` succeeds within ``timeout`` s (tried every 0.1 s)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            with socket.create_connection((host, port), timeout=max(0.1, min(1.0, deadline - time.monotonic()))):
+                return True
+        except OSError:
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(0.1)

@@ -154,6 +154,70 @@ def test_a_live_message_never_overtakes_a_replay(spun: SpunContext) -> None:
         view.close()
 
 
+def test_robot_time_and_transforms(spun: SpunContext) -> None:
+    """/clock drives the server's ``time`` (advertised) and every message's stamp; /tf_static is relayed
+    as the ROS TFMessage, latched, to a client that joins late."""
+    from builtin_interfaces.msg import Time
+    from geometry_msgs.msg import TransformStamped
+    from rosgraph_msgs.msg import Clock
+    from tf2_msgs.msg import TFMessage
+
+    source = spun.add_node("robot_source")
+    clock = source.create_publisher(Clock, "/clock", 10)
+    static = source.create_publisher(TFMessage, "/tf_static", LATCHED)
+    link = TransformStamped(child_frame_id="head_plate_frame")
+    link.header.frame_id, link.header.stamp = "head_tilt_link", Time(sec=12, nanosec=5)
+    link.transform.translation.z, link.transform.rotation.w = 0.25, 1.0
+    static.publish(TFMessage(transforms=[link]))
+    view = LiveView(spun.add_node("viewer_time"), VIEWED_TOPICS, port=0)
+    try:
+        assert view.robot_time
+        _wait(lambda: {"/clock", "/tf_static"} <= set(view.discover()) | set(view.topics))
+        assert view.topics["/tf_static"].latched and view.topics["/tf_static"].type_name == "tf2_msgs/msg/TFMessage"
+        client = FoxgloveClient(f"ws://127.0.0.1:{view.port}")
+        try:
+            client.receive_for(0.5)
+            assert client.server_info is not None and "time" in client.server_info["capabilities"]
+            for topic in ("/clock", "/tf_static"):
+                client.wait_for_channel(topic)
+                client.subscribe(topic)
+            received = deserialize_message(client.wait_for_message("/tf_static"), TFMessage)
+            (back,) = received.transforms
+            assert (back.header.frame_id, back.child_frame_id, back.transform.translation.z) == (
+                "head_tilt_link",
+                "head_plate_frame",
+                0.25,
+            )
+            client.receive_for(0.5)  # the subscription reaches the server
+            clock.publish(Clock(clock=Time(sec=42, nanosec=500)))
+            tick = deserialize_message(client.wait_for_message("/clock"), Clock)
+            assert (tick.clock.sec, tick.clock.nanosec) == (42, 500)
+            robot_ns = 42 * 1_000_000_000 + 500
+            deadline = time.monotonic() + 10.0
+            while robot_ns not in client.times and time.monotonic() < deadline:  # time and data travel apart
+                client.receive_for(0.1)
+            assert client.times[-1:] == [robot_ns], client.times
+            assert [stamp for topic, stamp, _ in client.messages if topic == "/clock"] == [robot_ns]
+        finally:
+            client.close()
+    finally:
+        view.close()
+
+
+def test_without_a_clock_topic_there_is_no_time_capability(spun: SpunContext) -> None:
+    view = LiveView(spun.add_node("viewer_wall_time"), ["reality/scene"], port=0)
+    try:
+        assert not view.robot_time
+        client = FoxgloveClient(f"ws://127.0.0.1:{view.port}")
+        try:
+            client.receive_for(0.5)
+            assert client.server_info is not None and "time" not in client.server_info["capabilities"]
+        finally:
+            client.close()
+    finally:
+        view.close()
+
+
 def test_the_snapshot_holds_the_whole_tree_for_a_late_subscriber(spun: SpunContext) -> None:
     publisher = TaskTreePublisher(spun.add_node("tree_source"), TASK_TREE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC, 3600.0)
     assert not publisher.publish_snapshot()  # nothing yet
@@ -234,3 +298,17 @@ def test_a_port_in_use_is_a_startup_error(tmp_path: Path) -> None:
         )
     assert done.returncode == STARTUP_ERROR_EXIT, done.stderr
     assert f"viewer: cannot serve ws://127.0.0.1:{port}" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_waiting_for_a_port_to_accept_connections() -> None:
+    """What ``demo --view`` waits for before it prints the URL."""
+    import socket
+
+    from foresight_ros.live_view import wait_until_listening
+
+    with socket.socket() as server:
+        server.bind(("127.0.0.1", 0))
+        port = server.getsockname()[1]
+        assert not wait_until_listening("127.0.0.1", port, 0.3), "bound but not listening: no connection"
+        server.listen()
+        assert wait_until_listening("127.0.0.1", port, 5.0)

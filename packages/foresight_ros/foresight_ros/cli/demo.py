@@ -20,10 +20,12 @@ from pathlib import Path
 
 from foresight.ids import REAL_PREFIX
 from foresight_interfaces.action import SetTable
+from rclpy.utilities import remove_ros_args
 
-from ..channels import SET_TABLE_ACTION
+from ..channels import SET_TABLE_ACTION, ros_namespace
 from ..conversions import object_row_from_msg
 from ..launcher import NodeSet
+from ..live_view import VIEW_STARTUP, wait_until_listening
 from ..recording import RecordingError, read_recording
 from ..results import ObjectRow
 from ..system_nodes import DEFAULT_VIEWER_PORT, SystemOptions, system_nodes
@@ -245,9 +247,13 @@ def wait_for_recording(recording: Path, objects: int, timeout: float = 10.0) -> 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point."""
     parser = _parser()
-    args = parser.parse_args(list(argv) if argv is not None else sys.argv[1:])
+    argv = list(argv) if argv is not None else sys.argv[1:]
+    namespace = ros_namespace(argv)  # --ros-args -r __ns:=/robot1: the system and the client there
+    args = parser.parse_args(remove_ros_args(["demo", *argv])[1:])
     try:  # what the node table refuses, refused before any node starts
-        SystemOptions(workers=args.workers, real_time_factor=args.real_time_factor, viewer_port=args.view)
+        SystemOptions(
+            workers=args.workers, real_time_factor=args.real_time_factor, viewer_port=args.view, namespace=namespace
+        )
     except ValueError as error:
         parser.error(str(error))
     if args.timeout is not None and not (math.isfinite(args.timeout) and args.timeout > 0):
@@ -272,13 +278,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             reach_margin=args.reach_margin,
             real_time_factor=args.real_time_factor,
             viewer_port=args.view,
+            namespace=namespace,
         )
         if args.view is not None:
-            print(
-                f"demo: live view on ws://127.0.0.1:{args.view} (Foxglove: Open connection -> Foxglove WebSocket; "
-                f"layout docs/foxglove/foresight.json)",
-                flush=True,
-            )
+            # The URL only once the viewer accepts connections (it starts with the other nodes).
+            if wait_until_listening("127.0.0.1", args.view, VIEW_STARTUP):
+                print(
+                    f"demo: live view on ws://127.0.0.1:{args.view} (Foxglove: Open connection -> Foxglove WebSocket; "
+                    f"layout docs/foxglove/foresight.json)",
+                    flush=True,
+                )
+            else:
+                print(
+                    f"demo: the live view does not accept connections on ws://127.0.0.1:{args.view} after "
+                    f"{VIEW_STARTUP:.0f} s (see {nodes.log_dir}/viewer.log); the demo goes on without it",
+                    flush=True,
+                )
         current = [""]
 
         def progress(feedback: SetTable.Feedback) -> None:
@@ -287,7 +302,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"[{feedback.index + 1}/{feedback.total}] transporting {feedback.object_type} ...", flush=True)
 
         try:
-            with spinning_node("demo") as node:
+            with spinning_node("demo", ["demo", *argv]) as node:
                 result = send_goal(
                     node,
                     SetTable,

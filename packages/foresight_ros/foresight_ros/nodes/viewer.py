@@ -1,7 +1,9 @@
 """``ros2 run foresight_ros viewer``: a live Foxglove view of the robot, its belief and its projections.
 
-Serves the scene topics, the robot description, the joint states, the base pose and the task
-trees (events and the latched snapshot) over a Foxglove WebSocket (:mod:`foresight_ros.live_view`):
+Serves the scene topics, the robot description, the joint states, the base pose, the transforms
+(``/tf``, ``/tf_static``), ``/clock`` (the server's ``time``: Foxglove's timeline in robot time)
+and the task trees (events and the latched snapshot) over a Foxglove WebSocket
+(:mod:`foresight_ros.live_view`):
 in the Foxglove app, "Open connection" → "Foxglove WebSocket" → ``ws://127.0.0.1:<port>``, then
 import the layout ``docs/foxglove/foresight.json``. Loopback only unless ``host`` says otherwise
 (the server has no authentication). Parameters: ``host``, ``port`` (0 = any free port),
@@ -38,7 +40,8 @@ class ViewerNode(Node):
             self._view = LiveView(self, topics, host=host, port=port)
         except RuntimeError as e:  # the SDK's error for a port in use or an address it cannot bind
             raise OSError(f"cannot serve ws://{host}:{port}: {e}") from e
-        self.get_logger().info(f"viewer: serving on ws://{host}:{self._view.port} (Foxglove: Open connection)")
+        clock = "robot time from /clock" if self._view.robot_time else "wall time"
+        self.get_logger().info(f"viewer: serving on ws://{host}:{self._view.port} (Foxglove: Open connection; {clock})")
         self._discover()
         # Steady: with use_sim_time the node clock stands still while the robot does.
         self.create_timer(period, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
