@@ -1,6 +1,8 @@
 cmake_minimum_required(VERSION 3.8)
-# ROS 2 Jazzy's tf2_msgs for the pip environment (no wheel exists). On a ROS install the real
-# package is used: build with `--packages-skip tf2_msgs` (docker/Dockerfile does).
+# ROS 2 Jazzy's tf2_msgs messages for the pip environment (no wheel exists); on a ROS install the
+# real package is used (docker/Dockerfile and the README leave this copy out). Jazzy's
+# srv/FrameGraph and action/LookupTransform are left out: nothing here serves or calls them, and
+# they doubled the package's build (23 s of CPU instead of 12 s, measured on the 2-core machine).
 project(tf2_msgs)
 
 find_package(ament_cmake REQUIRED)
@@ -11,8 +13,6 @@ find_package(geometry_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/TF2Error.msg"
   "msg/TFMessage.msg"
-  "srv/FrameGraph.srv"
-  "action/LookupTransform.action"
   DEPENDENCIES builtin_interfaces geometry_msgs
 )
 

@@ -3,7 +3,7 @@
 <package format="3">
   <name>tf2_msgs</name>
   <version>0.36.4</version>
-  <description>ROS 2 Jazzy's tf2_msgs interfaces (TFMessage, TF2Error, FrameGraph, LookupTransform), for the pip environment, which has no tf2_msgs wheel. Same definitions and type hashes as geometry2's tf2_msgs; skipped on a ROS install, where the real one is used.</description>
+  <description>ROS 2 Jazzy's tf2_msgs messages (TFMessage, TF2Error) for the pip environment, which has no tf2_msgs wheel: the same definitions and type hashes as geometry2's tf2_msgs (its FrameGraph service and LookupTransform action are left out). Not built on a ROS install, where the real one is used.</description>
   <maintainer email="maintainers@foresight-robotics.org">Foresight maintainers</maintainer>
   <license>BSD-3-Clause</license>
   <url type="repository">https://github.com/ros2/geometry2/tree/jazzy/tf2_msgs</url>
