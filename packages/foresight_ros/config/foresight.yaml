@@ -41,6 +41,10 @@
     real_time_factor: 0.0        # 0 = as fast as possible; 1 = the robot's own pace
     reality_scene: true          # publish /reality/scene (true robot, furniture, objects)
     use_sim_time: false
+/**/robot_state_publisher:
+  ros__parameters:
+    urdf_file: ""                # URDF whose joints go on /tf and /tf_static; "": the shipped PR2 (pr2_motion's)
+    use_sim_time: false
 /**/perception_stub:
   ros__parameters:
     scenario: breakfast
