@@ -15,7 +15,9 @@ from foresight.plans.transporting import transport
 from foresight.render import render_tree, tree_to_dot
 from foresight.task_tree import TaskTree
 from foresight.testing import FakeProjection, make_fake_context
-from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC, TASK_TREE_TOPIC
+from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC as _PROJECTED
+from foresight_ros.channels import TASK_TREE_TOPIC as _REAL
+from foresight_ros.channels import resolve
 from foresight_ros.conversions import event_to_msg
 from foresight_ros.recording import (
     EVENT_TYPE,
@@ -35,6 +37,8 @@ from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 
 META = {"seed": "3", "scenario": "fake-kitchen", "version": "test"}
+TASK_TREE_TOPIC, PROJECTION_TASK_TREE_TOPIC = resolve(_REAL), resolve(_PROJECTED)
+"""The task-tree topics as a recording names them (resolved: absolute)."""
 
 
 def _run_scenario(seed: int = 3, runs: int = 4, objects: tuple[str, ...] = ("milk",)) -> tuple[list, dict, list]:
@@ -63,7 +67,7 @@ def _write(path: Path, events: list, *, close: bool = True, flush_every: int = 0
     recorder.add_topic(TASK_TREE_TOPIC, EVENT_TYPE, TASK_TREE_QOS)
     recorder.add_topic(PROJECTION_TASK_TREE_TOPIC, EVENT_TYPE, TASK_TREE_QOS)
     for i, (topic, event) in enumerate(events):
-        recorder.write(topic, serialize_message(event_to_msg(event)), 1_000_000_000 + i * 1000)
+        recorder.write(resolve(topic), serialize_message(event_to_msg(event)), 1_000_000_000 + i * 1000)
         if flush_every and (i + 1) % flush_every == 0:
             recorder.flush()
     if close:

@@ -15,7 +15,7 @@ import pybullet as p
 from .render import Image, overview_camera, render_client
 from .scene import Shape
 
-__all__ = ["render_shapes"]
+__all__ = ["Camera", "render_shapes"]
 
 _FLOOR = (0.82, 0.82, 0.8, 1.0)
 
@@ -40,10 +40,18 @@ def _visual(client: int, shape: Shape) -> int | None:
     return None
 
 
+Camera = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float], float]
+"""Eye, target, up and vertical field of view (degrees)."""
+
+
 def render_shapes(
-    shapes: Sequence[Shape], size: tuple[int, int] = (640, 480), center: tuple[float, float] | None = None
+    shapes: Sequence[Shape],
+    size: tuple[int, int] = (640, 480),
+    center: tuple[float, float] | None = None,
+    camera: Camera | None = None,
 ) -> Image:
-    """A bird's-eye picture of ``shapes``, centred on ``center`` (default: the middle of the shapes)."""
+    """A bird's-eye picture of ``shapes``, centred on ``center`` (default: the middle of the shapes), seen
+    by ``camera`` (default :func:`~foresight_world.render.overview_camera` of the centre)."""
     solid = [s for s in shapes if s.kind != "text"]
     if center is None:
         xs = [s.pose.position[0] for s in solid] or [0.0]
@@ -61,7 +69,7 @@ def render_shapes(
                 p.createMultiBody(
                     0.0, -1, visual, list(shape.pose.position), list(shape.pose.orientation), physicsClientId=client
                 )
-        eye, target, up, fov = overview_camera(*center)
+        eye, target, up, fov = camera or overview_camera(*center)
         return render_client(client, eye, target, up, size, fov)
     finally:
         p.disconnect(physicsClientId=client)

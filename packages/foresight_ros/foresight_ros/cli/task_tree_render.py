@@ -1,7 +1,9 @@
 """``task_tree render FILE --tree ID -o run.png``: a run's final world state as a picture, offscreen.
 
 The scene comes from the recording (:mod:`foresight_ros.scene_recording`), the picture from
-pybullet's TinyRenderer (:func:`foresight_world.scene_render.render_shapes`): no display needed.
+pybullet's TinyRenderer seen from straight above, with a title (the tree, its objects, status and
+duration), a legend of the marker namespaces, the scene's text labels, map axes in metres and a
+scale bar (:mod:`foresight_ros.scene_picture`): no display needed.
 """
 
 from __future__ import annotations
@@ -10,8 +12,9 @@ import argparse
 
 from foresight.render import printable
 
-from ..recording import RecordingError, read_recording
+from ..recording import Recording, RecordingError, read_recording
 from ..scene_recording import run_scene
+from .task_tree_list import summarize
 from .task_tree_live import warn_incomplete
 
 __all__ = ["add_parser", "render"]
@@ -29,8 +32,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
 def render(args: argparse.Namespace) -> int:
     """Write the picture; 1 (RecordingError) when the file has no scene of the tree."""
     # Imported here: pybullet prints a banner on import, and the other subcommands need none of it.
-    from foresight_world.render import write_png
-    from foresight_world.scene_render import render_shapes
+    from ..scene_picture import write_scene_png
 
     rec = read_recording(args.file, keep_messages=True)
     warn_incomplete(rec)
@@ -41,6 +43,18 @@ def render(args: argparse.Namespace) -> int:
     width, height = args.size
     if not (16 <= width <= 4096 and 16 <= height <= 4096):
         raise RecordingError(f"--size {width} {height}: each side 16..4096 pixels")
-    write_png(args.output, render_shapes(run_scene(rec, tree_id), (width, height)))
+    title, subtitle = _titles(rec, tree_id)
+    write_scene_png(args.output, run_scene(rec, tree_id), (width, height), title, subtitle)
     print(f"{args.output}: {printable(tree_id, 80)}")
     return 0
+
+
+def _titles(rec: Recording, tree_id: str) -> tuple[str, str]:
+    """The picture's title (which run, which objects) and subtitle (status, duration, recording)."""
+    summary = summarize(rec.tree(tree_id))
+    objects = ", ".join(dict.fromkeys(r.object_type for r in summary.roots if r.object_type)) or "no object"
+    what = "projected run, its last key frame" if tree_id.startswith("projection") else "final world state"
+    span = "" if summary.span is None else f", {summary.span:.1f} s"
+    source = rec.bag if rec.bag is not None else rec.path
+    title = f"{printable(tree_id, 60)}: {what} ({printable(objects, 80)})"
+    return title, f"{summary.status}{span}; from {printable(source.name, 60)}; seen from above, map frame"
