@@ -33,3 +33,38 @@ def test_every_layout_topic_is_served() -> None:
     shown = json.dumps(layout())
     for topic in LAYOUT_TOPICS:
         assert topic in shown
+
+
+def test_the_3d_panel_shows_the_urdf_placed_by_the_transforms() -> None:
+    """The URDF layer reads the robot description topic; its keys are the Foxglove SDK's own for that layer."""
+    import foxglove.layouts as fl
+
+    three_d = layout()["configById"]["3D!foresight"]
+    (urdf,) = [layer for layer in three_d["layers"].values() if layer["layerId"] == "foxglove.Urdf"]
+    assert (urdf["sourceType"], urdf["topic"], urdf["controlMode"]) == ("topic", "/pr2/robot_description", "transforms")
+    sdk = fl.BaseRendererUrdfLayerSettings(
+        visible=True,
+        instance_id=urdf["instanceId"],
+        label=urdf["label"],
+        order=urdf["order"],
+        source_type="topic",
+        topic=urdf["topic"],
+        frame_prefix="",
+        control_mode="transforms",
+        display_mode="auto",
+        fallback_color=urdf["fallbackColor"],
+    )
+    assert json.loads(sdk.to_json()) == urdf
+    assert three_d["followTf"] == "map"
+
+
+def test_the_layout_shows_the_ghosts_of_as_many_workers_as_asked(tmp_path: Path, capsys) -> None:
+    from foresight_ros.foxglove_layout import LAYOUT_WORKERS, main
+
+    def ghosts(shown: dict) -> set[str]:
+        return {t for t in shown["configById"]["3D!foresight"]["topics"] if t.startswith("/projection/")}
+
+    assert ghosts(layout()) == {f"/projection/w{i}/scene" for i in range(LAYOUT_WORKERS)}
+    assert main(["--workers", "12", str(tmp_path / "twelve.json")]) == 0
+    assert ghosts(json.loads((tmp_path / "twelve.json").read_text())) == {f"/projection/w{i}/scene" for i in range(12)}
+    assert main([]) == 0 and capsys.readouterr().out == layout_json()
