@@ -84,7 +84,11 @@ def test_after_a_reset_a_goal_waits_for_the_reset_pose_not_only_the_joints() -> 
     """Seen in the benchmark, once in 60 runs under load: the reset's joint state arrived before its
     base pose, the goal stopped waiting, and the first projection started from the run before's
     final pose (another grasp chosen)."""
-    node = SimpleNamespace(create_subscription=lambda *a, **k: None, get_logger=lambda: SimpleNamespace(warn=print))
+    node = SimpleNamespace(
+        create_subscription=lambda *a, **k: None,
+        create_publisher=lambda *a, **k: SimpleNamespace(publish=lambda _msg: None),
+        get_logger=lambda: SimpleNamespace(warn=print),
+    )
     belief = BeliefHolder()
     robot = RobotState(node, SimpleNamespace(state_stamp=0.0, runs=RunWatch()), belief, lambda: NO_COVARIANCE)  # type: ignore[arg-type]
     robot._on_base_pose(_base_pose(3.0, 40))  # the run before ends at x = 3
