@@ -14,6 +14,7 @@ from typing import Any
 
 import pytest
 import rclpy
+from foresight_ros.channels import NAMESPACED_REMAPS
 from foresight_ros.launcher import NodeSet, executable
 from foresight_ros.runtime import YieldingExecutor
 from rcl_interfaces.srv import GetParameters, SetParameters
@@ -27,9 +28,14 @@ concurrent runs never see each other). IDs above 101 map DDS ports into the ephe
 
 
 class SpunContext:
-    """An rclpy context on :data:`TEST_DOMAIN` whose nodes a background executor spins."""
+    """An rclpy context on :data:`TEST_DOMAIN` whose nodes a background executor spins.
 
-    def __init__(self, *names: str, threads: int = 2) -> None:
+    Its nodes are in ``namespace`` (``/robot1``: they reach a system started there, relative names
+    resolve into it, and ``/clock``, ``/tf``, ``/tf_static`` are remapped into it as the system's are).
+    """
+
+    def __init__(self, *names: str, threads: int = 2, namespace: str = "") -> None:
+        self.namespace = namespace
         self.context = Context()
         rclpy.init(context=self.context, domain_id=TEST_DOMAIN)
         self.executor = YieldingExecutor(num_threads=threads, context=self.context)
@@ -46,8 +52,14 @@ class SpunContext:
         return self.nodes[0]
 
     def add_node(self, name: str) -> Node:
-        """A new node of this context, spun from now on."""
-        node = Node(name, context=self.context)
+        """A new node of this context (in its namespace), spun from now on."""
+        remaps = [arg for s, t in NAMESPACED_REMAPS for arg in ("-r", f"{s}:={t}")] if self.namespace.strip("/") else []
+        node = Node(
+            name,
+            namespace=self.namespace or None,
+            context=self.context,
+            cli_args=["--ros-args", *remaps] if remaps else None,
+        )
         self.nodes.append(node)
         self.executor.add_node(node)
         return node

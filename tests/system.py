@@ -13,7 +13,18 @@ from typing import Any
 from foresight_interfaces.action import SetTable, Transport
 from foresight_interfaces.msg import BeliefState, TaskTreeEvent
 from foresight_interfaces.srv import Detect, Gripper, LookAt, MoveArm, MoveTorso, Navigate
-from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC
+from foresight_ros.channels import (
+    BASE_POSE_TOPIC,
+    CLOCK_TOPIC,
+    GROUND_TRUTH_TOPIC,
+    JOINT_STATES_TOPIC,
+    PROJECTION_TASK_TREE_TOPIC,
+    REAL,
+    REALITY_SCENE_TOPIC,
+    ROBOT_DESCRIPTION_TOPIC,
+    SET_TABLE_ACTION,
+    TRANSPORT_ACTION,
+)
 from foresight_ros.cli.action_client import send_goal
 from foresight_ros.cli.demo import start_system
 from foresight_ros.conversions import event_from_msg
@@ -31,59 +42,70 @@ from visualization_msgs.msg import MarkerArray
 
 
 class Client(SpunContext):
-    """A test-side node spun in a background thread."""
+    """A test-side node spun in a background thread (in ``namespace``: the system started there)."""
 
-    def __init__(self, name: str = "system_test_client") -> None:
-        super().__init__(name, threads=4)
+    def __init__(self, name: str = "system_test_client", namespace: str = "") -> None:
+        super().__init__(name, threads=4, namespace=namespace)
 
     def transport(self, timeout: float = 180.0, **fields: Any) -> Transport.Result:
         """Send one Transport goal and wait for its result."""
-        return send_goal(self.node, Transport, "/executive/transport", Transport.Goal(**fields), timeout=timeout)
+        return send_goal(self.node, Transport, TRANSPORT_ACTION, Transport.Goal(**fields), timeout=timeout)
 
     def set_table(self, timeout: float = 600.0, **fields: Any) -> SetTable.Result:
         """Send one SetTable goal and wait for its result."""
-        return send_goal(self.node, SetTable, "/executive/set_table", SetTable.Goal(**fields), timeout=timeout)
+        return send_goal(self.node, SetTable, SET_TABLE_ACTION, SetTable.Goal(**fields), timeout=timeout)
 
 
 REAL_SERVICES = {
-    "/pr2/navigate": Navigate,
-    "/pr2/move_torso": MoveTorso,
-    "/pr2/look_at": LookAt,
-    "/pr2/move_arm": MoveArm,
-    "/pr2/gripper": Gripper,
-    "/perception/detect": Detect,
+    REAL.motion_service("navigate"): Navigate,
+    REAL.motion_service("move_torso"): MoveTorso,
+    REAL.motion_service("look_at"): LookAt,
+    REAL.motion_service("move_arm"): MoveArm,
+    REAL.motion_service("gripper"): Gripper,
+    REAL.perception_service("detect"): Detect,
 }
+"""The real backends' services (relative: a client node resolves them in its namespace)."""
 REAL_TOPICS = {
-    "/pr2/joint_states": JointState,
-    "/pr2/base_pose": PoseStamped,
-    "/clock": Clock,
-    "/reality/ground_truth": BeliefState,
-    "/reality/scene": MarkerArray,
-    "/pr2/robot_description": String,
+    JOINT_STATES_TOPIC: JointState,
+    BASE_POSE_TOPIC: PoseStamped,
+    CLOCK_TOPIC: Clock,
+    GROUND_TRUTH_TOPIC: BeliefState,
+    REALITY_SCENE_TOPIC: MarkerArray,
+    ROBOT_DESCRIPTION_TOPIC: String,
 }
 
 
 class RealChannelMonitor:
-    """Counts everything on the real channels, and the time windows of projected runs."""
+    """Counts everything on the real channels, and the time windows of projected runs.
+
+    The channels of the client's namespace (a system in ``/robot1``: ``/robot1/pr2/navigate``, its
+    ``/robot1/clock``); :attr:`real` names them in full.
+    """
 
     def __init__(self, client: Client) -> None:
         self._lock = threading.Lock()
         self.real: list[tuple[str, float]] = []
         self.windows: dict[str, list[float]] = {}
         self.projection_events: dict[str, list[dict[str, Any]]] = {}
+        self.topics: list[str] = []
+        """The full names of the real topics watched (remappings applied: ``/robot1/clock``)."""
         node = self._node = client.node
         for name, srv in REAL_SERVICES.items():
             node.create_subscription(
                 srv.Event,
                 f"{name}/_service_event",
-                lambda m, info, n=name: self._service_event(n, m, info),
+                lambda m, info, n=node.resolve_service_name(name): self._service_event(n, m, info),
                 qos_profile_system_default,
             )
         for name, msg_type in REAL_TOPICS.items():
             # The publisher's own send time, not the arrival time (discovery and transport lag).
-            node.create_subscription(
-                msg_type, name, lambda _m, info, n=name: self._real(n, info["source_timestamp"] * 1e-9), 10
+            subscription = node.create_subscription(
+                msg_type,
+                name,
+                lambda _m, info, n=node.resolve_topic_name(name): self._real(n, info["source_timestamp"] * 1e-9),
+                10,
             )
+            self.topics.append(subscription.topic_name)
         node.create_subscription(TaskTreeEvent, PROJECTION_TASK_TREE_TOPIC, self._projection, TASK_TREE_QOS)
 
     def _service_event(self, name: str, event: Any, info: Any) -> None:
@@ -118,7 +140,7 @@ class RealChannelMonitor:
         ready = wait_until(
             lambda: (
                 node.count_publishers(PROJECTION_TASK_TREE_TOPIC) >= projection_publishers
-                and all(node.count_publishers(t) >= 1 for t in REAL_TOPICS)
+                and all(node.count_publishers(t) >= 1 for t in self.topics)
             ),
             timeout,
         )
@@ -148,20 +170,31 @@ def running_system(
     seed: int = 0,
     scenario: str = "breakfast",
     worker_scenario: str | None = None,
+    namespace: str = "",
     **options: Any,
 ) -> Iterator[tuple[NodeSet, Client]]:
     """Start every node and a client; the executive's action server is up when this yields.
 
-    ``options`` go to :func:`start_system` (``reality``, ``candidate_order``, ``reach_margin``, ...).
+    ``namespace`` (``/robot1``) starts the system and the client there. ``options`` go to
+    :func:`start_system` (``reality``, ``candidate_order``, ``reach_margin``, ...).
     """
     nodes = NodeSet(log_dir)
     with nodes.running():
-        start_system(nodes, scenario, workers, seed, projection_runs, worker_scenario=worker_scenario, **options)
-        client = Client()
+        start_system(
+            nodes,
+            scenario,
+            workers,
+            seed,
+            projection_runs,
+            worker_scenario=worker_scenario,
+            namespace=namespace,
+            **options,
+        )
+        client = Client(namespace=namespace)
         try:
             from rclpy.action import ActionClient
 
-            probe = ActionClient(client.node, Transport, "/executive/transport")
+            probe = ActionClient(client.node, Transport, TRANSPORT_ACTION)
             assert probe.wait_for_server(timeout_sec=60.0), f"executive did not come up; logs in {log_dir}"
             probe.destroy()
             yield nodes, client

@@ -20,6 +20,7 @@ all of these move together, so the rule holds per robot.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -59,6 +60,7 @@ __all__ = [
     "project_service",
     "projection_scene_topic",
     "resolve",
+    "ros_namespace",
 ]
 
 PROJECTION_PREFIX = "projection"
@@ -160,3 +162,21 @@ def any_namespace(name: str) -> re.Pattern[str]:
     matches against recorded topics: ``reality/scene`` matches ``/reality/scene`` and
     ``/robot1/reality/scene``, not ``/reality/scene_debug``."""
     return re.compile("(?:/[^/]+)*/" + re.escape(name.lstrip("/")).replace(r"\*", "[^/]+"))
+
+
+def ros_namespace(args: Sequence[str]) -> str:
+    """The namespace a command line's ``--ros-args -r __ns:=/robot1`` asks for (the last one, as rcl
+    takes it); ``""`` for none. How the tools that start a system (``demo``, ``benchmark``) learn
+    where to start it: every tool takes the namespace as ``ros2`` tools do."""
+    namespace, in_ros_args = "", False
+    arguments = iter(args)
+    for arg in arguments:
+        if arg == "--ros-args":
+            in_ros_args = True
+        elif arg == "--":
+            in_ros_args = False
+        elif in_ros_args and arg in ("-r", "--remap"):
+            rule = next(arguments, "")
+            if rule.startswith("__ns:="):
+                namespace = rule.removeprefix("__ns:=")
+    return namespace

@@ -73,7 +73,7 @@ def test_with_the_view_the_results_come_before_the_wait_for_enter(
         return started[-1]
 
     @contextmanager
-    def spinning_node(_name: str) -> Iterator[None]:
+    def spinning_node(_name: str, _args: object = None) -> Iterator[None]:
         yield None
 
     milk = ObjectResult(object_type="milk", success=True, arm="left", grasp="top")

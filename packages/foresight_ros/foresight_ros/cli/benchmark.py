@@ -328,7 +328,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     any_error = False
     try:
         for variant in variants:
-            settings = RunSettings(plan, args.workers, args.projection_runs, args.timeout, args.record, variant)
+            settings = RunSettings(
+                plan, args.workers, args.projection_runs, args.timeout, args.record, variant, args.namespace
+            )
             job = _Job(settings, specs, modes, args.retries, say, run_dir / variant.name)
             if args.ablations:
                 print(f"benchmark: variant {variant.title}", flush=True)

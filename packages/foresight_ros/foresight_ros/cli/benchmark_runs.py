@@ -124,6 +124,8 @@ class RunSettings:
     timeout: float
     record: bool
     variant: Variant
+    namespace: str = ""
+    """Where the node sets run (``/robot1``); ``""``: the root namespace."""
 
 
 @dataclass
@@ -160,8 +162,11 @@ class System:
             reality=variant.reality,
             candidate_order=variant.candidate_order,
             reach_margin=variant.reach_margin,
+            namespace=self.settings.namespace,
         )
-        self.node = self._client_node.enter_context(spinning_node("benchmark"))
+        ns = self.settings.namespace
+        client_args = ["benchmark", *(["--ros-args", "-r", f"__ns:={ns}"] if ns else [])]
+        self.node = self._client_node.enter_context(spinning_node("benchmark", client_args))
         self._clients = {}
         try:
             self._wait_ready()

@@ -1,5 +1,8 @@
 """``transport milk --to table``: send one Transport goal and show its progress.
 
+To a system in a namespace as ``ros2`` tools do: ``transport milk --ros-args -r __ns:=/robot1``
+(the goal goes to ``/robot1/executive/transport``).
+
 Exit code 0 when the object was delivered, 1 when the transport failed, 2 on usage or
 connection errors (an executive that died under the goal included: reported within
 ``action_client.LOST_BOUND`` s), 130 when SIGINT or SIGTERM ended the wait.
@@ -22,7 +25,10 @@ __all__ = ["main"]
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="transport", description="Send a Transport goal to /executive/transport.")
+    parser = argparse.ArgumentParser(
+        prog="transport",
+        description="Send a Transport goal to executive/transport (in a namespace: --ros-args -r __ns:=/robot1).",
+    )
     parser.add_argument("object_type", help="object type, e.g. milk, cup, cereal, bowl, spoon")
     parser.add_argument("--to", dest="target", default="table", help="target location (default: table)")
     parser.add_argument("--from", dest="search", default="", help="search location (default: anywhere likely)")
@@ -36,7 +42,8 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point."""
-    args = _parser().parse_args(rclpy.utilities.remove_ros_args(list(argv if argv is not None else sys.argv))[1:])
+    argv = list(argv if argv is not None else sys.argv)
+    args = _parser().parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
     goal = Transport.Goal(
         object_type=args.object_type,
         target_location=args.target,
@@ -56,7 +63,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             last[0] = line
 
     try:
-        with spinning_node("transport_cli") as node:
+        with spinning_node("transport_cli", argv) as node:  # its --ros-args: e.g. the namespace
             result = send_goal(node, Transport, TRANSPORT_ACTION, goal, timeout=args.timeout, feedback=show)
     except GoalInterrupted:
         return 130
