@@ -52,6 +52,8 @@ __all__ = [
     "SET_TABLE_ACTION",
     "TASK_TREE_SNAPSHOT_TOPIC",
     "TASK_TREE_TOPIC",
+    "TF_STATIC_TOPIC",
+    "TF_TOPIC",
     "TRANSPORT_ACTION",
     "Channels",
     "any_namespace",
@@ -102,7 +104,14 @@ SET_TABLE_ACTION = "executive/set_table"
 CLOCK_TOPIC = "/clock"
 """Robot time (pr2_motion publishes it): absolute by ROS convention; a namespaced launch remaps it
 (:data:`NAMESPACED_REMAPS`)."""
-NAMESPACED_REMAPS: tuple[tuple[str, str], ...] = (("/tf", "tf"), ("/tf_static", "tf_static"), (CLOCK_TOPIC, "clock"))
+TF_TOPIC = "/tf"
+TF_STATIC_TOPIC = "/tf_static"
+"""The transforms: absolute by ROS convention (tf2's listeners), remapped like :data:`CLOCK_TOPIC`."""
+NAMESPACED_REMAPS: tuple[tuple[str, str], ...] = (
+    (TF_TOPIC, "tf"),
+    (TF_STATIC_TOPIC, "tf_static"),
+    (CLOCK_TOPIC, "clock"),
+)
 """What a node in a namespace remaps (as Nav2 does): two robots' clocks and transforms stay apart."""
 
 

@@ -19,6 +19,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from tf2_msgs.msg import TFMessage
 
+from .channels import TF_STATIC_TOPIC, TF_TOPIC
+
 __all__ = [
     "TF_QOS",
     "TF_STATIC_QOS",
@@ -32,8 +34,6 @@ __all__ = [
     "transforms_of",
 ]
 
-TF_TOPIC = "/tf"
-TF_STATIC_TOPIC = "/tf_static"
 TF_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 """``/tf`` publishers: reliable, the last messages kept for late joiners."""
 TF_SUBSCRIBER_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
