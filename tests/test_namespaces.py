@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import subprocess
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 from foresight_interfaces.action import Transport
@@ -20,11 +21,12 @@ from foresight_interfaces.msg import TaskTreeEvent
 from foresight_ros.channels import TASK_TREE_TOPIC, TRANSPORT_ACTION, resolve
 from foresight_ros.cli.demo import start_system
 from foresight_ros.launcher import NodeSet, executable
+from foresight_ros.recording import Recording, read_recording
 from foresight_ros.task_tree_publisher import TASK_TREE_QOS
 from rclpy.action import ActionClient
 from rclpy.node import Node
 from spun import SpunContext
-from system import Client, RealChannelMonitor, wait_until
+from system import REAL_SERVICES, Client, RealChannelMonitor, wait_until
 
 pytestmark = pytest.mark.system
 
@@ -54,12 +56,20 @@ def _names_by_node(node: Node, namespace: str) -> dict[str, set[str]]:
 @pytest.fixture(scope="module")
 def two_robots(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, object]]:
     """Both systems up; robot1's cup by a client in /robot1 and robot2's milk by the transport
-    command at the same time; what each robot's task-tree topic and graph showed."""
+    command at the same time; what each robot's task-tree topic and graph showed, and robot2's
+    recording (read once the systems have stopped)."""
     log_dir = tmp_path_factory.mktemp("namespaces")
+    data = _run_two_robots(log_dir)
+    data["recording"] = read_recording(log_dir / "robot2_trees")
+    yield data
+
+
+def _run_two_robots(log_dir: Path) -> dict[str, object]:
     systems = {ns: NodeSet(log_dir / ns.strip("/")) for ns in ROBOTS}
+    recordings = {"/robot1": None, "/robot2": log_dir / "robot2_trees"}
     with systems["/robot1"].running(), systems["/robot2"].running():
         for ns, nodes in systems.items():
-            start_system(nodes, "breakfast", 1, 0, 2, namespace=ns, **SYSTEM)  # type: ignore[arg-type]
+            start_system(nodes, "breakfast", 1, 0, 2, namespace=ns, recording=recordings[ns], **SYSTEM)  # type: ignore[arg-type]
         client = Client("robot1_client", namespace="/robot1")
         observer = SpunContext("namespace_observer")  # in the root namespace: sees the whole graph
         try:
@@ -89,7 +99,7 @@ def two_robots(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, o
             clocks = {t: observer.node.count_publishers(t) for t in ("/clock", "/robot1/clock", "/robot2/clock")}
             ids = {r.tree_id for r in cup.projection}
             assert wait_until(lambda: ids <= set(monitor.windows), 10.0), "robot1's projected trees were not seen"
-            yield {
+            return {
                 "cup": cup,
                 "milk": (cli.returncode, out.decode()),
                 "trees": trees,
@@ -135,5 +145,17 @@ def test_no_sleepwalking_in_a_namespace(two_robots: dict[str, object]) -> None:
     monitor: RealChannelMonitor = two_robots["monitor"]  # type: ignore[assignment]
     assert "/robot1/clock" in monitor.topics and "/robot1/pr2/joint_states" in monitor.topics
     assert len(monitor.windows) >= 2, "robot1's projected runs' trees were not seen"
-    assert {name for name, _ in monitor.real} >= {"/robot1/pr2/navigate", "/robot1/perception/detect"}
+    seen = {name for name, _ in monitor.real}
+    assert seen & {resolve(name, "/robot1") for name in REAL_SERVICES}, seen  # the real calls were watched
+    assert all(name.startswith("/robot1/") for name in seen), seen
     assert monitor.during_projection() == []
+
+
+def test_a_namespaced_recording_names_the_robots_topics(two_robots: dict[str, object]) -> None:
+    """robot2's recorder (in /robot2) recorded robot2's trees, scenes and clock under /robot2 only."""
+    rec: Recording = two_robots["recording"]  # type: ignore[assignment]
+    assert "real/1" in rec.tree_ids() and rec.unreadable == {}
+    topics = set(rec.topics)
+    assert {"/robot2/executive/task_tree", "/robot2/projection/task_tree", "/robot2/reality/scene"} <= topics
+    assert "/robot2/clock" in topics  # /clock remapped: the recorder's clock is robot2's
+    assert all(t.startswith("/robot2/") for t in topics), sorted(topics)
