@@ -5,7 +5,8 @@ roles a wheel odometry and AMCL have on a real PR2:
 
 - ``odom → base_footprint`` is the robot driver's odometry (``pr2_motion``, :func:`odometry`):
   the stand-in's wheel odometry is exact and its ``odom`` frame is where the true map is, so this
-  transform is the base's true pose. Like any odometry it is continuous and never jumps.
+  transform is the base's true pose. Like any odometry it never jumps within a run (a reset starts
+  another world, and the clock, afresh).
 - ``map → odom`` is the localization's correction (the executive, :func:`map_to_odom`): the
   localization estimate (``/pr2/base_pose``, the base pose in the executive's belief) times the
   inverse of the odometry of the same stamp. ``map → base_footprint`` is therefore where the robot
