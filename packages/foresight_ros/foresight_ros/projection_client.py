@@ -36,8 +36,9 @@ __all__ = ["CLEAR_WAIT", "SUSPENSION", "RosProjection"]
 SUSPENSION = 30.0
 """Seconds a worker that missed its deadline stays out of the pool before it is tried again."""
 CLEAR_WAIT = 1.0
-"""Seconds a worker's first run of a goal waits for the worker to answer the goal's clear (a lost
-or late answer only delays that run; the worker answers at once)."""
+"""Seconds a worker's first run of a goal waits for the worker to answer the goal's clear (it
+answers at once; after a lost answer the run goes on, and if the clear then comes after it, the
+worker's ghosts of that run go with the clear until its next run)."""
 
 
 class RosProjection:
