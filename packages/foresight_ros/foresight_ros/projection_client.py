@@ -38,7 +38,7 @@ SUSPENSION = 30.0
 CLEAR_WAIT = 1.0
 """Seconds a worker's first run of a goal waits for the worker to answer the goal's clear (it
 answers at once; after a lost answer the run goes on, and if the clear then comes after it, the
-worker's ghosts of that run go with the clear until its next run)."""
+worker's ghosts of that run go with the clear)."""
 
 
 class RosProjection:
