@@ -59,15 +59,15 @@ class TfWatcher:
         with self._lock:
             self.latest[topic] = msg
 
-    def settled(self) -> bool:
-        """Every /tf transform is at the stamp of the last joint state (the last robot state is all in)."""
+    def settled(self, children: set[str]) -> bool:
+        """Every frame of ``children`` has a transform and each on /tf is at the last joint state's stamp."""
         with self._lock:
             joints = self.latest.get(JOINT_STATES_TOPIC)
             if joints is None or BASE_POSE_TOPIC not in self.latest or GROUND_TRUTH_TOPIC not in self.latest:
                 return False
             stamp = stamp_nanoseconds(joints.header.stamp)
             dynamic = {s for s, static in self.stamps.values() if not static}
-            return dynamic == {stamp} and ODOM_FRAME in self.stamps and BASE_FRAME in self.stamps
+            return dynamic == {stamp} and children <= set(self.stamps)
 
     def pose(self, frame: str) -> Pose:
         with self._lock:
@@ -91,7 +91,8 @@ def test_every_urdf_link_is_in_map_at_a_goals_end(tmp_path: Path) -> None:
         late = Client("tf_late_joiner")  # joins after the goal: the latched topics must give it everything
         try:
             watcher = TfWatcher(late)
-            assert wait_until(watcher.settled, 30.0), f"TF did not settle at the last robot state: {watcher.stamps}"
+            children = {ODOM_FRAME, *model.links}  # every frame but map has a parent
+            assert wait_until(lambda: watcher.settled(children), 30.0), f"TF not at the last state: {watcher.stamps}"
             estimate = pose_from_stamped(watcher.latest[BASE_POSE_TOPIC])
             truth = belief_from_msg(watcher.latest[GROUND_TRUTH_TOPIC]).robot_pose
             joints = watcher.latest[JOINT_STATES_TOPIC]

@@ -180,7 +180,7 @@ def test_the_config_file_sets_every_node_in_any_namespace() -> None:
     """Its sections are ``/**/<node>``: a bare ``executive:`` would not reach /robot1/executive."""
     config = yaml.safe_load(CONFIG_FILE.read_text())
     names = {n.name for n in system_nodes(SystemOptions(workers=2, recording="r.mcap", viewer_port=0))}
-    assert set(config) == {f"/**/{name}" for name in names - {"task_tree_recorder", "robot_state_publisher"}}
+    assert set(config) == {f"/**/{name}" for name in names - {"task_tree_recorder"}}
 
 
 def test_launch_arguments_select_nodes() -> None:
