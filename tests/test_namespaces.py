@@ -16,16 +16,18 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+import yaml
 from foresight_interfaces.action import Transport
 from foresight_interfaces.msg import TaskTreeEvent
 from foresight_ros.channels import TASK_TREE_TOPIC, TRANSPORT_ACTION, resolve
 from foresight_ros.cli.demo import start_system
 from foresight_ros.launcher import NodeSet, executable
 from foresight_ros.recording import Recording, read_recording
+from foresight_ros.system_nodes import SystemOptions, system_nodes
 from foresight_ros.task_tree_publisher import TASK_TREE_QOS
 from rclpy.action import ActionClient
 from rclpy.node import Node
-from spun import SpunContext
+from spun import ParameterClient, SpunContext
 from system import REAL_SERVICES, Client, RealChannelMonitor, wait_until
 
 pytestmark = pytest.mark.system
@@ -34,6 +36,7 @@ ROBOTS = ("/robot1", "/robot2")
 GLOBAL = {"/rosout", "/parameter_events"}
 """Names every ROS node shares whatever its namespace."""
 SYSTEM = {"reality": "ideal", "candidate_order": "fixed"}
+CONFIG = Path(__file__).resolve().parents[1] / "packages" / "foresight_ros" / "config" / "foresight.yaml"
 
 
 def _names_by_node(node: Node, namespace: str) -> dict[str, set[str]]:
@@ -159,3 +162,25 @@ def test_a_namespaced_recording_names_the_robots_topics(two_robots: dict[str, ob
     assert {"/robot2/executive/task_tree", "/robot2/projection/task_tree", "/robot2/reality/scene"} <= topics
     assert "/robot2/clock" in topics  # /clock remapped: the recorder's clock is robot2's
     assert all(t.startswith("/robot2/") for t in topics), sorted(topics)
+
+
+def test_a_namespaced_node_reads_the_parameter_file_and_log_level(tmp_path: Path) -> None:
+    """The shipped config's ``/**/executive`` section reaches /robot1/executive; the table's values
+    override the file's; ``log_level`` debug makes it log at debug."""
+    config = yaml.safe_load(CONFIG.read_text())
+    config["/**/executive"]["ros__parameters"] |= {"request_timeout": 7.5, "projection_runs": 3}
+    params_file = tmp_path / "foresight.yaml"
+    params_file.write_text(yaml.safe_dump(config))
+    options = SystemOptions(namespace="/robot1", params_file=str(params_file), log_level="debug")
+    (executive,) = [n for n in system_nodes(options) if n.executable == "executive"]
+    nodes = NodeSet(tmp_path / "logs")
+    with nodes.running():
+        process = nodes.launch(executive)
+        caller = ParameterClient()
+        try:
+            assert caller.get("robot1/executive", "request_timeout") == 7.5  # the file's
+            assert caller.get("robot1/executive", "projection_runs") == 4  # the table's, over the file's 3
+            assert caller.get("robot1/executive", "localization_xy_sigma") == 0.01
+        finally:
+            caller.close()
+    assert "[DEBUG]" in process.log_path.read_text(errors="replace")
