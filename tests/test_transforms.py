@@ -85,13 +85,16 @@ def _close(a: Pose, b: Pose, tol: float = MM) -> bool:
 
 def test_every_urdf_link_is_in_map_at_a_goals_end(tmp_path: Path) -> None:
     model = load_robot_model()
+    children = {ODOM_FRAME, *model.links}  # every frame but map has a parent
     with running_system(tmp_path, workers=1, projection_runs=1, reality="mismatch") as (_nodes, client):
+        # Before any motion too: the executive started after pr2_motion's first state and still pairs it.
+        start = TfWatcher(client)
+        assert wait_until(lambda: start.settled(children), 30.0), f"no whole tree at start: {start.stamps}"
         result = client.transport(object_type="milk", target_location="table")
         assert result.failure_type != "backend-unavailable", result.message
         late = Client("tf_late_joiner")  # joins after the goal: the latched topics must give it everything
         try:
             watcher = TfWatcher(late)
-            children = {ODOM_FRAME, *model.links}  # every frame but map has a parent
             assert wait_until(lambda: watcher.settled(children), 30.0), f"TF not at the last state: {watcher.stamps}"
             estimate = pose_from_stamped(watcher.latest[BASE_POSE_TOPIC])
             truth = belief_from_msg(watcher.latest[GROUND_TRUTH_TOPIC]).robot_pose
