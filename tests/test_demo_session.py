@@ -4,6 +4,8 @@
   transport's duration in the recording and in ``task_tree show`` is the demo's robot time (the
   sum of the backends' motion and detection durations), not the executive's wall-clock time.
 - The live view: a Foxglove WebSocket client subscribes to the scene channels and decodes them.
+- The recording is a rosbag2 bag directory that ``rosbags`` opens, with /clock and the task-tree
+  snapshot in it.
 """
 
 from __future__ import annotations
@@ -17,7 +19,13 @@ from typing import Any
 
 import pytest
 from foresight_interfaces.msg import TaskTreeSnapshot
-from foresight_ros.channels import REALITY_SCENE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC, projection_scene_topic, resolve
+from foresight_ros.channels import (
+    CLOCK_TOPIC,
+    REALITY_SCENE_TOPIC,
+    TASK_TREE_SNAPSHOT_TOPIC,
+    projection_scene_topic,
+    resolve,
+)
 from foresight_ros.cli.task_tree import main as task_tree
 from foresight_ros.recording import Recording, read_recording
 from foxglove_client import FoxgloveClient
@@ -49,7 +57,7 @@ def _free_port() -> int:
 @pytest.fixture(scope="module")
 def session(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Session]:
     run_dir = tmp_path_factory.mktemp("demo_session")
-    recording = run_dir / "task_trees.mcap"
+    recording = run_dir / "task_trees"  # a bag directory, as the demo records
     port = _free_port()
     with running_system(run_dir / "logs", workers=1, projection_runs=2, recording=recording, viewer_port=port) as (
         _nodes,
@@ -113,3 +121,32 @@ def test_the_viewer_serves_the_scenes_and_the_tree(session: Session) -> None:
 
 
 _STATUS = {"created": 0, "running": 1, "succeeded": 2, "failed": 3, "evaporated": 4}
+
+
+def test_rosbags_opens_the_recording_as_a_bag_with_the_clock_and_the_snapshot(session: Session) -> None:
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    assert session.result.recording == str(session.recording)  # the result names the bag directory
+    assert sorted(p.name for p in session.recording.iterdir()) == ["metadata.yaml", "task_trees_0.mcap"]
+    clock, snapshot = resolve(CLOCK_TOPIC), resolve(TASK_TREE_SNAPSHOT_TOPIC)
+    with Reader(session.recording) as bag:
+        connections = {c.topic: c for c in bag.connections}
+        assert connections[clock].msgtype == "rosgraph_msgs/msg/Clock"
+        assert connections[snapshot].msgtype == "foresight_interfaces/msg/TaskTreeSnapshot"
+        assert connections[clock].msgcount > 10 and connections[snapshot].msgcount >= 1
+        typestore = get_typestore(Stores.ROS2_JAZZY)
+        stamps = [
+            typestore.deserialize_cdr(raw, c.msgtype).clock
+            for c, _, raw in bag.messages(connections=[connections[clock]])
+        ]
+        last = [raw for _, _, raw in bag.messages(connections=[connections[snapshot]])][-1]
+        counts = {t: c.msgcount for t, c in connections.items()}
+    seconds = [s.sec + s.nanosec * 1e-9 for s in stamps]
+    assert seconds == sorted(seconds) and seconds[-1] > 5.0  # robot time, as the stand-in ran it
+    tree = deserialize_message(last, TaskTreeSnapshot)
+    (tree_id,) = [t for t in session.trees.tree_ids() if t.startswith("real/")]
+    assert tree.tree_id == tree_id and tree.tasks
+    total = sum(counts.values())
+    print(f"\nrecorded {total} messages: /clock {counts[clock]}, snapshot {counts[snapshot]}, {counts}")
+    assert counts[clock] < total / 4  # one per motion: not a bag that is mostly clock

@@ -106,15 +106,10 @@ def test_rosbags_reads_the_scene_topics(recorded) -> None:
 
 
 def _png_pixels(path: Path) -> np.ndarray:
-    import zlib
+    import matplotlib.image
 
-    data = path.read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n"
-    width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
-    idat = data.index(b"IDAT")
-    size = int.from_bytes(data[idat - 4 : idat], "big")
-    raw = np.frombuffer(zlib.decompress(data[idat + 4 : idat + 4 + size]), dtype=np.uint8)
-    return raw.reshape(height, width * 3 + 1)[:, 1:].reshape(height, width, 3)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    return (matplotlib.image.imread(path)[:, :, :3] * 255).round().astype(np.uint8)
 
 
 def test_task_tree_render_draws_a_real_and_a_projected_run(recorded, tmp_path: Path, capsys) -> None:

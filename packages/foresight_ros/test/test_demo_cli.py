@@ -92,3 +92,22 @@ def test_with_the_view_the_results_come_before_the_wait_for_enter(
     assert "live view on ws://127.0.0.1:9001" in out
     assert (tmp_path / "results.json").exists()
     assert [n.name for n in started[0].started][-1] == "viewer"
+
+
+def test_the_results_table_says_which_failures_were_recovered() -> None:
+    from foresight_ros.results import ObjectRow
+
+    rows = [
+        ObjectRow("milk", True, 4, projection_successes=3, projection_runs=4, projection_time=0.5, execution_time=70),
+        ObjectRow("cup", False, 2, failure_type="object-unfetchable", inference_time=0.00002),
+        ObjectRow("bowl", True, 0),
+    ]
+    table = demo.results_table(rows, 100.0)
+    header, _, milk, cup, bowl, total = table.splitlines()
+    assert "infer" not in header and "infer" not in demo.TABLE_LEGEND  # microseconds: no column for it
+    assert milk.startswith("| milk | yes | 4 recovered |") and milk.endswith("| 3 of 4 | 0.50 | 70.0 |")
+    assert cup.startswith("| cup | NO: object-unfetchable | 2 |")  # not recovered: the object was not delivered
+    assert bowl.startswith("| bowl | yes | 0 |")
+    assert total.startswith("| **total** | 2 of 3 | 6 (4 recovered) |") and total.endswith("| 0.50 | 100.0 |")
+    assert all(line.count("|") == header.count("|") for line in table.splitlines())
+    assert "recovered" in demo.TABLE_LEGEND and "robot time" in demo.TABLE_LEGEND

@@ -1,4 +1,5 @@
-"""The task_tree_recorder node in its own process: no event lost, SIGINT finishes, SIGKILL keeps the flushed part."""
+"""The task_tree_recorder node in its own process: no event lost, SIGINT finishes the bag, SIGKILL keeps the
+flushed part, and ``task_tree repair`` makes a killed recorder's bag one that rosbags opens."""
 
 from __future__ import annotations
 
@@ -15,7 +16,8 @@ from typing import Any
 import pytest
 import rclpy
 from foresight_interfaces.msg import TaskTreeEvent
-from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC, ROBOT_STATE_QOS, TASK_TREE_TOPIC
+from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC, ROBOT_STATE_QOS, TASK_TREE_TOPIC, resolve
+from foresight_ros.cli.task_tree import main as task_tree
 from foresight_ros.conversions import event_to_msg
 from foresight_ros.dds import dds_environment
 from foresight_ros.recording import METADATA_NAME, qos_from_yaml, read_recording
@@ -23,6 +25,8 @@ from foresight_ros.task_tree_publisher import TASK_TREE_QOS
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rosbags.rosbag2 import Reader
+from rosbags.rosbag2.errors import ReaderError
 from sensor_msgs.msg import JointState
 from spun import TEST_DOMAIN
 
@@ -93,7 +97,7 @@ def _wait_matched(node: Node, publishers: list[Any], proc: subprocess.Popen[byte
 
 def _publish(real: Any, projected: Any, events: list[tuple[str, dict[str, Any]]]) -> None:
     for topic, event in events:
-        (real if topic == TASK_TREE_TOPIC else projected).publish(event_to_msg(event))
+        (real if topic == resolve(TASK_TREE_TOPIC) else projected).publish(event_to_msg(event))
 
 
 def _stop(proc: subprocess.Popen[bytes], sig: int) -> str:
@@ -126,7 +130,7 @@ def test_sigint_gives_a_complete_file_with_every_event(
     node, real, projected, joints = publisher_node
     events, trees, _ = _run_scenario(seed=3, runs=4)
     load = _load(events, 5)
-    path = tmp_path / "session" / "task_trees.mcap"
+    path = tmp_path / "session" / "task_trees"  # a bag directory, as the demo records
     proc = _start(env, path, "flush_interval:=0.1")
     _wait_matched(node, [real, projected, joints], proc)
     started = time.perf_counter()
@@ -155,10 +159,15 @@ def test_sigint_gives_a_complete_file_with_every_event(
     assert rec.metadata[METADATA_NAME]["scenario"] == "fake-kitchen"
     from mcap.reader import make_reader
 
-    with open(path, "rb") as f:
+    with open(path / "task_trees_0.mcap", "rb") as f:
         summary = make_reader(f).get_summary()
     assert summary is not None and summary.statistics is not None
     assert summary.statistics.message_count == len(load) + 1
+    with Reader(path) as bag:  # the directory is a rosbag2 bag: its metadata.yaml lists every message
+        assert bag.message_count == len(load) + 1
+        counts = {c.topic: c.msgcount for c in bag.connections}
+        assert counts["/pr2/joint_states"] == 1 and counts[resolve(TASK_TREE_TOPIC)] > 0
+        assert {"/clock", "/executive/task_tree_snapshot"} <= set(counts)  # recorded by default
     print(f"\n{len(load)} events recorded in {elapsed:.2f} s ({len(load) / elapsed:.0f}/s), {path.stat().st_size} B")
 
 
@@ -167,7 +176,7 @@ def test_sigkill_mid_run_leaves_the_flushed_events_readable(
 ) -> None:
     node, real, projected, _ = publisher_node
     events, trees, _ = _run_scenario(seed=4, runs=2)
-    path = tmp_path / "killed.mcap"
+    path = tmp_path / "killed"
     proc = _start(env, path, "flush_interval:=0.1", "record_context:=false")
     _wait_matched(node, [real, projected], proc)
     _publish(real, projected, events)
@@ -182,4 +191,11 @@ def test_sigkill_mid_run_leaves_the_flushed_events_readable(
     assert not rec.complete  # no summary, no footer
     for tree_id, tree in trees.items():
         assert rec.tree(tree_id) == tree
-    assert len(events) <= sum(len(v) for v in rec.events.values()) <= len(events) + len(more) // 2
+    kept = sum(len(v) for v in rec.events.values())
+    assert len(events) <= kept <= len(events) + len(more) // 2
+    with pytest.raises(ReaderError):
+        Reader(path).open()  # an unfinished MCAP file: rosbags needs the summary
+    assert task_tree(["task_tree", "repair", str(path)]) == 0
+    with Reader(path) as bag:
+        assert bag.message_count == kept == sum(1 for _ in bag.messages())
+    assert read_recording(path).complete

@@ -209,12 +209,8 @@ def results_table(rows: Sequence[ObjectRow], execution_time: float) -> str:
             f"| {row.arm or '-'} | {row.grasp or '-'} | {proj} | {row.projection_time:.2f} "
             f"| {row.execution_time:.1f} |"
         )
-    failures, recovered = sum(r.failures for r in rows), sum(r.failures for r in rows if r.success)
-    total = (
-        f"{failures} recovered"
-        if recovered == failures > 0
-        else f"{failures}" + (f" ({recovered} recovered)" if recovered else "")
-    )
+    met, recovered = sum(r.failures for r in rows), sum(r.failures for r in rows if r.success)
+    total = f"{met} ({recovered} recovered)" if 0 < recovered < met else f"{met} recovered" if recovered else f"{met}"
     lines.append(
         f"| **total** | {sum(r.success for r in rows)} of {len(rows)} | {total} | | | "
         f"| {sum(r.projection_time for r in rows):.2f} | {execution_time:.1f} |"
@@ -319,7 +315,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
             return 2
         rows = [object_row_from_msg(r) for r in result.objects]
-        if result.recording and not wait_for_recording(Path(result.recording), len(rows)):
+        named = Path(result.recording) if result.recording else None
+        if named is not None and named.exists() and not wait_for_recording(named, len(rows)):
             print(f"demo: {result.recording} may lack the goal's last events (the recorder lags)", file=sys.stderr)
         print()
         print(results_table(rows, result.execution_time))

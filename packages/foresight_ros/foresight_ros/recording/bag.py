@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path, PurePath
 from typing import Any
 
+from foresight.render import printable
 from mcap.records import Channel, Message, Metadata, Schema
 from rclpy.qos import QoSProfile
 
@@ -202,7 +203,7 @@ def bag_info(path: str | os.PathLike[str], custom_name: str = "") -> BagInfo:
         try:
             qos = qos_from_yaml(offered) if offered.strip() else None
         except RecordingError as e:
-            raise RecordingError(f"topic {_quote(channel.topic)[:80]}: {e}") from None
+            raise RecordingError(f"topic {printable(channel.topic, 80)}: {e}") from None
         topics.append(
             BagTopic(
                 name=channel.topic,
@@ -256,7 +257,7 @@ def recording_file(path: str | os.PathLike[str]) -> Path:
     info = _read_metadata(path)
     storage = info.get("storage_identifier")
     if storage != "mcap":
-        raise RecordingError(f"{path}: storage {_quote(str(storage))[:40]} is not read (only mcap)")
+        raise RecordingError(f"{path}: storage {printable(str(storage), 40)} is not read (only mcap)")
     files = info.get("relative_file_paths")
     if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
         raise RecordingError(f"{path / BAG_METADATA}: relative_file_paths is not a list of names")
@@ -264,5 +265,5 @@ def recording_file(path: str | os.PathLike[str]) -> Path:
         raise RecordingError(f"{path}: a bag of {len(files)} files (only bags of one file are read)")
     file = path / PurePath(files[0]).name  # inside the bag, like rosbag2 and rosbags
     if not file.is_file():
-        raise RecordingError(f"{path}: {BAG_METADATA} names {_quote(file.name)[:200]}, which is not in the bag")
+        raise RecordingError(f"{path}: {BAG_METADATA} names {printable(file.name, 200)}, which is not in the bag")
     return file
