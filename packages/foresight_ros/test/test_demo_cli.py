@@ -81,6 +81,7 @@ def test_with_the_view_the_results_come_before_the_wait_for_enter(
     monkeypatch.setattr(demo, "NodeSet", nodes)
     monkeypatch.setattr(demo, "spinning_node", spinning_node)
     monkeypatch.setattr(demo, "send_goal", lambda *_a, **_k: result)
+    monkeypatch.setattr(demo, "wait_until_listening", lambda host, port, _timeout: (host, port) == ("127.0.0.1", 9001))
     monkeypatch.setattr(demo.sys.stdin, "isatty", lambda: True)
     before_enter: list[str] = []
     monkeypatch.setattr(builtins, "input", lambda prompt="": before_enter.append(capsys.readouterr().out + prompt))
