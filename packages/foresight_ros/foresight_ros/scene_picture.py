@@ -84,6 +84,10 @@ def _scale_length(span: float) -> float:
     return 0.05
 
 
+_NAMES = {"map": "furniture (semantic map)", "robot": "robot", "furniture": "furniture", "objects": "objects"}
+"""Legend entries of the scene namespaces (a worker's ghosts are ``run-<i>/<frame>``)."""
+
+
 def _legend(shapes: Sequence[Shape]) -> list[tuple[str, tuple[float, float, float]]]:
     """(namespace, colour) per marker namespace, in first-seen order; a ghost frame's ``run/j-end`` is one entry."""
     seen: dict[str, tuple[float, float, float]] = {}
@@ -91,7 +95,8 @@ def _legend(shapes: Sequence[Shape]) -> list[tuple[str, tuple[float, float, floa
         if s.kind == "text":
             continue
         name = s.ns.split("/", 1)[0] or "(no namespace)"
-        seen.setdefault(name, (s.color[0], s.color[1], s.color[2]))
+        label = _NAMES.get(name, f"{name} (ghost)" if name.startswith("run") else name)
+        seen.setdefault(label, (s.color[0], s.color[1], s.color[2]))
     return list(seen.items())
 
 
