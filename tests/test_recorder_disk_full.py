@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+import yaml
 from conftest import Processes
 from diagnostic_msgs.msg import DiagnosticStatus
 from foresight_interfaces.msg import TaskTreeEvent
@@ -66,7 +67,7 @@ def test_a_full_disk_is_one_error_then_no_recording_named_and_a_failed_exit(
         recorder_exe, executive_exe = executable("task_tree_recorder"), executable("executive")
     except FileNotFoundError as e:
         pytest.skip(str(e))
-    path = small_disk / "task_trees.mcap"
+    path = small_disk / "task_trees"  # a bag directory, as the demo records
     recorder = processes.start(
         "recorder",
         [str(recorder_exe), "--ros-args", "-p", f"output:={path}", "-p", "record_context:=false", *FAST_FLUSH],
@@ -105,3 +106,6 @@ def test_a_full_disk_is_one_error_then_no_recording_named_and_a_failed_exit(
     assert code == RECORDING_FAILED_EXIT, (code, log[-2000:])
     assert len(errors) == 1 and "No space left on device" in errors[0], errors
     assert "Traceback" not in log, log[-2000:]
+    # metadata.yaml is replaced whole or not at all: the last one written before the disk filled up.
+    info = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["relative_file_paths"] == ["task_trees_0.mcap"] and info["message_count"] >= 1
