@@ -227,10 +227,9 @@ def test_ghosts_one_per_run_coloured_and_labelled_only_on_projection(watched) ->
     for index, (w, msg) in seen.items():
         run = runs[index]
         assert run.worker == w
-        # The worker's first run of the projection clears all its ghosts first, a later one its own namespaces.
-        cleared = {m.ns for m in msg.markers if m.action == Marker.DELETEALL}
-        first = msg is ghost_runs(watcher, w)[0]
-        assert cleared == {""} if first else {m.ns for m in _shapes(msg)} <= cleared
+        # The worker's first run of the projection clears all its ghosts first; a later one adds its own.
+        cleared = [m.ns for m in msg.markers if m.action == Marker.DELETEALL]
+        assert cleared == ([""] if msg is ghost_runs(watcher, w)[0] else [])
         assert label_tree(msg) == run.tree_id
         label = [m for m in _shapes(msg) if m.type == Marker.TEXT_VIEW_FACING][-1]
         assert label.text.startswith(f"run {index}: {'succeeded' if run.success else 'failed'}")

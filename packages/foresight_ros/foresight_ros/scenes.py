@@ -153,8 +153,10 @@ class ProjectionScene:
     executives) sends its queue anyway once it holds :attr:`MAX_QUEUED` runs.
 
     The first run of a projection other than the one shown (:func:`projection_key`) starts with a
-    ``DELETEALL`` of every ghost of the worker (namespace ``""``); a later run of the same one
-    clears only its own namespaces. :meth:`new_goal` queues a message that is only a
+    ``DELETEALL`` of every ghost of the worker (namespace ``""``); a later run of the same one adds
+    its own namespaces, new ones (run indices do not repeat within a projection), and clears
+    nothing: a ``DELETEALL`` of one namespace would clear everything in a Foxglove older than its
+    namespace-aware one. :meth:`new_goal` queues a message that is only a
     ``DELETEALL``, sent after the runs queued before it: every run still reaches the topic (and a
     recording, which ``task_tree render`` reads), and a viewer is left with nothing of the old
     goal, a late one too (the latched history ends with the clear).
@@ -179,8 +181,8 @@ class ProjectionScene:
         self._running = False
         self._shown: tuple[str, int] | None = None
         """The projection whose ghosts the topic shows (None: none, or not known yet)."""
-        self._namespaces: dict[int, set[str]] = {}
-        """Per run index of the shown projection, the namespaces its ghosts filled."""
+        self._shown_runs: set[int] = set()
+        """The run indices of the shown projection sent so far."""
         if enabled:
             _steady_timer(node, self.IDLE, self.flush)
 
@@ -228,7 +230,7 @@ class ProjectionScene:
             stamp = self._clock.now().to_msg()
             if item is _NEW_GOAL:
                 self._shown = None
-                self._namespaces.clear()
+                self._shown_runs.clear()
                 self._scene.publish([], stamp, clear=None)  # not again if nothing came since
                 continue
             job, tree, failure, frames = item
@@ -239,14 +241,11 @@ class ProjectionScene:
                 success=failure is None,
                 label=run_label(job, tree, failure),
             )
-            filled = {s.ns for s in shapes}
             key = projection_key(job)
-            clear: list[str] | None = None  # a new projection: everything goes
-            if key == self._shown:
-                clear = sorted(self._namespaces.get(job.run_index, set()) | filled)
-            else:
-                self._shown = key
-                self._namespaces.clear()
-            self._namespaces[job.run_index] = filled
+            clear: list[str] | None = []  # the same projection, a run not shown yet: only new namespaces
+            if key != self._shown or job.run_index in self._shown_runs:  # (an index again: start anew)
+                clear = None  # everything goes
+                self._shown, self._shown_runs = key, set()
+            self._shown_runs.add(job.run_index)
             self._scene.publish(shapes, stamp, clear=clear)
         return len(items)

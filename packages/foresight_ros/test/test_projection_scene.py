@@ -105,7 +105,7 @@ def test_a_projection_replaces_every_ghost_of_the_worker(scene: ProjectionScene)
     assert sent.trees() == {"projection/1-2/0", "projection/1-2/1"}
     starts = [(msg.markers[0].action, msg.markers[0].ns) for msg in sent.messages]
     assert starts[0] == starts[4] == (Marker.DELETEALL, ""), "a projection's first run clears everything"
-    assert all(m.action != Marker.DELETEALL or m.ns for i in (1, 2, 3, 5) for m in sent.messages[i].markers)
+    assert all(m.action != Marker.DELETEALL for i in (1, 2, 3, 5) for m in sent.messages[i].markers), "no other clear"
     # A re-projection (same prefix, run indices going on, a new base seed) replaces them too.
     for index in (2, 3):
         _run(scene, "projection/1-2", 77, index)
@@ -144,3 +144,13 @@ def test_the_projection_key_tells_projections_apart_and_keeps_each_ones_runs_tog
     assert all(len(k) == 1 for k in keys), keys
     assert len(set().union(*keys)) == len(projections)
     assert any(len(outcome.records) > 4 for outcome in projections), "no belief sample was projected"
+
+
+def test_a_run_index_shown_again_starts_the_projection_anew(scene: ProjectionScene) -> None:
+    """Cannot happen within one projection (its indices do not repeat); if it did, nothing stale would stay."""
+    sent = _sent(scene)
+    for index in (0, 1, 0):
+        _run(scene, "projection/1-1", 500, index)
+    scene.flush(force=True)
+    assert [msg.markers[0].action == Marker.DELETEALL for msg in sent.messages] == [True, False, True]
+    assert sent.trees() == {"projection/1-1/0"}
