@@ -2,8 +2,9 @@
 
 :class:`ScenePublisher` publishes a scene on a latched (transient-local) topic, only when it
 changed, so a viewer or recorder that joins late sees the current scene and nothing is sent
-in a loop. Each array starts with a ``DELETEALL`` of the namespaces it fills (or of everything),
-so shapes that went away (an object taken out of the belief) vanish. Frame ``map``.
+in a loop. Each array starts with a ``DELETEALL`` of everything (namespace ``""``), so shapes
+that went away (an object taken out of the belief) vanish, or of the namespaces its publisher
+names (none: a worker's later run of one projection only adds). Frame ``map``.
 """
 
 from __future__ import annotations
