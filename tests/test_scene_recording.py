@@ -83,7 +83,9 @@ def test_the_recording_holds_every_scene_topic_with_full_schemas(recorded) -> No
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         ghosts = [m for _, channel, _, m in reader.iter_decoded_messages() if channel.topic.startswith("/projection/w")]
     assert len(ghosts) >= len(result.projection)
-    assert all(m.markers[0].action == 3 for m in ghosts)  # each run's message starts by clearing its namespaces
+    # A projection's first run clears the worker's ghosts (DELETEALL of namespace ""); no other clear.
+    assert any(m.markers and m.markers[0].action == 3 and m.markers[0].ns == "" for m in ghosts)
+    assert all(marker.action != 3 or marker.ns == "" for m in ghosts for marker in m.markers)
 
 
 def test_rosbags_reads_the_scene_topics(recorded) -> None:
