@@ -9,7 +9,7 @@
     cost_function: pick_best_parameters_by_distance
     seed: 0
     request_timeout: 10.0        # s; a backend that does not answer in time fails the goal; settable at run time
-    recording: ""                # path of the session's MCAP recording, reported in results
+    recording: ""                # the session's recording (a bag directory), reported in results
     candidate_order: sampled     # arm and grasp candidates: sampled (seeded random, the paper's baseline) or fixed
     projection_rule: best-run    # best-run (the paper) | robust (most likely to succeed over the belief samples)
     belief_samples: 1            # M belief samples per candidate, the nominal belief included; 1 = the paper

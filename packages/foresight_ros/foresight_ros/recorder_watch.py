@@ -1,7 +1,8 @@
 """What the task_tree_recorder reports of itself: whether it is writing a given recording right now.
 
 The executive names a recording in a result only while the recorder writes it (its latched
-status on ``RECORDER_STATUS_TOPIC``, see ``nodes/task_tree_recorder.py``).
+status on ``RECORDER_STATUS_TOPIC``, see ``nodes/task_tree_recorder.py``): the bag directory the
+recorder reports as its ``path`` — what a user opens — or the MCAP ``file`` in it.
 """
 
 from __future__ import annotations
@@ -40,5 +41,7 @@ class RecorderWatch:
         status = self._latest
         if status is None or status.level != DiagnosticStatus.OK or self._subscription.get_publisher_count() == 0:
             return None  # never heard, failed, or gone (a latched status outlives its recorder)
-        path = next((v.value for v in status.values if v.key == "path"), "")
-        return status if path and Path(path) == Path(recording).absolute() else None
+        values = {v.key: v.value for v in status.values}
+        named = Path(recording).absolute()
+        written = [Path(values[key]) for key in ("path", "file") if values.get(key)]
+        return status if named in written else None

@@ -79,7 +79,7 @@ class SystemOptions:
     seed: int = 0
     projection_runs: int = 4
     recording: str | None = None
-    """MCAP file of the task-tree recorder; None: no recorder."""
+    """The task-tree recorder's bag directory (a name ending in ``.mcap``: one MCAP file); None: no recorder."""
     worker_scenario: str | None = None
     """Another semantic map for the projection worlds (e.g. one that is out of date)."""
     reality: str | None = None
@@ -243,7 +243,7 @@ LAUNCH_ARGUMENTS: tuple[LaunchArgument, ...] = (
     LaunchArgument("workers", "1", "Number of projection_world workers (w0, w1, ...)"),
     LaunchArgument("seed", "0", "Seed of the reality noise and the reasoning"),
     LaunchArgument("projection_runs", "4", "Projection runs per projected segment; 0 = off"),
-    LaunchArgument("recording", "", "MCAP file for the task-tree recorder; empty = no recorder"),
+    LaunchArgument("recording", "", "Bag directory for the task-tree recorder; empty = no recorder"),
     LaunchArgument("viewer", "false", "Serve a live Foxglove WebSocket view (true/false)"),
     LaunchArgument("viewer_port", str(DEFAULT_VIEWER_PORT), "Port of the Foxglove WebSocket viewer"),
     LaunchArgument("reality", "", "ideal | noise | mismatch; empty = the nodes' default"),

@@ -68,7 +68,7 @@ class ExecutiveNode(Node):
             lambda v: self._executive.reconfigure(request_timeout=v),
             float_range=(0.1, 600.0),
         )
-        recording = declare(self, "recording", "", "Path of this session's MCAP recording (reported in results)")
+        recording = declare(self, "recording", "", "This session's recording, a bag directory (reported in results)")
         candidate_order = declare(
             self,
             "candidate_order",

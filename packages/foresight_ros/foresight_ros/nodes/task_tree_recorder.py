@@ -170,7 +170,11 @@ class TaskTreeRecorderNode(Node):
             chunk_size=chunk_size,
         )
         # Which file, and which session of it: a restarted recorder rewrites the file from scratch.
-        self._status_values = [KeyValue(key="path", value=str(path.absolute())), KeyValue(key="started", value=started)]
+        self._status_values = [
+            KeyValue(key="path", value=str(path.absolute())),  # the bag directory (or the one file)
+            KeyValue(key="file", value=str(recorder.path.absolute())),  # the MCAP file
+            KeyValue(key="started", value=started),
+        ]
         self._status = self.create_publisher(DiagnosticStatus, RECORDER_STATUS_TOPIC, RECORDER_STATUS_QOS)
         wildcards = [t for t in topics if "*" in t]
         # ``*`` stands for one name (``/projection/*/scene``: every worker's scene).
