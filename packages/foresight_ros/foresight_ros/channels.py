@@ -4,8 +4,9 @@ Every name is relative (``pr2/navigate``), so a node started in a namespace (``-
 __ns:=/robot1``, or a launch file's ``namespace``) serves ``/robot1/pr2/navigate`` and two robots
 share one ROS domain; :func:`resolve` gives the name a node in a namespace uses (the node
 itself: ``Node.resolve_topic_name``, which applies remappings too). Only :data:`CLOCK_TOPIC`
-(``/clock``) is absolute, by ROS convention; a namespaced launch remaps it (and ``/tf``,
-``/tf_static``) into the namespace.
+(``/clock``), :data:`TF_TOPIC` and :data:`TF_STATIC_TOPIC` are absolute, by ROS convention; every
+node of the system remaps them to relative names (:data:`NAMESPACED_REMAPS`), so they move with
+its namespace.
 
 Real motions are served under ``pr2``, real perception under ``perception``. Projection lives
 under ``projection``: worker ``w`` serves whole projected runs on ``projection/<w>/project``
@@ -102,7 +103,7 @@ EXECUTIVE_RESET_SERVICE = "executive/reset"
 TRANSPORT_ACTION = "executive/transport"
 SET_TABLE_ACTION = "executive/set_table"
 CLOCK_TOPIC = "/clock"
-"""Robot time (pr2_motion publishes it): absolute by ROS convention; a namespaced launch remaps it
+"""Robot time (pr2_motion publishes it): absolute by ROS convention; the system's nodes remap it
 (:data:`NAMESPACED_REMAPS`)."""
 TF_TOPIC = "/tf"
 TF_STATIC_TOPIC = "/tf_static"
@@ -112,7 +113,8 @@ NAMESPACED_REMAPS: tuple[tuple[str, str], ...] = (
     (TF_STATIC_TOPIC, "tf_static"),
     (CLOCK_TOPIC, "clock"),
 )
-"""What a node in a namespace remaps (as Nav2 does): two robots' clocks and transforms stay apart."""
+"""What every node of the system remaps (as Nav2 does): the same names in the root namespace, the
+namespace's own in ``/robot1``, so two robots' clocks and transforms stay apart."""
 
 
 @dataclass(frozen=True)

@@ -4,9 +4,11 @@ One table for every way the system is started: ``demo``, ``benchmark`` and the s
 (through :func:`foresight_ros.cli.demo.start_system` and :mod:`foresight_ros.launcher`) and the
 ROS launch file ``launch/foresight.launch.py`` (its arguments are :data:`LAUNCH_ARGUMENTS`, parsed
 by :func:`options_from_launch`). Both read :func:`system_nodes`, so they cannot drift apart.
-A system in a namespace (``/robot1``) has every node there, with ``/tf``, ``/tf_static`` and
-``/clock`` remapped into it (:data:`~foresight_ros.channels.NAMESPACED_REMAPS`), so several
-systems share one ROS domain. Pure data and formatting: no launch, no node.
+A system in a namespace (``/robot1``) has every node there; every node remaps ``/tf``,
+``/tf_static`` and ``/clock`` to relative names (:data:`~foresight_ros.channels.NAMESPACED_REMAPS`:
+the same names in the root namespace, the namespace's own in any other, whether the ``namespace``
+argument or an including launch file's ``PushRosNamespace`` put it there), so several systems
+share one ROS domain. Pure data and formatting: no launch, no node.
 """
 
 from __future__ import annotations
@@ -149,7 +151,7 @@ def _placed(node: NodeLaunch, options: SystemOptions) -> NodeLaunch:
         node.name,
         node.parameters,
         namespace=options.namespace,
-        remappings=NAMESPACED_REMAPS if options.namespace else (),
+        remappings=NAMESPACED_REMAPS,  # in the root namespace the same names
         params_file=options.params_file,
         log_level=None if options.log_level is None else options.log_level.lower(),
     )

@@ -9,7 +9,8 @@ pip environment's ``demo`` starts too (``test_launch_file.py`` checks that both 
 (in a namespace: ``... transport milk --ros-args -r __ns:=/robot1``).
 
 Included from another launch file, the system goes where a ``PushRosNamespace`` puts it; the
-``namespace`` argument adds to that and remaps ``/tf``, ``/tf_static`` and ``/clock`` into it.
+``namespace`` argument adds to that. Every node remaps ``/tf``, ``/tf_static`` and ``/clock`` to
+relative names, so they move with the namespace (and stay the same in the root one).
 """
 
 import os

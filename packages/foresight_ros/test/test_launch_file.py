@@ -157,7 +157,9 @@ def test_the_launch_file_reads_the_installed_config_by_default(launch_module: ty
     assert Path(params_file).name == "foresight.yaml" and Path(params_file).parent.name == "config"
     assert yaml.safe_load(Path(params_file).read_text()) == yaml.safe_load(CONFIG_FILE.read_text())  # installed
     assert all(n.kwargs["parameters"][0] == params_file for n in launched)
-    assert all("namespace" not in n.kwargs and "remappings" not in n.kwargs for n in launched)
+    assert all("namespace" not in n.kwargs for n in launched)
+    # Remapped to relative names even so: a PushRosNamespace around this launch file moves them too.
+    assert all(n.kwargs["remappings"] == list(NAMESPACED_REMAPS) for n in launched)
 
 
 def test_a_namespaced_system_keeps_its_clock_and_transforms() -> None:
@@ -173,7 +175,7 @@ def test_a_namespaced_system_keeps_its_clock_and_transforms() -> None:
     args = ros_args(NodeLaunch(worker.executable, worker.name, worker.parameters, "/robot1", params_file="/p.yaml"))
     assert args[:6] == ["-r", "__ns:=/robot1", "-r", "__node:=projection_world_w1", "--params-file", "/p.yaml"]
     assert args.index("--params-file") < args.index("-p")  # the table's values override the file's
-    assert all(n.namespace == "" and n.remappings == () for n in system_nodes(options_from_launch({"namespace": "/"})))
+    assert all(n.namespace == "" for n in system_nodes(options_from_launch({"namespace": "/"})))
 
 
 def test_the_config_file_sets_every_node_in_any_namespace() -> None:
@@ -198,12 +200,16 @@ def test_launch_arguments_select_nodes() -> None:
 
 
 def test_the_demo_starts_the_nodes_it_started_before_the_table() -> None:
-    """The command lines of the hand-written start_system this table replaced, plus use_sim_time."""
+    """The command lines of the hand-written start_system this table replaced, plus use_sim_time,
+    robot_state_publisher and the remappings."""
     nodes = system_nodes(
         SystemOptions(workers=2, seed=3, projection_runs=4, recording="/r/t.mcap", reality="ideal", reach_margin=0.02)
     )
     sim = ["-p", "use_sim_time:=true"]
-    assert [(n.executable, ros_args(n)) for n in nodes] == [
+    # Every node remaps /tf, /tf_static and /clock to relative names (the same ones in the root namespace).
+    remaps = ["-r", "/tf:=tf", "-r", "/tf_static:=tf_static", "-r", "/clock:=clock"]
+    assert all(ros_args(n)[:6] == remaps for n in nodes)
+    assert [(n.executable, ros_args(n)[6:]) for n in nodes] == [
         (
             "task_tree_recorder",
             ["-p", "scenario:=breakfast", "-p", "seed:=3", "-p", "output:=/r/t.mcap", *sim],
