@@ -56,3 +56,25 @@ def test_node_dies_with_a_killed_launcher(tmp_path: Path) -> None:
         launcher.wait(10)
         if child and _running(child) and _command(child) == "sleep 120":
             os.kill(child, signal.SIGKILL)
+
+
+def test_nodes_of_two_namespaces_get_their_own_names_and_state_files(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """One set can hold /robot1's and /robot2's systems: process, log and state file names carry the namespace."""
+    from foresight_ros.launcher import NodeSet
+    from foresight_ros.system_nodes import NodeLaunch
+
+    nodes = NodeSet(tmp_path)
+    started: list[tuple[str, str | None, list[str]]] = []
+    monkeypatch.setattr(nodes, "start", lambda exe, name=None, ros_args=(): started.append((exe, name, list(ros_args))))
+    for namespace in ("/robot1", "/a/b", ""):
+        nodes.launch(NodeLaunch("pr2_motion", "pr2_motion", {"seed": 0}, namespace=namespace))
+    assert [name for _, name, _ in started] == ["robot1.pr2_motion", "a.b.pr2_motion", "pr2_motion"]
+    files = [next(a for a in args if a.startswith("state_file:=")) for _, _, args in started]
+    assert files == [
+        f"state_file:={tmp_path.resolve() / name}"
+        for name in ("robot1.pr2_motion_state.json", "a.b.pr2_motion_state.json", "pr2_motion_state.json")
+    ]
+    assert nodes.state_file("pr2_motion", "/robot1") == tmp_path.resolve() / "robot1.pr2_motion_state.json"
+    assert started[0][2][:2] == ["-r", "__ns:=/robot1"]
