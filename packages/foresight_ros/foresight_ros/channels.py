@@ -25,6 +25,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.utilities import remove_ros_args
 
 __all__ = [
     "BASE_POSE_TOPIC",
@@ -64,6 +65,7 @@ __all__ = [
     "projection_scene_topic",
     "resolve",
     "ros_namespace",
+    "tool_arguments",
 ]
 
 PROJECTION_PREFIX = "projection"
@@ -191,3 +193,13 @@ def ros_namespace(args: Sequence[str]) -> str:
             if rule.startswith("__ns:="):
                 namespace = rule.removeprefix("__ns:=")
     return namespace
+
+
+def tool_arguments(args: Sequence[str]) -> tuple[list[str], str]:
+    """A command's arguments (without the program name) less their ``--ros-args`` part, and the
+    namespace that part asks for (:func:`ros_namespace`); ValueError for ROS arguments rcl refuses."""
+    try:
+        rest = remove_ros_args(["tool", *args])[1:]
+    except RuntimeError as error:  # rcl's RCLInvalidROSArgsError
+        raise ValueError(f"bad --ros-args: {str(error).split(', at ')[0]}") from None
+    return rest, ros_namespace(args)

@@ -11,13 +11,13 @@ from pathlib import Path
 import yaml
 from foresight.plans.set_table import set_table_plan
 from foresight_world.scenario import SCENARIO_DIR, ScenarioError, load_scenario, scenario_path
-from rclpy.utilities import remove_ros_args
 
 from ..benchmark_document import Tuning
 from ..benchmark_figures import MODES
 from ..benchmark_projection_modes import PROJECTION_MODES
-from ..channels import ros_namespace
+from ..channels import tool_arguments
 from ..goals import MAX_PROJECTION_RUNS
+from ..system_nodes import SystemOptions
 from .benchmark_runs import ScenarioPlan
 
 __all__ = [
@@ -272,9 +272,14 @@ def parse_options(arguments: Sequence[str], root: Path) -> argparse.Namespace:
     """The options with their defaults applied and, unless ``--from-json``, checked, with the
     scenario's plan in ``plan``; bad input exits with code 2 and the reasons."""
     parser = _parser(root)
-    args = parser.parse_args(remove_ros_args(["benchmark", *arguments])[1:])
+    try:  # --ros-args -r __ns:=/robot1: the systems start there
+        rest, namespace = tool_arguments(arguments)
+        SystemOptions(namespace=namespace)
+    except ValueError as error:
+        parser.error(str(error))
+    args = parser.parse_args(rest)
     args.parser = parser
-    args.namespace = ros_namespace(arguments)  # --ros-args -r __ns:=/robot1: the systems start there
+    args.namespace = namespace
     if args.runs is None:
         args.runs = ABLATION_RUNS if args.ablations else HEADLINE_RUNS
     if args.from_json is not None:

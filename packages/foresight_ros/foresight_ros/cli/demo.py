@@ -20,9 +20,8 @@ from pathlib import Path
 
 from foresight.ids import REAL_PREFIX
 from foresight_interfaces.action import SetTable
-from rclpy.utilities import remove_ros_args
 
-from ..channels import SET_TABLE_ACTION, ros_namespace
+from ..channels import SET_TABLE_ACTION, tool_arguments
 from ..conversions import object_row_from_msg
 from ..launcher import NodeSet
 from ..live_view import VIEW_STARTUP, wait_until_listening
@@ -244,8 +243,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point."""
     parser = _parser()
     argv = list(argv) if argv is not None else sys.argv[1:]
-    namespace = ros_namespace(argv)  # --ros-args -r __ns:=/robot1: the system and the client there
-    args = parser.parse_args(remove_ros_args(["demo", *argv])[1:])
+    try:  # --ros-args -r __ns:=/robot1: the system and the client there
+        rest, namespace = tool_arguments(argv)
+    except ValueError as error:
+        parser.error(str(error))
+    args = parser.parse_args(rest)
     try:  # what the node table refuses, refused before any node starts
         SystemOptions(
             workers=args.workers, real_time_factor=args.real_time_factor, viewer_port=args.view, namespace=namespace
