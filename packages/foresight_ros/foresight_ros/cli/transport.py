@@ -15,10 +15,9 @@ import json
 import sys
 from collections.abc import Sequence
 
-import rclpy
 from foresight_interfaces.action import Transport
 
-from ..channels import TRANSPORT_ACTION
+from ..channels import TRANSPORT_ACTION, tool_arguments
 from .action_client import GoalInterrupted, GoalRejected, GoalTimeout, send_goal, spinning_node
 
 __all__ = ["main"]
@@ -43,7 +42,12 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point."""
     argv = list(argv if argv is not None else sys.argv)
-    args = _parser().parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
+    parser = _parser()
+    try:
+        rest, _ = tool_arguments(argv[1:])
+    except ValueError as error:
+        parser.error(str(error))
+    args = parser.parse_args(rest)
     goal = Transport.Goal(
         object_type=args.object_type,
         target_location=args.target,
