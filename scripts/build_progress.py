@@ -1,12 +1,14 @@
-"""Run ``colcon build`` with its output in a log file and say how it goes every few seconds.
+"""Run a long setup step with its output in a log file and say how it goes every few seconds.
 
     python scripts/build_progress.py --log LOG --log-base DIR [--estimate SECONDS] -- colcon ... build ...
+    python scripts/build_progress.py --log LOG -- python -m pip install ...
 
-colcon's own event log (``<log-base>/latest_build/events.log``, written and flushed per event)
-tells which packages are queued, running and finished and carries each package's make output,
-whose ``[ NN%]`` lines give the share of a CMake package's targets built. A line goes to stderr
-when a package starts or ends and at least every :data:`HEARTBEAT` seconds in between. Exits with
-colcon's status. Standard library only: it runs before the workspace exists.
+For colcon, its own event log (``<log-base>/latest_build/events.log``, written and flushed per
+event) tells which packages are queued, running and finished and carries each package's make
+output, whose ``[ NN%]`` lines give the share of a CMake package's targets built. Without
+``--log-base`` the line shows the command's last line of output. A line goes to stderr when a
+package starts or ends and at least every :data:`HEARTBEAT` seconds in between. Exits with the
+command's status. Standard library only: it runs before the workspace exists.
 """
 
 from __future__ import annotations
@@ -168,12 +170,25 @@ class EventFollower:
         return lines
 
 
-def run(command: list[str], log: Path, log_base: Path, estimate: float | None) -> int:
+def last_line(log: Path, width: int = 100) -> str:
+    """The last non-empty line of ``log``, cut to ``width`` characters."""
+    try:
+        with log.open("rb") as handle:
+            handle.seek(max(0, log.stat().st_size - 4096))
+            tail = handle.read().decode(errors="replace")
+    except OSError:
+        return ""
+    lines = [line.strip() for line in tail.replace("\r", "\n").splitlines() if line.strip()]
+    if not lines:
+        return ""
+    return lines[-1] if len(lines[-1]) <= width else lines[-1][: width - 3] + "..."
+
+
+def run(command: list[str], log: Path, log_base: Path | None, estimate: float | None) -> int:
     """Run ``command`` with its output in ``log``, reporting progress on stderr; its exit status."""
     started = time.monotonic()
-    wall_start = time.time()
     state = BuildState()
-    follower = EventFollower(log_base, wall_start)
+    follower = EventFollower(log_base, time.time()) if log_base is not None else None
     last_said = started
     with log.open("wb") as out:
         process = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT)
@@ -181,11 +196,15 @@ def run(command: list[str], log: Path, log_base: Path, estimate: float | None) -
             while True:
                 finished = process.poll() is not None
                 changed = False
-                for line in follower.new_lines():
+                for line in follower.new_lines() if follower else []:
                     changed |= state.feed(line)
                 now = time.monotonic()
-                if changed or now - last_said >= HEARTBEAT:
-                    print(f"[setup]   {state.status(now - started, estimate)}", file=sys.stderr, flush=True)
+                if changed or (now - last_said >= HEARTBEAT and not finished):
+                    if follower:
+                        said = state.status(now - started, estimate)
+                    else:
+                        said = f"{_clock(now - started)} elapsed; {last_line(log)}"
+                    print(f"[setup]   {said}", file=sys.stderr, flush=True)
                     last_said = now
                 if finished:
                     return process.returncode
@@ -200,9 +219,9 @@ def main(argv: list[str] | None = None) -> int:
     """The command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--log", type=Path, required=True, help="file for colcon's output")
-    parser.add_argument("--log-base", type=Path, required=True, help="colcon's --log-base")
+    parser.add_argument("--log-base", type=Path, help="colcon's --log-base (without it: no event log)")
     parser.add_argument("--estimate", type=float, help="seconds the build is expected to take")
-    parser.add_argument("command", nargs=argparse.REMAINDER, help="-- then the colcon command")
+    parser.add_argument("command", nargs=argparse.REMAINDER, help="-- then the command")
     args = parser.parse_args(argv)
     command = args.command[1:] if args.command[:1] == ["--"] else args.command
     if not command:

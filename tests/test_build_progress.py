@@ -112,3 +112,15 @@ def test_a_run_reports_while_the_command_still_runs(
     assert sum("a (started)" in line for line in lines) >= 2, lines  # heartbeats while it ran
     assert "1 of 1 packages done" in lines[-1]
     assert (tmp_path / "out.txt").read_text() == "colcon output\n"
+
+
+def test_without_an_event_log_the_last_output_line_is_shown(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """pip's step: no event log, so the heartbeat shows what the command printed last."""
+    monkeypatch.setattr(bp, "HEARTBEAT", 1.0)
+    script = "import sys, time\nprint('Collecting numpy'); sys.stdout.flush(); time.sleep(2.5)\nprint('x' * 300)\n"
+    assert bp.run([sys.executable, "-c", script], tmp_path / "out.txt", None, None) == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert any(line.endswith("elapsed; Collecting numpy") for line in lines), lines
+    assert bp.last_line(tmp_path / "out.txt") == "x" * 97 + "..."
