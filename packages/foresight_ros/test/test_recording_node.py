@@ -15,16 +15,23 @@ from typing import Any
 
 import pytest
 import rclpy
-from foresight_interfaces.msg import TaskTreeEvent
-from foresight_ros.channels import PROJECTION_TASK_TREE_TOPIC, ROBOT_STATE_QOS, TASK_TREE_TOPIC, resolve
+from foresight_interfaces.msg import TaskTreeEvent, TaskTreeSnapshot
+from foresight_ros.channels import (
+    PROJECTION_TASK_TREE_TOPIC,
+    ROBOT_STATE_QOS,
+    TASK_TREE_SNAPSHOT_TOPIC,
+    TASK_TREE_TOPIC,
+    resolve,
+)
 from foresight_ros.cli.task_tree import main as task_tree
 from foresight_ros.conversions import event_to_msg
 from foresight_ros.dds import dds_environment
 from foresight_ros.recording import METADATA_NAME, qos_from_yaml, read_recording
-from foresight_ros.task_tree_publisher import TASK_TREE_QOS
+from foresight_ros.task_tree_publisher import SNAPSHOT_QOS, TASK_TREE_QOS
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
 from rosbags.rosbag2.errors import ReaderError
 from sensor_msgs.msg import JointState
@@ -199,3 +206,26 @@ def test_sigkill_mid_run_leaves_the_flushed_events_readable(
     with Reader(path) as bag:
         assert bag.message_count == kept == sum(1 for _ in bag.messages())
     assert read_recording(path).complete
+
+
+def test_snapshots_are_kept_one_per_period_and_the_last_one_always(
+    env: dict[str, str], publisher_node: tuple[Node, Any, Any, Any], tmp_path: Path
+) -> None:
+    node = publisher_node[0]
+    snapshots = node.create_publisher(TaskTreeSnapshot, TASK_TREE_SNAPSHOT_TOPIC, SNAPSHOT_QOS)
+    path = tmp_path / "snapshots"
+    proc = _start(env, path, "flush_interval:=0.1", "snapshot_period:=60.0")
+    _wait_matched(node, [snapshots], proc)
+    for k in range(20):
+        snapshots.publish(TaskTreeSnapshot(tree_id=f"real/{k}"))
+        time.sleep(0.02)
+    time.sleep(1.0)  # the last one has arrived (latched, reliable)
+    out = _stop(proc, signal.SIGINT)
+    assert proc.returncode == 0, out
+    rec = read_recording(path, keep_messages=True)
+    kept = [
+        deserialize_message(data, TaskTreeSnapshot).tree_id
+        for topic, _, data in rec.messages
+        if topic == resolve(TASK_TREE_SNAPSHOT_TOPIC)
+    ]
+    assert 1 <= len(kept) <= 2 and kept[-1] == "real/19", kept  # the first one passed, the last one kept

@@ -16,7 +16,8 @@ Parameters: ``output`` (bag directory; default ``<run_dir>/task_trees``), ``run_
 type or ``/topic:pkg/msg/Type``; a ``*`` matches one name and such topics are recorded as they
 appear, e.g. every worker's ``/projection/*/scene``; a type that is not installed is a startup
 error, for a ``*`` topic too), ``seed`` and ``scenario`` (for the metadata record),
-``flush_interval``, ``chunk_size``.
+``flush_interval``, ``chunk_size``, ``snapshot_period`` (seconds between the task-tree snapshots
+kept, the last one always; 0 keeps every one).
 
 The recorder reports its state on the latched :data:`~foresight_ros.channels.RECORDER_STATUS_TOPIC`
 (OK while it writes; an executive names the file in a result only then). On its first write
@@ -28,6 +29,7 @@ from __future__ import annotations
 
 import re
 import sys
+import time
 from collections.abc import Callable
 from datetime import UTC, datetime
 from importlib.metadata import PackageNotFoundError, version
@@ -62,6 +64,7 @@ from ..parameters import declare
 from ..recording import (
     EVENT_TYPE,
     BagRecorder,
+    LatestThrottle,
     McapRecorder,
     QueuedRecorder,
     RecordingError,
@@ -136,6 +139,13 @@ class TaskTreeRecorderNode(Node):
         scenario = declare(self, "scenario", "", "Scenario of the session (metadata only)")
         flush_interval = declare(self, "flush_interval", 0.5, "Seconds between chunk flushes", float_range=(0.01, 60.0))
         chunk_size = declare(self, "chunk_size", 64 * 1024, "Chunk size, bytes", int_range=(1024, 64 * 1024 * 1024))
+        snapshot_period = declare(
+            self,
+            "snapshot_period",
+            5.0,
+            "Seconds (wall) between the task-tree snapshots recorded, the last one always kept; 0 = every one",
+            float_range=(0.0, 3600.0),
+        )
         topics: dict[str, tuple[str, QoSProfile]] = {
             TASK_TREE_TOPIC: (EVENT_TYPE, TASK_TREE_QOS),
             PROJECTION_TASK_TREE_TOPIC: (EVENT_TYPE, TASK_TREE_QOS),
@@ -185,8 +195,14 @@ class TaskTreeRecorderNode(Node):
             recorder.add_topic(topic, type_name, qos)
         self._writer = QueuedRecorder(recorder, flush_interval, on_error=self._on_write_error)
         self._recorded = set(topics)
+        # The snapshot (the whole tree) repeats what the events say: at most one per snapshot_period.
+        self._snapshot_topic = self.resolve_topic_name(TASK_TREE_SNAPSHOT_TOPIC)
+        self._snapshots: LatestThrottle[tuple[bytes, int]] = LatestThrottle(snapshot_period)
         for topic, (type_name, qos) in topics.items():
             self._subscribe(topic, type_name, qos)
+        if self._snapshot_topic in topics and snapshot_period > 0:
+            steady = Clock(clock_type=ClockType.STEADY_TIME)
+            self.create_timer(snapshot_period, self._snapshot_due, callback_group=self._group, clock=steady)
         if self._patterns:
             # Steady: with use_sim_time the node's clock (/clock) stands still until the robot moves.
             steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -224,7 +240,17 @@ class TaskTreeRecorderNode(Node):
         def on_message(data: bytes) -> None:
             self._writer.put(topic, data)
 
-        return on_message
+        def on_snapshot(data: bytes) -> None:
+            self._put_snapshot(self._snapshots.offer((data, time.time_ns())))
+
+        return on_snapshot if topic == self._snapshot_topic else on_message
+
+    def _put_snapshot(self, snapshot: tuple[bytes, int] | None) -> None:
+        if snapshot is not None:
+            self._writer.put(self._snapshot_topic, snapshot[0], snapshot[1])  # stamped when it arrived
+
+    def _snapshot_due(self) -> None:
+        self._put_snapshot(self._snapshots.due())
 
     @property
     def failed(self) -> bool:
@@ -247,7 +273,9 @@ class TaskTreeRecorderNode(Node):
             self._report(DiagnosticStatus.ERROR, f"not recording: {reason}")
 
     def destroy_node(self) -> None:
-        """Write what is queued, finish the file with its summary (unless writing failed)."""
+        """Write what is queued (the last snapshot held back too), finish the file with its summary (unless
+        writing failed)."""
+        self._put_snapshot(self._snapshots.flush())
         self._writer.close()
         done = f"{self._writer.recorder.messages} of {self.received} messages to {self.path.resolve()}"
         if self.failed:

@@ -10,6 +10,7 @@
 - :mod:`~foresight_ros.recording.records`: MCAP records read within limits, :class:`RecordingError`;
 - :mod:`~foresight_ros.recording.reader`: :func:`read_recording` (every event and tree checked),
   :func:`projection_rows`, :func:`playback_schedule`;
+- :mod:`~foresight_ros.recording.throttle`: :class:`LatestThrottle` (one task-tree snapshot per period);
 - :mod:`~foresight_ros.recording.repair`: :func:`repair_recording` (an unfinished file made complete)
   and :func:`repair_bag` (a bag's file and its ``metadata.yaml``).
 
@@ -51,6 +52,7 @@ from .schema import (
     qos_profiles_yaml,
     type_hash,
 )
+from .throttle import LatestThrottle
 from .writer import METADATA_NAME, BagRecorder, McapRecorder, QueuedRecorder
 
 __all__ = [
@@ -65,6 +67,7 @@ __all__ = [
     "BagInfo",
     "BagRecorder",
     "BagTopic",
+    "LatestThrottle",
     "McapRecorder",
     "QueuedRecorder",
     "ReadStatus",
