@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import rclpy
 from foresight_interfaces.msg import TaskTreeEvent
@@ -66,3 +70,42 @@ def test_task_tree_event_crosses_processes(processes) -> None:
     assert (msg.created_at, msg.started_at) == (1.5, 2.0) and math.isnan(msg.ended_at)
     assert [m.sequence for m in received] == sorted(m.sequence for m in received)
     assert processes.stop(publisher) == 0
+
+
+def test_pip_environment_interfaces_skip_the_cpp_generators(tmp_path: Path) -> None:
+    """scripts/setup's CMake project include: an interface package configured with it generates
+    the C type supports and the Python bindings rclpy uses, and none of the C++ ones."""
+    root = Path(__file__).resolve().parents[1]
+    package = root / "packages" / "tf2_msgs"
+    include = root / "scripts" / "cmake" / "python_only_interfaces.cmake"
+    venv = Path(sys.prefix)
+    env = {**os.environ, "AMENT_PREFIX_PATH": str(venv), "CMAKE_PREFIX_PATH": str(venv)}
+    targets = {}
+    for name, args in [("plain", []), ("pip", [f"-DCMAKE_PROJECT_INCLUDE={include}"])]:
+        build = tmp_path / name
+        done = subprocess.run(
+            ["cmake", "-S", str(package), "-B", str(build), "-DBUILD_TESTING=OFF", *args],
+            capture_output=True,
+            text=True,
+            timeout=240,
+            check=False,
+            env=env,
+        )
+        assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+        targets[name] = {p.name.removesuffix(".dir") for p in (build / "CMakeFiles").glob("tf2_msgs__*.dir")}
+    needed = {
+        f"tf2_msgs__{t}"
+        for t in [
+            "rosidl_generator_c",
+            "rosidl_typesupport_c",
+            "rosidl_typesupport_fastrtps_c",
+            "rosidl_typesupport_introspection_c",
+            "rosidl_generator_py",
+        ]
+    }
+    cpp = {
+        f"tf2_msgs__{t}"
+        for t in ["rosidl_typesupport_cpp", "rosidl_typesupport_fastrtps_cpp", "rosidl_typesupport_introspection_cpp"]
+    }
+    assert needed | cpp <= targets["plain"]  # the include is what drops them
+    assert needed <= targets["pip"] and not cpp & targets["pip"]

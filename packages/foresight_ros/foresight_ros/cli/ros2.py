@@ -151,9 +151,10 @@ def _service_list(graph: Any, args: argparse.Namespace) -> int:
 def _topic_echo(graph: Any, args: argparse.Namespace) -> int:
     topic = absolute_name(args.topic_name)
     wait = _TARGET_WAIT if args.timeout is None else min(args.timeout, _TARGET_WAIT)
+    given = interface_class(args.message_type, "msg") if args.message_type is not None else None
     types = graph.topic_types(topic, wait)  # also lets the publishers' QoS be discovered
-    if args.message_type is not None:
-        msg_type = interface_class(args.message_type, "msg")
+    if given is not None:
+        msg_type = given
     elif not types:
         raise CliError(f"Could not determine the type for the passed topic '{topic}' (not on the graph)")
     elif len(types) > 1:
