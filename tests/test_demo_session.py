@@ -146,7 +146,9 @@ def test_rosbags_opens_the_recording_as_a_bag_with_the_clock_and_the_snapshot(se
     assert seconds == sorted(seconds) and seconds[-1] > 5.0  # robot time, as the stand-in ran it
     tree = deserialize_message(last, TaskTreeSnapshot)
     (tree_id,) = [t for t in session.trees.tree_ids() if t.startswith("real/")]
-    assert tree.tree_id == tree_id and tree.tasks
+    assert tree.tree_id == tree_id
+    recorded = session.trees.tree(tree_id)  # the last snapshot kept is the tree's final state
+    assert {(t.path, t.status) for t in tree.tasks} == {(n.path, _STATUS[str(n.status)]) for n in recorded}
     total = sum(counts.values())
     print(f"\nrecorded {total} messages: /clock {counts[clock]}, snapshot {counts[snapshot]}, {counts}")
     assert counts[clock] < total / 4  # one per motion: not a bag that is mostly clock
