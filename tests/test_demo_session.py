@@ -23,6 +23,8 @@ from foresight_ros.channels import (
     CLOCK_TOPIC,
     REALITY_SCENE_TOPIC,
     TASK_TREE_SNAPSHOT_TOPIC,
+    TF_STATIC_TOPIC,
+    TF_TOPIC,
     projection_scene_topic,
     resolve,
 )
@@ -135,6 +137,9 @@ def test_rosbags_opens_the_recording_as_a_bag_with_the_clock_and_the_snapshot(se
         assert connections[clock].msgtype == "rosgraph_msgs/msg/Clock"
         assert connections[snapshot].msgtype == "foresight_interfaces/msg/TaskTreeSnapshot"
         assert connections[clock].msgcount > 10 and connections[snapshot].msgcount >= 1
+        for topic in (TF_TOPIC, TF_STATIC_TOPIC):  # what places the robot model in a replay
+            assert connections[resolve(topic)].msgtype == "tf2_msgs/msg/TFMessage"
+            assert connections[resolve(topic)].msgcount >= 1, topic
         typestore = get_typestore(Stores.ROS2_JAZZY)
         stamps = [
             typestore.deserialize_cdr(raw, c.msgtype).clock

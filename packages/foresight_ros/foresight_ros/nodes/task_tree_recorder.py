@@ -9,7 +9,8 @@ its summary and the final ``metadata.yaml``.
 
 Besides the task trees it records by default the context a viewer or a replay needs
 (:data:`CONTEXT_TOPICS`): the robot's state and description, the scenes, the latched task-tree
-snapshot and ``/clock`` (one message per motion of the stand-in, like its joint states).
+snapshot (at most one per ``snapshot_period``), ``/clock`` (one message per motion of the stand-in,
+like its joint states) and the transforms (``/tf``, ``/tf_static``) that place the robot model.
 
 Parameters: ``output`` (bag directory; default ``<run_dir>/task_trees``), ``run_dir`` (default
 ``runs/<UTC timestamp>``), ``record_context`` and ``context_topics`` (``/topic`` of a known
@@ -58,6 +59,8 @@ from ..channels import (
     ROBOT_STATE_QOS,
     TASK_TREE_SNAPSHOT_TOPIC,
     TASK_TREE_TOPIC,
+    TF_STATIC_TOPIC,
+    TF_TOPIC,
     resolve,
 )
 from ..parameters import declare
@@ -73,6 +76,7 @@ from ..recording import (
 )
 from ..runtime import run_node
 from ..task_tree_publisher import SNAPSHOT_QOS, TASK_TREE_QOS
+from ..tf_messages import TF_STATIC_QOS
 
 __all__ = ["CONTEXT_TOPICS", "RECORDING_FAILED_EXIT", "TaskTreeRecorderNode", "main"]
 
@@ -84,6 +88,8 @@ _SCENES = QoSProfile(depth=16, reliability=ReliabilityPolicy.RELIABLE, durabilit
 """Latched like the scene publishers, deep enough for a projection's runs arriving at once."""
 _CLOCK = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 """What pr2_motion offers on /clock (depth 10, as ``create_publisher(Clock, ..., 10)``)."""
+_TF = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""Latched like the /tf publishers (depth 10 each), deep enough for three of them at once."""
 _DISCOVERY_PERIOD = 1.0
 """Seconds between looks for new topics matching a ``*`` pattern."""
 
@@ -97,6 +103,8 @@ CONTEXT_TOPICS: dict[str, tuple[str, QoSProfile]] = {
     PROJECTION_SCENE_PATTERN: ("visualization_msgs/msg/MarkerArray", _SCENES),
     TASK_TREE_SNAPSHOT_TOPIC: ("foresight_interfaces/msg/TaskTreeSnapshot", SNAPSHOT_QOS),
     CLOCK_TOPIC: ("rosgraph_msgs/msg/Clock", _CLOCK),
+    TF_TOPIC: ("tf2_msgs/msg/TFMessage", _TF),
+    TF_STATIC_TOPIC: ("tf2_msgs/msg/TFMessage", TF_STATIC_QOS),
 }
 """Context recorded by default: type and the QoS the publishers offer."""
 
