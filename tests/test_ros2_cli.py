@@ -96,6 +96,18 @@ def test_topic_echo_once_and_lists(executive: ParameterClient) -> None:
     field = ros2("topic", "echo", "/executive/belief_scene", "--once", "--timeout", "30", "--field", "markers")
     assert field.returncode == 0 and isinstance(yaml.safe_load(field.stdout.split("---\n")[0]), list)
 
+    typed = ros2(
+        "topic", "echo", "/executive/belief_scene", "visualization_msgs/msg/MarkerArray", "--once", "--timeout", "30",
+        "--qos-durability", "transient_local", "--qos-reliability", "reliable", "--field", "markers",
+    )  # fmt: skip
+    assert typed.returncode == 0, typed.stderr
+    markers = yaml.safe_load(field.stdout.split("---\n")[0])
+    assert [m["ns"] for m in yaml.safe_load(typed.stdout.split("---\n")[0])] == [m["ns"] for m in markers]
+    volatile = ros2(
+        "topic", "echo", "/executive/belief_scene", "--once", "--timeout", "3", "--qos-durability", "volatile"
+    )
+    assert volatile.returncode == 1  # a latched message reaches only a transient-local subscriber that joins late
+
     nothing = ros2("topic", "echo", "/executive/task_tree_snapshot", "--once", "--timeout", "2")
     assert nothing.returncode == 1 and "No message on /executive/task_tree_snapshot" in nothing.stderr
 
