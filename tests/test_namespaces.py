@@ -140,7 +140,9 @@ def test_neither_robot_uses_the_others_names_or_clock(two_robots: dict[str, obje
             assert outside == [], f"{ns}/{node} uses {outside}"
     # Each robot's clock has one source, its own pr2_motion; nothing publishes the global /clock.
     assert two_robots["clocks"] == {"/clock": 0, "/robot1/clock": 1, "/robot2/clock": 1}
-    assert two_robots["root_nodes"] == {"namespace_observer"}  # no Foresight node outside a namespace
+    # No Foresight node outside a namespace (the root may hold test clients of this process).
+    foresight_nodes = set(graph["/robot1"]) | set(graph["/robot2"])
+    assert two_robots["root_nodes"] & foresight_nodes == set(), two_robots["root_nodes"]
 
 
 def test_no_sleepwalking_in_a_namespace(two_robots: dict[str, object]) -> None:

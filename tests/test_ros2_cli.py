@@ -108,14 +108,21 @@ def test_topic_echo_once_and_lists(executive: ParameterClient) -> None:
     )
     assert volatile.returncode == 1  # a latched message reaches only a transient-local subscriber that joins late
 
-    nothing = ros2("topic", "echo", "/executive/task_tree_snapshot", "--once", "--timeout", "2")
+    # The type given: the wait is for a message only (a fresh process may discover the publisher
+    # after 2 s on a loaded machine, and the type lookup would fail first).
+    nothing = ros2(
+        "topic", "echo", "/executive/task_tree_snapshot", "foresight_interfaces/msg/TaskTreeSnapshot",
+        "--once", "--timeout", "2", "--qos-durability", "transient_local",
+    )  # fmt: skip
     assert nothing.returncode == 1 and "No message on /executive/task_tree_snapshot" in nothing.stderr
 
-    topics = ros2("topic", "list", "-t", "--spin-time", "2")
+    topics = ros2("topic", "list", "-t", "--spin-time", "3")
     assert "/executive/belief_scene [visualization_msgs/msg/MarkerArray]" in topics.stdout.splitlines()
-    assert "/executive" in ros2("node", "list", "--spin-time", "2").stdout.splitlines()
-    services = ros2("service", "list", "--spin-time", "2").stdout.splitlines()
-    assert "/executive/reset" in services and not any("/_action/" in s for s in services)
+    assert "/executive" in ros2("node", "list", "--spin-time", "3").stdout.splitlines()
+    listed = ros2("service", "list", "--spin-time", "3")
+    services = listed.stdout.splitlines()
+    assert "/executive/reset" in services, (listed.returncode, listed.stdout, listed.stderr)
+    assert not any("/_action/" in s for s in services)
 
 
 def test_service_call_resets_the_executive(executive: ParameterClient) -> None:

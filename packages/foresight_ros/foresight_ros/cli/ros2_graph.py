@@ -24,6 +24,10 @@ _POLL = 0.1
 """Seconds between looks at the graph while waiting for discovery."""
 _STABLE = 0.3
 """Seconds the graph must stay unchanged before a list is printed (after ``--spin-time``)."""
+_REANNOUNCE = 3.5
+"""Seconds a list waits while it sees no other node: a participant that missed this one's first
+announcements (seen right after a large transient-local message went to a reader that then left)
+answers at its next periodic one, every 3 s (``leaseAnnouncement`` in config/fastdds_loopback.xml)."""
 
 T = TypeVar("T")
 
@@ -48,13 +52,18 @@ class Graph:
 
     def settle(self, spin_time: float) -> None:
         """Wait ``spin_time`` seconds for discovery, then until the graph stops changing (at most
-        as long again)."""
+        as long again); while no other node is seen, up to :data:`_REANNOUNCE` s."""
         started = time.monotonic()
         last = self._snapshot()
         changed = started
         while True:
             now = time.monotonic()
-            if now - started >= spin_time and (now - changed >= _STABLE or now - started >= 2 * spin_time):
+            alone = len(last[0]) <= 1 and now - started < _REANNOUNCE
+            if (
+                not alone
+                and now - started >= spin_time
+                and (now - changed >= _STABLE or now - started >= 2 * spin_time)
+            ):
                 return
             self.executor.spin_once(timeout_sec=_POLL)
             current = self._snapshot()
