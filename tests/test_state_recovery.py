@@ -157,7 +157,10 @@ def test_a_perception_restarted_while_the_robot_carries_an_object_loses_nothing(
 def test_a_reset_under_a_running_goal_ends_it_with_a_clear_failure(tmp_path: Path, service: str) -> None:
     with running_system(tmp_path, workers=1, projection_runs=0) as (_nodes, client):
         goal = _start_goal(client, object_type="milk", target_location="table")
-        assert wait_until(lambda: _truth(client).stamp.sec >= 2, 60.0, step=0.2), "the goal never moved the robot"
+        # Reset once the goal has relied on both backends (it detected and grasped the milk): a backend
+        # reset before the goal's first answer from it touches nothing the goal decided, and the goal
+        # rightly goes on in the new run.
+        assert wait_until(lambda: bool(_held(_truth(client))), 90.0, step=0.1), f"the milk was never grasped: {goal}"
         answer = client.call(Reset, service, Reset.Request(scenario="breakfast", seed=5, layout_seed=-1), timeout=30.0)
         assert answer.success, answer.message
         goal["thread"].join(120.0)
