@@ -62,16 +62,16 @@ def quaternion_from_matrix(m: Array) -> tuple[float, float, float, float]:
     return (q[0], q[1], q[2], q[3])
 
 
-def _rot(axis: int, angle: Array) -> Array:
-    c, s = np.cos(angle), np.sin(angle)
-    out = np.zeros((angle.shape[0], 3, 3))
-    a, b = (axis + 1) % 3, (axis + 2) % 3
-    out[:, axis, axis] = 1.0
-    out[:, a, a] = c
-    out[:, b, b] = c
-    out[:, a, b] = -s
-    out[:, b, a] = s
-    return out
+_EYE3 = np.eye(3)
+
+
+def _joint_slice(axes: list[int], axis: int) -> slice:
+    """The joints about ``axis`` as a slice (the PR2 arm alternates its axes evenly)."""
+    joints = [i for i, a in enumerate(axes) if a == axis]
+    step = joints[1] - joints[0] if len(joints) > 1 else 1
+    if joints != list(range(joints[0], joints[-1] + 1, step)):
+        raise ValueError(f"the joints about axis {axis} are not evenly spaced: {joints}")
+    return slice(joints[0], joints[-1] + 1, step)
 
 
 @dataclass(frozen=True)
@@ -102,6 +102,8 @@ class ArmKinematics:
         rng = np.random.default_rng(20190101 + (arm == "right"))
         self.seed_bank: Array = rng.uniform(self.lower, self.upper, size=(seeds, 7))
         self.axes = [_AXIS[a] for a in pr2.ARM_AXES]
+        # The joints about each axis, and that axis's two other rows/columns (of the joint's rotation).
+        self._axis_groups = [(axis, _joint_slice(self.axes, axis), (axis + 1) % 3, (axis + 2) % 3) for axis in range(3)]
 
     def shoulder(self, torso: float) -> Array:
         """Shoulder-pan joint origin in base_footprint."""
@@ -109,10 +111,24 @@ class ArmKinematics:
         return np.array([x, y + self.side * pr2.SHOULDER_OFFSET, pr2.BASE_LINK_Z + z + torso])
 
     def fk_batch(self, torso: float, q: Array) -> tuple[Array, Array, Array, Array]:
-        """Tool rotations (N,3,3), positions (N,3), joint axes (N,7,3), joint origins (N,7,3)."""
+        """Tool rotations (N,3,3), positions (N,3), joint axes (N,7,3), joint origins (N,7,3).
+
+        Every joint's rotation is filled in one pass per axis; the chain is then the same
+        products, in the same order, as joint by joint (the results are bit for bit those).
+        """
         n = q.shape[0]
-        rot = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
-        pos = np.broadcast_to(self.shoulder(torso), (n, 3)).copy()
+        c, s = np.cos(q), np.sin(q)
+        joint_rot = np.zeros((n, 7, 3, 3))
+        for axis, joints, a, b in self._axis_groups:
+            joint_rot[:, joints, axis, axis] = 1.0
+            joint_rot[:, joints, a, a] = c[:, joints]
+            joint_rot[:, joints, b, b] = c[:, joints]
+            joint_rot[:, joints, a, b] = -s[:, joints]
+            joint_rot[:, joints, b, a] = s[:, joints]
+        rot = np.empty((n, 3, 3))
+        rot[:] = _EYE3
+        pos = np.empty((n, 3))
+        pos[:] = self.shoulder(torso)
         axes = np.empty((n, 7, 3))
         origins = np.empty((n, 7, 3))
         for i in range(7):
@@ -121,7 +137,7 @@ class ArmKinematics:
                 pos = pos + rot[:, :, 0] * offset
             origins[:, i] = pos
             axes[:, i] = rot[:, :, self.axes[i]]
-            rot = rot @ _rot(self.axes[i], q[:, i])
+            rot = rot @ joint_rot[:, i]
         pos = pos + rot[:, :, 0] * pr2.TOOL_OFFSET
         return rot, pos, axes, origins
 
@@ -146,7 +162,8 @@ class ArmKinematics:
         for it in range(iterations):
             rot, pos, axes, origins = self.fk_batch(torso, q)
             ep = pt - pos
-            eo = 0.5 * sum(_cross(rot[:, :, k], rt[:, k]) for k in range(3))
+            turns = _cross(rot.transpose(0, 2, 1), rt.T)  # column k of rot × column k of rt, k = 0..2
+            eo = 0.5 * (turns[:, 0] + turns[:, 1] + turns[:, 2])
             perr = np.linalg.norm(ep, axis=1)
             oerr = np.linalg.norm(eo, axis=1)
             done = (perr < 1e-3) & (oerr < 5e-3)
@@ -173,11 +190,16 @@ class ArmKinematics:
         return IKSolution(self.arm, torso, tuple(float(v) for v in q[best]), float(perr[best]), float(aerr[best]))
 
 
+_NEXT = np.array([1, 2, 0])
+_AFTER_NEXT = np.array([2, 0, 1])
+
+
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``np.cross`` for broadcastable arrays of 3-vectors, without its axis bookkeeping (2x faster here)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    """``np.cross`` for broadcastable arrays of 3-vectors, without its axis bookkeeping (several times faster here).
+
+    Component k is ``a[k+1] * b[k+2] - a[k+2] * b[k+1]``, the same products as ``np.cross``.
+    """
+    return a.take(_NEXT, axis=-1) * b.take(_AFTER_NEXT, axis=-1) - a.take(_AFTER_NEXT, axis=-1) * b.take(_NEXT, axis=-1)
 
 
 class Kinematics:
