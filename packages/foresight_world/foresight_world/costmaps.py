@@ -9,6 +9,7 @@ so better cells come first on average and every ``rng`` gives a different sequen
 
 from __future__ import annotations
 
+import functools
 import math
 import random
 from collections.abc import Iterator
@@ -36,6 +37,8 @@ COSTMAP_RESOLUTION = 0.04
 COSTMAP_PADDING = 0.3
 _FOOTPRINT_MARGIN = 0.03
 _BASE_HEIGHT = 0.35
+_SCALAR_CANDIDATES = 8
+"""Up to this many candidates :func:`footprint_free` tests one by one in floats (numpy's overhead dominates)."""
 
 
 @dataclass(frozen=True)
@@ -55,41 +58,78 @@ grasp every free base cell up to 0.65 m from the object reached it and none beyo
 Array = npt.NDArray[np.float64]
 
 
-def _obstacles(furniture: tuple[Furniture, ...]) -> list[Furniture]:
-    return [f for f in furniture if f.position[2] - f.size[2] / 2.0 < _BASE_HEIGHT]
+@dataclass(frozen=True)
+class _FreeSpace:
+    """What a base footprint must stay clear of: the furniture as low as the base, and the map's edges."""
+
+    obstacles: tuple[Furniture, ...]
+    map_x: tuple[float, float]
+    map_y: tuple[float, float]
+
+    @staticmethod
+    def of(scenario: Scenario) -> _FreeSpace:
+        """The scenario's free space."""
+        obstacles = tuple(f for f in scenario.furniture if f.position[2] - f.size[2] / 2.0 < _BASE_HEIGHT)
+        return _FreeSpace(obstacles, scenario.map_x, scenario.map_y)
+
+
+Number = Array | float
+
+
+def _free(space: _FreeSpace, half: float, x: Number, y: Number, heading: tuple[Number, Number]) -> Array | bool:
+    """The separating-axis test of :func:`footprint_free`, on arrays or on the floats of one candidate alike."""
+    ca, sa = heading
+    corner = half * math.sqrt(2.0)
+    (x0, x1), (y0, y1) = space.map_x, space.map_y
+    free = (x - corner >= x0) & (x + corner <= x1) & (y - corner >= y0) & (y + corner <= y1)
+    for f in space.obstacles:
+        cb, sb = math.cos(f.yaw), math.sin(f.yaw)
+        bx, by = f.size[0] / 2.0, f.size[1] / 2.0
+        dx, dy = x - f.position[0], y - f.position[1]
+        separated: Array | bool = False
+        for ux, uy in ((ca, sa), (-sa, ca), (cb, sb), (-sb, cb)):
+            ra = half * (abs(ux * ca + uy * sa) + abs(-ux * sa + uy * ca))
+            rb = bx * abs(ux * cb + uy * sb) + by * abs(-ux * sb + uy * cb)
+            separated = separated | (abs(ux * dx + uy * dy) > ra + rb)
+        free = free & separated
+    return free
 
 
 def footprint_free(scenario: Scenario, x: Array, y: Array, yaw: Array, margin: float = _FOOTPRINT_MARGIN) -> Array:
     """Boolean mask: the base square at ``(x, y, yaw)`` overlaps no furniture and stays in the map.
 
-    Separating-axis test of oriented rectangles, vectorised over the candidates.
+    Separating-axis test of oriented rectangles, vectorised over the candidates (a few
+    candidates one by one: the same operations on floats, so the same answers).
     """
+    return _footprint_free(_FreeSpace.of(scenario), x, y, yaw, margin)
+
+
+def _footprint_free(space: _FreeSpace, x: Array, y: Array, yaw: Array, margin: float) -> Array:
     half = pr2.BASE_FOOTPRINT_HALF + margin
     ca, sa = np.cos(yaw), np.sin(yaw)
-    free = np.ones(x.shape, dtype=bool)
-    corner = half * math.sqrt(2.0)
-    free &= (x - corner >= scenario.map_x[0]) & (x + corner <= scenario.map_x[1])
-    free &= (y - corner >= scenario.map_y[0]) & (y + corner <= scenario.map_y[1])
-    for f in _obstacles(scenario.furniture):
-        cb, sb = math.cos(f.yaw), math.sin(f.yaw)
-        bx, by = f.size[0] / 2.0, f.size[1] / 2.0
-        dx, dy = x - f.position[0], y - f.position[1]
-        separated = np.zeros(x.shape, dtype=bool)
-        axes: list[tuple[Array | float, Array | float]] = [(ca, sa), (-sa, ca), (cb, sb), (-sb, cb)]
-        for ux, uy in axes:
-            ra = half * (np.abs(ux * ca + uy * sa) + np.abs(-ux * sa + uy * ca))
-            rb = bx * np.abs(ux * cb + uy * sb) + by * np.abs(-ux * sb + uy * cb)
-            separated |= np.abs(ux * dx + uy * dy) > ra + rb
-        free &= separated
-    return free
+    if x.size > _SCALAR_CANDIDATES:
+        return np.asarray(_free(space, half, x, y, (ca, sa)), dtype=bool)
+    flat = [
+        bool(_free(space, half, float(a), float(b), (float(c), float(d))))
+        for a, b, c, d in zip(x.ravel(), y.ravel(), ca.ravel(), sa.ravel(), strict=True)
+    ]
+    return np.array(flat, dtype=bool).reshape(x.shape)
 
 
 def costmap(scenario: Scenario, target: Pose, purpose: str) -> tuple[Array, Array, Array, Array]:
-    """Candidate cells ``(x, y, yaw, weight)`` for ``purpose`` at ``target``, footprint-free only."""
+    """Candidate cells ``(x, y, yaw, weight)`` for ``purpose`` at ``target``, footprint-free only (read-only arrays).
+
+    Computed once per free space, target position and purpose: the runs of a projection ask for
+    the same targets again and again.
+    """
     if purpose not in RINGS:
         raise ValueError(f"unknown costmap purpose {purpose!r} (expected one of {sorted(RINGS)})")
+    return _costmap(_FreeSpace.of(scenario), target.position[0], target.position[1], purpose)
+
+
+@functools.lru_cache(maxsize=256)
+def _costmap(space: _FreeSpace, tx: float, ty: float, purpose: str) -> tuple[Array, Array, Array, Array]:
     ring = RINGS[purpose]
-    tx, ty = target.position[0], target.position[1]
     n = math.ceil(ring.outer / COSTMAP_RESOLUTION)
     offsets = np.arange(-n, n + 1) * COSTMAP_RESOLUTION
     gx, gy = np.meshgrid(tx + offsets, ty + offsets, indexing="ij")
@@ -98,9 +138,11 @@ def costmap(scenario: Scenario, target: Pose, purpose: str) -> tuple[Array, Arra
     keep = (d >= ring.inner) & (d <= ring.outer)
     x, y, d = x[keep], y[keep], d[keep]
     yaw = np.arctan2(ty - y, tx - x)
-    free = footprint_free(scenario, x, y, yaw)
+    free = _footprint_free(space, x, y, yaw, _FOOTPRINT_MARGIN)
     x, y, yaw, d = x[free], y[free], yaw[free], d[free]
     weight = np.exp(-(d**2) / (2.0 * ring.sigma**2))
+    for a in (x, y, yaw, weight):
+        a.flags.writeable = False
     return x, y, yaw, weight
 
 
