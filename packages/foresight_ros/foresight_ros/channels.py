@@ -37,6 +37,7 @@ __all__ = [
     "JOINT_STATES_TOPIC",
     "LATCHED",
     "NAMESPACED_REMAPS",
+    "ODOMETRY_TOPIC",
     "PERCEPTION_RESET_SERVICE",
     "PERCEPTION_RUN_TOPIC",
     "PROJECTION_PREFIX",
@@ -93,9 +94,12 @@ PROJECTION_SCENE_PATTERN = f"{PROJECTION_PREFIX}/*/scene"
 ROBOT_STATE_QOS = QoSProfile(
     depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
-"""``pr2/base_pose`` and ``pr2/joint_states``: latched, so a node that joins late gets the current state."""
+"""``pr2/base_pose``, ``pr2/joint_states``, ``pr2/odom``: latched, so a node that joins late gets the current state."""
 JOINT_STATES_TOPIC = "pr2/joint_states"
 BASE_POSE_TOPIC = "pr2/base_pose"
+ODOMETRY_TOPIC = "pr2/odom"
+"""``nav_msgs/Odometry``, :data:`ROBOT_STATE_QOS`: the driver's ``odom → base_footprint`` with every
+robot state (also on ``/tf``), what the executive's localization pairs its estimate with."""
 GROUND_TRUTH_TOPIC = "reality/ground_truth"
 """Latched: the stand-in's true world state (for tests and the recorder; the executive never reads it)."""
 GROUND_TRUTH_SERVICE = "reality/get_ground_truth"

@@ -20,6 +20,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
+from functools import partial
 
 from foresight.belief import BeliefState
 from foresight.context import BeliefHolder
@@ -30,7 +31,7 @@ from foresight.projection_contract import ProjectionJob
 from foresight.task_tree import TaskTree
 from foresight_world import pr2
 from foresight_world.scenario import Scenario
-from foresight_world.scene import SceneFrame, belief_scene, ghost_scene, reality_scene
+from foresight_world.scene import SceneFrame, Shape, belief_scene, ghost_scene, reality_scene
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -75,7 +76,7 @@ class RealityScene:
         """The true state after a motion (published only if it changed)."""
         if not self._scene.enabled:
             return False
-        return self._scene.publish(reality_scene(scenario, truth, furniture), seconds_to_stamp(now))
+        return self._scene.publish(lambda: reality_scene(scenario, truth, furniture), seconds_to_stamp(now))
 
 
 class BeliefScene:
@@ -106,7 +107,7 @@ class BeliefScene:
             return False
         self._seen = (state, joints)
         shown = BeliefState(state.robot_pose, {**state.joint_positions, **joints}, state.objects, state.held)
-        return self._scene.publish(belief_scene(self._scenario, shown), self._clock.now().to_msg())
+        return self._scene.publish(lambda: belief_scene(self._scenario, shown), self._clock.now().to_msg())
 
 
 def projection_key(job: ProjectionJob) -> tuple[str, int]:
@@ -233,19 +234,24 @@ class ProjectionScene:
                 self._shown_runs.clear()
                 self._scene.publish([], stamp, clear=None)  # not again if nothing came since
                 continue
-            job, tree, failure, frames = item
-            shapes = ghost_scene(
-                frames,
-                self._scenario.object_types,
-                f"run-{job.run_index}",
-                success=failure is None,
-                label=run_label(job, tree, failure),
-            )
+            job = item[0]
             key = projection_key(job)
             clear: list[str] | None = []  # the same projection, a run not shown yet: only new namespaces
             if key != self._shown or job.run_index in self._shown_runs:  # (an index again: start anew)
                 clear = None  # everything goes
                 self._shown, self._shown_runs = key, set()
             self._shown_runs.add(job.run_index)
-            self._scene.publish(shapes, stamp, clear=clear)
+            self._scene.publish(partial(self._ghosts, *item), stamp, clear=clear)
         return len(items)
+
+    def _ghosts(
+        self, job: ProjectionJob, tree: TaskTree, failure: PlanFailure | None, frames: list[SceneFrame]
+    ) -> list[Shape]:
+        """A run's ghosts: its key frames, coloured by its outcome, with its label."""
+        return ghost_scene(
+            frames,
+            self._scenario.object_types,
+            f"run-{job.run_index}",
+            success=failure is None,
+            label=run_label(job, tree, failure),
+        )

@@ -1,11 +1,13 @@
-"""``/tf`` and ``/tf_static``: ``tf2_msgs/TFMessage`` publishers and conversions (see :mod:`.frames`).
+"""``/tf``, ``/tf_static`` and odometry: ``tf2_msgs/TFMessage`` publishers, ``nav_msgs/Odometry`` (see :mod:`.frames`).
 
 The names are absolute, the ROS convention (a namespaced launch remaps them, ``/tf:=tf``). The
 static topic is latched, as tf2's static broadcaster has it. ``/tf`` keeps the last messages for
 late joiners too (transient local): the stand-in's robot stands still between motions and a goal's
 end, so a viewer that joins then would otherwise wait for the next motion to see the robot (a
 periodic re-send of the same stamps instead would make tf2 listeners warn about repeated data).
-A volatile subscriber, e.g. a tf2 listener, still matches.
+A volatile subscriber, e.g. a tf2 listener, still matches. The driver's odometry also goes out
+as ``nav_msgs/Odometry`` (:func:`odometry_message`), so its one consumer, the executive's
+localization, need not take every link's transforms from ``/tf``.
 """
 
 from __future__ import annotations
@@ -14,7 +16,8 @@ from collections.abc import Iterable
 
 from builtin_interfaces.msg import Time
 from foresight.geometry import Pose
-from geometry_msgs.msg import Quaternion, Transform, TransformStamped, Vector3
+from geometry_msgs.msg import TransformStamped
+from nav_msgs.msg import Odometry  # type: ignore[import-untyped]
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from tf2_msgs.msg import TFMessage
@@ -28,6 +31,8 @@ __all__ = [
     "TF_SUBSCRIBER_QOS",
     "TF_TOPIC",
     "TfPublisher",
+    "odometry_message",
+    "odometry_pose",
     "pose_from_transform",
     "stamp_nanoseconds",
     "transform_stamped",
@@ -44,15 +49,36 @@ TF_STATIC_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, dura
 
 def transform_stamped(pose: Pose, child: str, stamp: Time) -> TransformStamped:
     """``child``'s ``pose`` in ``pose.frame`` at ``stamp`` as a geometry_msgs/TransformStamped."""
-    x, y, z = pose.position
-    qx, qy, qz, qw = pose.orientation
-    msg = TransformStamped(
-        child_frame_id=child,
-        transform=Transform(translation=Vector3(x=x, y=y, z=z), rotation=Quaternion(x=qx, y=qy, z=qz, w=qw)),
-    )
+    # Field by field: 10 µs instead of 18 with nested keyword constructors (a robot state sends ~20).
+    msg = TransformStamped()
     msg.header.stamp = stamp
     msg.header.frame_id = pose.frame
+    msg.child_frame_id = child
+    t, r = msg.transform.translation, msg.transform.rotation
+    t.x, t.y, t.z = pose.position
+    r.x, r.y, r.z, r.w = pose.orientation
     return msg
+
+
+def odometry_message(pose: Pose, child: str, stamp: Time) -> Odometry:
+    """``child``'s ``pose`` in ``pose.frame`` (the odometry frame) at ``stamp`` as a nav_msgs/Odometry.
+
+    Only the pose is filled: the stand-in's odometry is exact (zero covariance) and reports no twist.
+    """
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = pose.frame
+    msg.child_frame_id = child
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    p.x, p.y, p.z = pose.position
+    q.x, q.y, q.z, q.w = pose.orientation
+    return msg
+
+
+def odometry_pose(msg: Odometry) -> Pose:
+    """The child's pose in the odometry frame (``header.frame_id``)."""
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    return Pose((p.x, p.y, p.z), (q.x, q.y, q.z, q.w), msg.header.frame_id)
 
 
 def pose_from_transform(msg: TransformStamped) -> Pose:

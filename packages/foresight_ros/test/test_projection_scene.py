@@ -68,6 +68,9 @@ class _Sent:
         self.live: dict[tuple[str, int], str] = {}
         """(namespace, id) → the marker's text, as RViz and Foxglove keep them (DELETEALL of "": all)."""
 
+    def get_subscription_count(self) -> int:
+        return 1  # a viewer: every scene goes out
+
     def publish(self, msg: MarkerArray) -> None:
         self.messages.append(msg)
         for m in msg.markers:

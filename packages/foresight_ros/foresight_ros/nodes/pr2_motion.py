@@ -1,19 +1,20 @@
 """``ros2 run foresight_ros pr2_motion``: the real-side motion backend, driving the reality stand-in.
 
 Serves /pr2/{navigate,move_torso,look_at,move_arm,gripper} and publishes /pr2/joint_states,
-/pr2/base_pose, the odometry ``odom → base_footprint`` on /tf (:func:`foresight_ros.frames.odometry`:
-exact, in a frame at the true map's place) and /clock (the simulated robot clock). It alone moves the stand-in's ground
-truth, which it shares only with the perception stub: on /reality/get_ground_truth (asked at
-every detection, so perception never sees a stale state; with the localization estimate and
-the true furniture poses) and, for recorders and tests, on the latched topic
-/reality/ground_truth after every motion, and as a scene (``/reality/scene``, parameter
-``reality_scene``) with the robot model latched on ``/pr2/robot_description``. Its clock is the
-robot's: a detection's robot time passes on it too (the perception stub asks for the truth with
-the detection's duration). The joint names on /pr2/joint_states are the URDF's (each gripper gap
-as its two finger joints). /pr2/base_pose and Navigate's reached pose are the localization
-estimate, never the truth. /reality/reset starts a new scenario run without a restart: the true
-world of (scenario, layout seed, seed, reality), the clock back to 0. Swapping in a real PR2 means
-another node serving the same /pr2 interfaces; the executive does not change.
+/pr2/base_pose, the odometry ``odom → base_footprint`` (:func:`foresight_ros.frames.odometry`:
+exact, in a frame at the true map's place) on /tf and as nav_msgs/Odometry on /pr2/odom, and /clock
+(the simulated robot clock). It alone moves the stand-in's ground truth, which it shares only with
+the perception stub: on /reality/get_ground_truth (asked at every detection, so perception never
+sees a stale state; with the localization estimate and the true furniture poses) and, for recorders
+and tests, on the latched topic /reality/ground_truth after every motion, and as a scene
+(``/reality/scene``, parameter ``reality_scene``) with the robot model latched on
+``/pr2/robot_description``. Its clock is the robot's: a detection's robot time passes on it too
+(the perception stub asks for the truth with the detection's duration). The joint names on
+/pr2/joint_states are the URDF's (each gripper gap as its two finger joints). /pr2/base_pose and
+Navigate's reached pose are the localization estimate, never the truth. /reality/reset starts a new
+scenario run without a restart: the true world of (scenario, layout seed, seed, reality), the clock
+back to 0. Swapping in a real PR2 means another node serving the same /pr2 interfaces; the
+executive does not change.
 
 A real kitchen does not reset when its driver restarts: with ``state_file`` the node writes the
 whole true world (:mod:`foresight_world.world_state`) after every motion and reset and restores
@@ -40,6 +41,7 @@ from foresight_world.mismatch import DEFAULT_REALITY, REALITY_MODES
 from foresight_world.reality import RealityEngine, RealityModel, build_reality, build_world, reality_model
 from foresight_world.world_state import RunIdentity, capture, load, restore, save
 from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry  # type: ignore[import-untyped]
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -53,6 +55,7 @@ from ..channels import (
     GROUND_TRUTH_TOPIC,
     JOINT_STATES_TOPIC,
     LATCHED,
+    ODOMETRY_TOPIC,
     REAL,
     REALITY_RESET_SERVICE,
     REALITY_RUN_TOPIC,
@@ -64,7 +67,7 @@ from ..parameters import declare
 from ..process_module_server import ProcessModuleServer, new_run_id
 from ..runtime import run_node
 from ..scenes import RealityScene
-from ..tf_messages import TfPublisher
+from ..tf_messages import TfPublisher, odometry_message
 
 __all__ = [
     "GROUND_TRUTH_SERVICE",
@@ -150,7 +153,8 @@ class Pr2MotionNode(Node):
         self._base = self.create_publisher(PoseStamped, BASE_POSE_TOPIC, ROBOT_STATE_QOS)
         self._truth = self.create_publisher(BeliefStateMsg, GROUND_TRUTH_TOPIC, LATCHED)
         self._clock_publisher = self.create_publisher(Clock, CLOCK_TOPIC, 10)
-        self._odometry = TfPublisher(self)
+        self._odometry_tf = TfPublisher(self)
+        self._odometry = self.create_publisher(Odometry, ODOMETRY_TOPIC, ROBOT_STATE_QOS)
         self._scene = RealityScene(
             self, enabled=declare(self, "reality_scene", True, "Publish the true robot, furniture and objects")
         )
@@ -245,7 +249,9 @@ class Pr2MotionNode(Node):
                 header=Header(stamp=stamp),  # joint positions have no frame (ROS leaves it empty)
             )
         )
-        self._odometry.publish([(BASE_FRAME, odometry(self._reality.world.base_pose()))], stamp)
+        odom = odometry(self._reality.world.base_pose())
+        self._odometry_tf.publish([(BASE_FRAME, odom)], stamp)
+        self._odometry.publish(odometry_message(odom, BASE_FRAME, stamp))
         base = pose_to_stamped(self._reality.estimate)  # what localization says, not the truth
         base.header.stamp = stamp
         self._base.publish(base)

@@ -8,6 +8,11 @@ parent link (:meth:`foresight_world.robot_model.RobotModel.joint_poses`), so wit
 ``map`` (:mod:`foresight_ros.frames`). A joint the state leaves out stays at 0. Parameter
 ``urdf_file``: the robot model (empty: the shipped PR2, the one pr2_motion latches on
 ``/pr2/robot_description``).
+
+Its clock is never read: every movable joint's transform carries its joint state's stamp and the
+static ones 0 (valid at any time; what a robot clock reads before its first /clock). So it never
+follows /clock (``use_sim_time`` stays false whatever it is given), which would wake it once
+more for every robot state.
 """
 
 from __future__ import annotations
@@ -15,13 +20,15 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from builtin_interfaces.msg import Time
 from foresight_world import pr2
 from foresight_world.robot_model import RobotModel
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from ..channels import JOINT_STATES_TOPIC, ROBOT_STATE_QOS
-from ..parameters import declare
+from ..parameters import USE_SIM_TIME, declare
 from ..runtime import run_node
 from ..tf_messages import TfPublisher
 
@@ -32,13 +39,13 @@ class RobotStatePublisherNode(Node):
     """Publishes the robot model's joints on ``/tf_static`` (fixed) and ``/tf`` (movable)."""
 
     def __init__(self) -> None:
-        super().__init__("robot_state_publisher")
+        super().__init__("robot_state_publisher", parameter_overrides=[Parameter(USE_SIM_TIME, value=False)])
         path = declare(self, "urdf_file", "", "URDF of the robot (empty: the shipped PR2 model)")
         self._model = RobotModel(Path(path or pr2.URDF_PATH).read_text())
         self._static = TfPublisher(self, static=True)
         self._dynamic = TfPublisher(self)
         fixed = self._model.joint_poses({}, fixed=True)
-        self._static.publish(((j.child, pose) for j, pose in fixed), self.get_clock().now().to_msg())
+        self._static.publish(((j.child, pose) for j, pose in fixed), Time())
         self._movable = set(self._model.movable_joints)
         self.create_subscription(JointState, JOINT_STATES_TOPIC, self._on_joints, ROBOT_STATE_QOS)
         self.get_logger().info(
