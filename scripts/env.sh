@@ -21,9 +21,14 @@ if [ "$_foresight_nounset" = 1 ]; then set -u; fi
 unset _foresight_nounset
 # DDS stays on this machine: every socket bound to loopback by the shipped Fast DDS profile
 # (a discovery range of LOCALHOST alone still binds 0.0.0.0, and the profile needs it unset).
-# FORESIGHT_DDS=network instead: discovery over the subnet, for projection workers on other hosts.
+# FORESIGHT_DDS=network instead: discovery over the subnet, for projection workers on other hosts,
+# on every interface or with the profile FORESIGHT_DDS_PROFILE names (`python -m foresight_ros.dds`).
 if [ "${FORESIGHT_DDS:-loopback}" = network ]; then
-    unset FASTRTPS_DEFAULT_PROFILES_FILE
+    if [ -n "${FORESIGHT_DDS_PROFILE:-}" ]; then
+        export FASTRTPS_DEFAULT_PROFILES_FILE="$FORESIGHT_DDS_PROFILE"
+    else
+        unset FASTRTPS_DEFAULT_PROFILES_FILE
+    fi
     export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-SUBNET}"
 else
     unset ROS_AUTOMATIC_DISCOVERY_RANGE

@@ -54,15 +54,26 @@ def executable(name: str, package: str = "foresight_ros") -> Path:
 
 
 class NodeProcess:
-    """One node process, its output in ``<log_dir>/<name>.log``; SIGTERM when its starting thread ends."""
+    """One node process, its output in ``<log_dir>/<name>.log``; SIGTERM when its starting thread ends.
 
-    def __init__(self, name: str, args: Sequence[str], log_dir: Path, env: dict[str, str] | None = None) -> None:
+    ``runner`` goes before ``args`` and must exec them in its own process (``ip netns exec far``:
+    the node in that network namespace), so that the signals reach the node itself.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        args: Sequence[str],
+        log_dir: Path,
+        env: dict[str, str] | None = None,
+        runner: Sequence[str] = (),
+    ) -> None:
         self.name = name
         self.log_path = log_dir / f"{name}.log"
         with open(self.log_path, "wb") as log:
-            # Loopback-only DDS whatever the caller's shell set up (foresight_ros.dds).
+            # Loopback-only DDS whatever the caller's shell set up, unless env says FORESIGHT_DDS=network.
             self.popen = subprocess.Popen(
-                die_with_parent(args),
+                die_with_parent([*runner, *args]),
                 stdout=log,
                 stderr=subprocess.STDOUT,
                 start_new_session=True,
@@ -94,11 +105,16 @@ def _prefix(namespace: str) -> str:
 
 
 class NodeSet:
-    """Several node processes that are stopped together: SIGINT, then SIGKILL after a deadline."""
+    """Several node processes that are stopped together: SIGINT, then SIGKILL after a deadline.
 
-    def __init__(self, log_dir: Path, env: dict[str, str] | None = None) -> None:
+    ``env`` is their environment (None: this process's), ``runner`` what each is started under
+    (see :class:`NodeProcess`; empty: directly).
+    """
+
+    def __init__(self, log_dir: Path, env: dict[str, str] | None = None, runner: Sequence[str] = ()) -> None:
         self.log_dir = log_dir
         self.env = env
+        self.runner = tuple(runner)
         self.nodes: list[NodeProcess] = []
         log_dir.mkdir(parents=True, exist_ok=True)
 
@@ -107,7 +123,7 @@ class NodeSet:
         args = [str(executable(executable_name))]
         if ros_args:
             args += ["--ros-args", *ros_args]
-        node = NodeProcess(name or executable_name, args, self.log_dir, self.env)
+        node = NodeProcess(name or executable_name, args, self.log_dir, self.env, self.runner)
         self.nodes.append(node)
         return node
 
