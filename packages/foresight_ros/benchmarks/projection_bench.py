@@ -27,7 +27,6 @@ import os
 import statistics
 import tempfile
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from builtin_interfaces.msg import Time
@@ -46,38 +45,12 @@ from foresight_world.reality import RealityEngine
 from foresight_world.scene import ghost_scene
 from foresight_world.worker import ProjectionWorker
 from foresight_world.world import World
+from projection_bench_cpu import CpuMeter
+from projection_bench_figures import Configuration, CpuUse, Sample, bench_document, load_average, tables, write_json
+from projection_bench_processes import ProcessWorkers
 from rclpy.serialization import serialize_message
 
 OBJECTS = ("milk", "cup", "cereal", "bowl", "spoon")
-
-
-@dataclass
-class Sample:
-    """Per-run figures of one configuration."""
-
-    wall: list[float] = field(default_factory=list)
-    worker: list[float] = field(default_factory=list)
-    projection_time: float = 0.0
-    runs: int = 0
-    per_object: list[float] = field(default_factory=list)
-    """Projection wall time of each transported object (every run of its projection), seconds."""
-    ghosts: list[float] = field(default_factory=list)
-    """In-process with key frames: seconds to build and serialize each run's ghost MarkerArray."""
-
-    def merged(self, other: Sample) -> Sample:
-        """Both samples' runs together."""
-        return Sample(
-            self.wall + other.wall,
-            self.worker + other.worker,
-            self.projection_time + other.projection_time,
-            self.runs + other.runs,
-            self.per_object + other.per_object,
-            self.ghosts + other.ghosts,
-        )
-
-
-def _p90(values: list[float]) -> float:
-    return statistics.quantiles(values, n=10)[-1] if len(values) > 1 else values[0]
 
 
 class _TimedWorker(ProjectionWorker):
@@ -189,6 +162,31 @@ def in_process(
     return sample
 
 
+class _ProjectingMeter:
+    """CPU of the nodes while the executive projects: from each ``projecting`` task's start to its end.
+
+    The executive's feedback names every real task as it starts and ends (a few ms late); the
+    intervals between a ``projecting`` task's ``running`` and its end add up.
+    """
+
+    def __init__(self, nodes: NodeSet) -> None:
+        self._meter = CpuMeter({n.name: n.popen.pid for n in nodes.nodes} | {"bench": os.getpid()})
+        self._running = False
+        self.use: CpuUse | None = None
+
+    def feedback(self, message: Transport.Feedback) -> None:
+        """A feedback of the goal: start or stop at the ``projecting`` task."""
+        if message.task_path.rsplit("/", 1)[-1].split("#")[0] != "projecting":
+            return
+        if message.status == "running" and not self._running:
+            self._meter.start()
+            self._running = True
+        elif message.status in ("succeeded", "failed") and self._running:
+            part = self._meter.stop()
+            self.use = part if self.use is None else self.use.merged(part)
+            self._running = False
+
+
 def over_ros(
     workers: int,
     runs: int,
@@ -208,55 +206,95 @@ def over_ros(
         nodes = NodeSet(log_root / f"w{workers}-r{r}-scenes-{scenes}")
         with nodes.running():
             start_system(nodes, "breakfast", workers, seed + r, runs, scenes=scenes)
+            meter = _ProjectingMeter(nodes)
             with spinning_node(f"projection_bench_{workers}_{r}") as node:
                 for obj in OBJECTS:
                     goal = Transport.Goal(object_type=obj, target_location="table", projection_runs=runs)
                     goal.projection_rule, goal.belief_samples, goal.reprojections = rule, samples, reprojections
-                    result = send_goal(node, Transport, "/executive/transport", goal, timeout=300, server_timeout=60)
+                    result = send_goal(
+                        node,
+                        Transport,
+                        "/executive/transport",
+                        goal,
+                        timeout=300,
+                        server_timeout=60,
+                        feedback=meter.feedback,
+                    )
                     sample.per_object.append(result.projection_time)
                     sample.projection_time += result.projection_time
                     sample.runs += len(result.projection)
                     sample.wall += [p.wall_time for p in result.projection]
                     sample.worker += [p.worker_time for p in result.projection]
+        sample = sample.merged(Sample(cpu=meter.use))
     return sample
 
 
-def main() -> None:
-    """Entry point."""
+def in_processes(scenario: str, workers: int, runs: int, rounds: int, seed: int, *, first_round: int = 0) -> Sample:
+    """Project every object ``rounds`` times with ``workers`` worker processes (no ROS)."""
+    sample = Sample()
+    for r in range(first_round, first_round + rounds):
+        real = World(scenario)
+        reality = RealityEngine(real, rng=seed + r)
+        pool = ProcessWorkers(scenario, workers)
+        try:
+            ctx = PlanContext(
+                PlanDependencies(reality, GeometricKnowledge(World(scenario, objects=False)), default_library()),
+                belief=BeliefHolder(BeliefState(robot_pose=real.base_pose(), joint_positions=real.joint_positions())),
+                seed=seed + r,
+                projection=ProjectionSettings(pool, runs),
+            )
+            for obj in OBJECTS:
+                result = transport(ctx, obj, target_location="table")
+                sample.per_object.append(result.projection_time)
+                sample.projection_time += result.projection_time
+                sample.runs += len(result.runs)
+            sample.wall += pool.times
+            sample.worker += pool.worker_times
+        finally:
+            pool.close()
+    return sample
+
+
+Results = dict[str, tuple[Configuration, Sample]]
+
+
+def _add(results: Results, name: str, config: Configuration, part: Sample) -> None:
+    """``part`` merged into the configuration ``name``'s sample."""
+    results[name] = (config, results[name][1].merged(part) if name in results else part)
+
+
+def _arguments() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=8, help="projection runs per object")
     parser.add_argument("--rounds", type=int, default=2, help="set-table rounds per configuration (fresh system)")
-    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="worker counts to compare")
+    parser.add_argument("--workers", type=int, nargs="*", default=[1, 2], help="worker counts to compare over ROS")
+    parser.add_argument(
+        "--processes",
+        type=int,
+        nargs="*",
+        default=[],
+        help="worker counts to compare without ROS: W worker processes of this machine (e.g. 1 2 3 4)",
+    )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--samples", type=int, default=1, help="belief samples per candidate (M); 1 = the paper")
     parser.add_argument("--rule", choices=("best-run", "robust"), default="best-run", help="projection rule")
     parser.add_argument("--reprojections", type=int, default=0, help="re-projections per segment (ROS only)")
-    parser.add_argument("--skip-in-process", action="store_true", help="only the ROS configurations")
+    parser.add_argument("--skip-in-process", action="store_true", help="no in-process configuration")
     parser.add_argument(
         "--scenes", choices=("on", "off", "both"), default="on", help="scene topics in the ROS configurations"
     )
-    args = parser.parse_args()
-    os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
-    print(
-        f"projection: {args.runs} runs x {args.samples} samples ({args.rule}) x {len(OBJECTS)} objects"
-        f" x {args.rounds} rounds, cpus {os.cpu_count()}"
-    )
-    results: dict[str, Sample] = {}
-    modes = {"on": (True,), "off": (False,), "both": (False, True)}[args.scenes]
-    if args.scenes == "both" and not args.skip_in_process:
-        off, on, ghosts = paired_in_process("breakfast", args.runs, args.rounds, args.seed)
-        ratios = [b / a for a, b in zip(off, on, strict=True)]
-        print(
-            f"  in-process, paired (each run with key frames off, then on, or the other way round): {len(off)} runs, "
-            f"median {statistics.median(off) * 1000:.1f} ms off, {statistics.median(on) * 1000:.1f} ms on, "
-            f"median ratio on / off {statistics.median(ratios):.3f}; ghosts of a run (built after it) "
-            f"median {statistics.median(ghosts) * 1000:.1f} ms",
-            flush=True,
-        )
+    parser.add_argument("--json", type=Path, help="also write every figure to this file (see projection_bench_figures)")
+    return parser.parse_args()
+
+
+def _measure(args: argparse.Namespace, modes: tuple[bool, ...]) -> Results:
+    """Every configuration's sample, in measuring order."""
+    results: Results = {}
+    scenes_named = len(modes) > 1
     if not args.skip_in_process:
         for r in range(args.rounds):
             for scenes in modes:
-                key = "in-process" if len(modes) == 1 else f"in-process, scenes {'on' if scenes else 'off'}"
+                key = f"in-process, scenes {'on' if scenes else 'off'}" if scenes_named else "in-process"
                 part = in_process(
                     "breakfast",
                     args.runs,
@@ -267,14 +305,19 @@ def main() -> None:
                     key_frames=scenes,
                     first_round=r,
                 )
-                results[key] = results[key].merged(part) if key in results else part
+                _add(results, key, Configuration("in-process", 1, scenes if scenes_named else None), part)
         print("  in-process done", flush=True)
+    for w in args.processes:
+        for r in range(args.rounds):
+            part = in_processes("breakfast", w, args.runs, 1, args.seed, first_round=r)
+            _add(results, f"{w} worker process{'es' if w > 1 else ''}", Configuration("processes", w, None), part)
+        print(f"  {w} worker process(es) done", flush=True)
     with tempfile.TemporaryDirectory(prefix="projection-bench-") as logs:
         for w in args.workers:
             name = f"ROS, {w} worker{'s' if w > 1 else ''}"
             for r in range(args.rounds):  # alternating rounds: load drift hits every mode alike
                 for scenes in modes:
-                    key = name if len(modes) == 1 else f"{name}, scenes {'on' if scenes else 'off'}"
+                    key = f"{name}, scenes {'on' if scenes else 'off'}" if scenes_named else name
                     part = over_ros(
                         w,
                         args.runs,
@@ -287,62 +330,55 @@ def main() -> None:
                         scenes=scenes,
                         first_round=r,
                     )
-                    results[key] = results[key].merged(part) if key in results else part
+                    _add(results, key, Configuration("ros", w, scenes if scenes_named else None), part)
             print(f"  {w} worker(s) done", flush=True)
-    print()
+    return results
+
+
+def _paired(args: argparse.Namespace) -> dict[str, float]:
+    """Key frames off and on, paired run by run in this process (printed as it is measured)."""
+    off, on, ghosts = paired_in_process("breakfast", args.runs, args.rounds, args.seed)
+    paired = {
+        "runs": len(off),
+        "off_median_s": statistics.median(off),
+        "on_median_s": statistics.median(on),
+        "ratio_on_off_median": statistics.median(b / a for a, b in zip(off, on, strict=True)),
+        "ghosts_median_s": statistics.median(ghosts),
+    }
     print(
-        "| configuration | runs | wall median (s) | wall p90 (s) | worker median (s) | messaging median (s) "
-        "| runs/s | vs 1 worker |"
+        f"  in-process, paired (each run with key frames off, then on, or the other way round): {len(off)} runs, "
+        f"median {paired['off_median_s'] * 1000:.1f} ms off, {paired['on_median_s'] * 1000:.1f} ms on, "
+        f"median ratio on / off {paired['ratio_on_off_median']:.3f}; ghosts of a run (built after it) "
+        f"median {paired['ghosts_median_s'] * 1000:.1f} ms",
+        flush=True,
     )
-    print("|---|---|---|---|---|---|---|---|")
-    base = None
-    for name, s in results.items():
-        throughput = s.runs / s.projection_time
-        if name.startswith("ROS") and base is None:
-            base = throughput
-        ratio = f"{throughput / base:.2f}x" if name.startswith("ROS") and base else "-"
-        messaging = statistics.median(w - k for w, k in zip(s.wall, s.worker, strict=True))
-        print(
-            f"| {name} | {s.runs} | {statistics.median(s.wall):.3f} | {_p90(s.wall):.3f} "
-            f"| {statistics.median(s.worker):.3f} | {messaging:.3f} | {throughput:.1f} | {ratio} |"
-        )
-
-    print()
-    print("| configuration | objects | projection time per object, median (s) | p90 (s) | runs per object |")
-    print("|---|---|---|---|---|")
-    for name, s in results.items():
-        print(
-            f"| {name} | {len(s.per_object)} | {statistics.median(s.per_object):.3f} | {_p90(s.per_object):.3f} "
-            f"| {s.runs / len(s.per_object):.1f} |"
-        )
-
-    if args.scenes == "both":
-        _scenes_table(results, args.workers, in_process=not args.skip_in_process)
+    return paired
 
 
-def _scenes_table(results: dict[str, Sample], workers: list[int], *, in_process: bool) -> None:
-    """Scenes off and on side by side: per-run wall and per-object projection medians, and on / off."""
-    print()
+def main() -> None:
+    """Entry point."""
+    args = _arguments()
+    os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
+    load_start = load_average()
     print(
-        "| configuration | runs off / on | wall median off (s) | on (s) | on / off "
-        "| per-object median off (s) | on (s) | on / off |"
+        f"projection: {args.runs} runs x {args.samples} samples ({args.rule}) x {len(OBJECTS)} objects"
+        f" x {args.rounds} rounds, cpus {os.cpu_count()}, load average {load_start[0]:.2f}"
     )
-    print("|---|---|---|---|---|---|---|---|")
-    names = (["in-process"] if in_process else []) + [f"ROS, {w} worker{'s' if w > 1 else ''}" for w in workers]
-    for name in names:
-        off, on = results[f"{name}, scenes off"], results[f"{name}, scenes on"]
-        wall_off, wall_on = statistics.median(off.wall), statistics.median(on.wall)
-        obj_off, obj_on = statistics.median(off.per_object), statistics.median(on.per_object)
-        print(
-            f"| {name} | {off.runs} / {on.runs} | {wall_off:.4f} | {wall_on:.4f} | {wall_on / wall_off:.3f} "
-            f"| {obj_off:.4f} | {obj_on:.4f} | {obj_on / obj_off:.3f} |"
-        )
-    ghosts = results.get("in-process, scenes on")
-    if ghosts is not None and ghosts.ghosts:
-        print(
-            f"\nghosts of one run (built and serialized after the projection, not in it): "
-            f"median {statistics.median(ghosts.ghosts) * 1000:.1f} ms over {len(ghosts.ghosts)} runs"
-        )
+    modes = {"on": (True,), "off": (False,), "both": (False, True)}[args.scenes]
+    paired = _paired(args) if args.scenes == "both" and not args.skip_in_process else None
+    results = _measure(args, modes)
+    settings = {
+        key: getattr(args, key)
+        for key in ("runs", "rounds", "samples", "rule", "reprojections", "workers", "processes", "scenes", "seed")
+    }
+    document = bench_document(
+        results, settings=settings, cpus=os.cpu_count(), load_start=load_start, load_end=load_average(), paired=paired
+    )
+    print()
+    print(tables(document))
+    if args.json is not None:
+        write_json(args.json, document)
+        print(f"\nfigures written to {args.json}")
 
 
 if __name__ == "__main__":
