@@ -20,6 +20,7 @@ from typing import Any
 
 from .benchmark_comparison import Comparison, LayoutRow, compare_modes, layout_table, paired_runs
 from .benchmark_figures import MODES, ModeFigures, ScenarioRun, aggregate
+from .benchmark_projection_timing import projection_timing
 
 __all__ = [
     "AblationVariant",
@@ -203,12 +204,16 @@ class BenchmarkDocument:
         return replace(self, info=replace(self.info, **changes))
 
     def to_json(self) -> dict[str, Any]:
-        """The JSON file's content: the modes' figures, ``comparison``, ``layouts``, ``wall_time_s``,
-        ``object_order``, the info entries and ``raw`` (every scenario run with its object rows)."""
+        """The JSON file's content: the modes' figures, ``comparison``, ``layouts``, ``projection_timing``
+        (per mode that projected, :func:`~foresight_ros.benchmark_projection_timing.projection_timing`),
+        ``wall_time_s``, ``object_order``, the info entries and ``raw`` (every scenario run with its object rows)."""
         data: dict[str, Any] = {mode: figures.to_json() for mode, figures in self.modes.items()}
         if self.comparison is not None:
             data["comparison"] = self.comparison.to_json()
         data["layouts"] = [row.to_json() for row in self.layouts]
+        timing = {mode: projection_timing([r for r in self.runs if r.mode == mode]) for mode in self.modes}
+        if any(timing.values()):
+            data["projection_timing"] = {mode: t for mode, t in timing.items() if t is not None}
         data["wall_time_s"] = self.wall_time_s
         data["object_order"] = list(self.object_order)
         data.update(self.info.to_json())

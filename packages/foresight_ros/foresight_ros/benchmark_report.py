@@ -16,6 +16,7 @@ from .benchmark_figures import MODE_TITLES, MODES, WITH, WITHOUT
 from .benchmark_projection_modes import mode_figures, projection_modes_table
 from .benchmark_protocol import layouts_text, protocol_text, seed_range
 from .benchmark_tables import fmt_interval, fmt_ratio, markdown_tables, num, pct, table, times_interval
+from .results import WALL_CLOCK_FIELDS
 
 __all__ = [
     "FAILURE_RATIO_TARGET",
@@ -123,7 +124,7 @@ def _comparable(doc: BenchmarkDocument, mode: str) -> dict[tuple[int, int], list
                 {
                     k: round(v, 6) if k == "execution_time" else v
                     for k, v in o.to_json().items()
-                    if k not in ("projection_time", "inference_time")
+                    if k not in WALL_CLOCK_FIELDS
                 }
                 for o in run.objects
             ]

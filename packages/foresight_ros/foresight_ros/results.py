@@ -13,7 +13,7 @@ from typing import Any
 
 from foresight.plans.transporting import TransportResult
 
-__all__ = ["STORED_FIELDS", "ObjectRow", "object_row"]
+__all__ = ["STORED_FIELDS", "WALL_CLOCK_FIELDS", "ObjectRow", "object_row"]
 
 
 @dataclass(frozen=True)
@@ -69,6 +69,10 @@ STORED_FIELDS: tuple[str, ...] = (
     "message",
 )
 """The fields of a row in a benchmark document's ``raw`` rows and the demo's ``results.json``."""
+
+WALL_CLOCK_FIELDS: tuple[str, ...] = ("projection_time", "inference_time")
+"""The stored fields that are wall-clock times: they depend on the machine and its load, not on what the
+robot decided, so every comparison of rows for "behaviour unchanged" leaves them out."""
 
 
 def object_row(
