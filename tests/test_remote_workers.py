@@ -43,10 +43,11 @@ NAME = re.compile(r"fs[rfx]-(\d+)$")
 """The namespaces this test makes: ``fsr-<pid>`` (robot), ``fsf-<pid>`` (far), ``fsx-<pid>`` (a router),
 with the pid of the pytest run."""
 WORKER = "far"
-GOAL_TIMEOUT = 180.0
-"""s the goal may take (the cup with 4 projection runs takes about 20 s on an idle machine)."""
-READY_TIMEOUT = 90.0
-"""s the nodes may take to come up on a loaded machine."""
+GOAL_TIMEOUT = 150.0
+"""s the goal may take (the cup with 4 projection runs: 5 s on an idle machine)."""
+READY_TIMEOUT = 60.0
+"""s the worker and the executive may each take to come up on a loaded machine (both within
+pytest's 300 s per test, with the goal)."""
 
 
 @dataclass(frozen=True)
@@ -234,7 +235,7 @@ def served(link: Link, tmp_path_factory: pytest.TempPathFactory) -> Served:
             check=False,
             capture_output=True,
             text=True,
-            timeout=GOAL_TIMEOUT + 30,
+            timeout=GOAL_TIMEOUT + 20,
         )
         (logs / "transport.log").write_text(done.stdout + done.stderr)
         assert done.returncode in (0, 1), f"transport exited {done.returncode}: {done.stderr.strip()}; logs in {logs}"
