@@ -3,8 +3,10 @@
 Run from the repository root (after ``source scripts/env.sh``)::
 
     python packages/foresight_ros/benchmarks/projection_bench.py [--runs 8] [--rounds 2] [--workers 1 2]
+        [--processes 1 2 3 4]         # also W worker processes without ROS (how far more workers go)
         [--samples M --rule robust]   # robust projection: K = runs candidates x M belief samples
         [--scenes both]               # each ROS configuration with the scene topics off and on
+        [--json FILE]                 # every figure as JSON (shape: projection_bench_figures)
 
 For each worker count it starts the whole system (reality stand-in, perception, W workers,
 executive) and transports every breakfast object ``rounds`` times with ``runs`` projection
@@ -13,11 +15,17 @@ runs each, then prints, side by side: the per-run wall time as the executive see
 difference (messaging: request, response with the whole tree, rebuilding it) and the
 throughput (projected runs per second of projection time). Before that it times the
 same runs in this process without ROS (the workers' :class:`ProjectionWorker`): the share
-that is geometry and plan, not messaging. A second table gives the projection time per object
-(all K x M runs of one transport, as the executive waits for them): median and p90. With
-``--scenes both`` every ROS configuration runs with the scene topics off and on (round by round,
-alternating, so that the machine's load hits both alike) and a third table puts the medians
-side by side (issue 15: scenes on must stay within 10 % of off).
+that is geometry and plan, not messaging; ``--processes`` adds W workers in W processes of this
+machine, jobs sent by pipe (:mod:`projection_bench_processes`). A second table gives the projection
+time per object (all K x M runs of one transport, as the executive waits for them): median and p90.
+A one-worker configuration's runs also give the most W workers could gain on them (each object
+waits for its last run, so a worker idles at its end). Over ROS, the CPU time of every node while
+the executive projects (from each ``projecting`` task's start to its end, by the goal's feedback;
+``/proc``, :mod:`projection_bench_cpu`) is put per projected run, with the cores the nodes and the
+whole machine (other load included) kept busy. With ``--scenes both`` every ROS configuration runs
+with the scene topics off and on (round by round, alternating, so that the machine's load hits
+both alike) and a further table puts the medians side by side (scenes on must stay within 10 %
+of off). The machine's CPU count and load average are printed and written with the figures.
 """
 
 from __future__ import annotations
@@ -154,6 +162,7 @@ def in_process(
         for obj in OBJECTS:
             result = transport(ctx, obj, target_location="table")
             sample.per_object.append(result.projection_time)
+            sample.object_runs.append([run.duration for run in result.runs])
             sample.projection_time += result.projection_time
             sample.runs += len(result.runs)
         sample.wall += projection.times
@@ -221,6 +230,7 @@ def over_ros(
                         feedback=meter.feedback,
                     )
                     sample.per_object.append(result.projection_time)
+                    sample.object_runs.append([p.wall_time for p in result.projection])
                     sample.projection_time += result.projection_time
                     sample.runs += len(result.projection)
                     sample.wall += [p.wall_time for p in result.projection]
@@ -246,6 +256,7 @@ def in_processes(scenario: str, workers: int, runs: int, rounds: int, seed: int,
             for obj in OBJECTS:
                 result = transport(ctx, obj, target_location="table")
                 sample.per_object.append(result.projection_time)
+                sample.object_runs.append([run.duration for run in result.runs])
                 sample.projection_time += result.projection_time
                 sample.runs += len(result.runs)
             sample.wall += pool.times

@@ -21,6 +21,9 @@ one JSON document (``projection_bench.py --json FILE``)::
       "paired": {...}   # only with --scenes both: key frames off and on, same jobs
     }
 
+A one-worker configuration also has ``schedule_bound_vs_1_worker`` (``{"2": 1.8, "3": ..., "4": ...}``):
+the most W workers could gain over one on its runs' durations, each object's runs handed out in
+order to the first free worker (a worker idles at each object's end), nothing else on the cores.
 ``kind`` is ``in-process`` (one worker in the bench's process, no messaging), ``processes`` (W
 workers in W processes of this machine, jobs sent by pipe: workers without ROS) or ``ros``.
 ``vs_1_worker`` is the throughput over that of the first configuration of the same kind with one
@@ -42,16 +45,23 @@ from pathlib import Path
 from typing import Any
 
 __all__ = [
+    "SCHEDULED_WORKERS",
     "Configuration",
     "CpuUse",
     "Sample",
     "bench_document",
     "configuration_figures",
     "load_average",
+    "makespan",
     "p90",
+    "schedule_bound",
     "tables",
     "write_json",
 ]
+
+
+SCHEDULED_WORKERS = (2, 3, 4)
+"""Worker counts whose :func:`schedule_bound` a one-worker configuration reports."""
 
 
 @dataclass
@@ -90,6 +100,8 @@ class Sample:
     """In-process with key frames: seconds to build and serialize each run's ghost MarkerArray."""
     cpu: CpuUse | None = None
     """CPU of the configuration's processes while its goals ran (None: not sampled)."""
+    object_runs: list[list[float]] = field(default_factory=list)
+    """Each transported object's runs' wall times, in the order the runs were handed out."""
 
     def merged(self, other: Sample) -> Sample:
         """Both samples' runs together."""
@@ -102,7 +114,28 @@ class Sample:
             self.per_object + other.per_object,
             self.ghosts + other.ghosts,
             cpu,
+            self.object_runs + other.object_runs,
         )
+
+
+def makespan(runs: Sequence[float], workers: int) -> float:
+    """Seconds until ``workers`` workers finish ``runs`` handed out in order, each to the first free worker."""
+    free = [0.0] * max(1, workers)
+    for duration in runs:
+        first = min(range(len(free)), key=free.__getitem__)
+        free[first] += duration
+    return max(free)
+
+
+def schedule_bound(object_runs: Sequence[Sequence[float]], workers: int) -> float | None:
+    """The most ``workers`` workers could gain over one on these objects' runs (None without runs).
+
+    Each object's runs go out in order to the first free worker and the object waits for its
+    last run, so a worker idles at every object's end; nothing else competes for the cores.
+    """
+    one = sum(sum(runs) for runs in object_runs)
+    many = sum(makespan(runs, workers) for runs in object_runs if runs)
+    return one / many if many else None
 
 
 def p90(values: Sequence[float]) -> float:
@@ -147,6 +180,9 @@ def configuration_figures(
             "runs_per_object": sample.runs / len(sample.per_object),
         },
     }
+    if sample.object_runs and workers == 1:
+        bounds = {str(w): schedule_bound(sample.object_runs, w) for w in SCHEDULED_WORKERS}
+        figures["schedule_bound_vs_1_worker"] = bounds
     if sample.ghosts:
         figures["ghosts_median_s"] = statistics.median(sample.ghosts)
     if sample.cpu is not None:
@@ -246,9 +282,30 @@ def tables(document: Mapping[str, Any]) -> str:
         lines.append(
             f"| {c['name']} | {o['objects']} | {o['median_s']:.3f} | {o['p90_s']:.3f} | {o['runs_per_object']:.1f} |"
         )
+    lines += _bound_lines(configs)
     lines += _scenes_lines(configs)
     lines += _cpu_lines(configs)
     return "\n".join(lines)
+
+
+def _bound_lines(configs: Sequence[Mapping[str, Any]]) -> list[str]:
+    """The most W workers could gain on each one-worker configuration's runs (their order and durations)."""
+    bounded = [c for c in configs if "schedule_bound_vs_1_worker" in c]
+    if not bounded:
+        return []
+    header = " | ".join(f"{w} workers" for w in SCHEDULED_WORKERS)
+    lines = [
+        "",
+        "At most W workers over one on these runs (each object's runs handed out in order, the object waits "
+        "for its last run; no other load):",
+        "",
+        f"| configuration | {header} |",
+        "|---|" + "---|" * len(SCHEDULED_WORKERS),
+    ]
+    for c in bounded:
+        cells = [_num(c["schedule_bound_vs_1_worker"][str(w)], 2) for w in SCHEDULED_WORKERS]
+        lines.append(f"| {c['name']} | " + " | ".join(f"{x}x" for x in cells) + " |")
+    return lines
 
 
 def _scenes_lines(configs: Sequence[Mapping[str, Any]]) -> list[str]:

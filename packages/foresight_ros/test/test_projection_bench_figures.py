@@ -128,3 +128,24 @@ def test_process_and_machine_cpu_are_read_from_proc(tmp_path: Path) -> None:
     t = int(tick)
     (tmp_path / "stat").write_text(f"cpu  {t} 0 {t} {5 * t} {t} 0 0 0 0 0\ncpu0 1 2 3\n")
     assert cpu.machine_busy(tmp_path) == pytest.approx(2.0)
+
+
+def test_the_schedule_bound_counts_the_idle_worker_at_each_objects_end() -> None:
+    assert figures.makespan([0.1, 0.1, 0.1, 0.1], 2) == pytest.approx(0.2)
+    assert figures.makespan([0.3, 0.1, 0.1, 0.1], 2) == pytest.approx(0.3)  # in order, to the first free one
+    assert figures.makespan([0.1, 0.2], 4) == pytest.approx(0.2)
+    assert figures.schedule_bound([[0.1] * 4, [0.3, 0.1, 0.1, 0.1]], 2) == pytest.approx(1.0 / 0.5)
+    assert figures.schedule_bound([[0.3, 0.1, 0.1, 0.1]], 2) == pytest.approx(0.6 / 0.3)
+    assert figures.schedule_bound([[0.4, 0.1, 0.1]], 2) == pytest.approx(0.6 / 0.4)
+    assert figures.schedule_bound([], 2) is None
+
+
+def test_one_worker_configurations_report_their_schedule_bound() -> None:
+    results = _results()
+    results["ROS, 1 worker"][1].object_runs = [[0.1, 0.1, 0.1, 0.1], [0.4, 0.1, 0.1]]
+    document = figures.bench_document(results, settings={}, cpus=2, load_start=[], load_end=[])
+    one = document["configurations"][1]
+    assert one["schedule_bound_vs_1_worker"]["2"] == pytest.approx(1.0 / 0.6)
+    assert one["schedule_bound_vs_1_worker"]["4"] == pytest.approx(1.0 / 0.5)
+    assert "schedule_bound_vs_1_worker" not in document["configurations"][2]  # 2 workers
+    assert "| ROS, 1 worker | 1.67x | 1.67x | 2.00x |" in figures.tables(document)
