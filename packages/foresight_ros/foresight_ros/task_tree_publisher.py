@@ -76,6 +76,11 @@ class TaskTreePublisher:
                 return False
             time.sleep(0.05)
 
+    def has_subscribers(self) -> bool:
+        """Whether any subscriber is matched to the events now (the events are volatile: without one a
+        published event reaches no one)."""
+        return self._publisher.get_subscription_count() > 0
+
     def __call__(self, event: Mapping[str, Any]) -> None:
         self.publish(event_to_msg(event))
 

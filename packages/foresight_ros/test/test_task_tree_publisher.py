@@ -33,3 +33,13 @@ def test_the_first_event_after_the_wait_reaches_a_recorder_that_came_late() -> N
         publisher.publish(TaskTreeEvent(tree_id="real/1", path="transporting", sequence=0))
         wait_until(lambda: bool(received), 10.0)
         assert [e.path for e in received] == ["transporting"], "the first event was lost"
+
+
+def test_it_knows_whether_any_subscriber_is_matched() -> None:
+    """A projection worker publishes its runs' events only then (volatile: without one they reach no one)."""
+    topic = "/task_tree_publisher_test/matched"
+    with SpunContext("tree_source_matched") as source, SpunContext() as other:
+        publisher = TaskTreePublisher(source.node, topic)
+        assert not publisher.has_subscribers()
+        other.add_node("matched_recorder").create_subscription(TaskTreeEvent, topic, lambda _: None, TASK_TREE_QOS)
+        assert wait_until(publisher.has_subscribers, 30.0), "the subscriber was never matched"

@@ -5,9 +5,9 @@ is sent, runs the named plan segment (``foresight.segments``) against teleportin
 process modules and its own geometric reasoning, answers with the run's whole task tree and
 publishes that tree on /projection/task_tree (the final state of every task, one
 TaskTreeEvent each: a run takes a few tens of milliseconds, and publishing every intermediate
-state would cost more than the geometry). It has no client of any real channel,
-so projecting can never move the robot. Start as many as you like, each with its own
-``worker`` name, on this host or any other on the same ROS domain. Its ghosts
+state would cost more than the geometry; while no subscriber is matched, nothing is published).
+It has no client of any real channel, so projecting can never move the robot. Start as many
+as you like, each with its own ``worker`` name, on this host or any other on the same ROS domain. Its ghosts
 (/projection/<worker>/scene) show one projection at a time; /projection/<worker>/clear_scene
 (``std_srvs/Trigger``, called by the executive when a goal starts) clears them.
 """
@@ -91,8 +91,9 @@ class ProjectionWorldNode(Node):
         if failure is not None:
             response.failure_type, response.failure_message = failure.name, failure.message
         response.tree = tree_to_snapshot(result.tree)
-        for task in response.tree.tasks:
-            self._events.publish(task)
+        if self._events.has_subscribers():  # volatile events: with no subscriber they would reach no one
+            for task in response.tree.tasks:
+                self._events.publish(task)
         self._scene.publish(job, result.tree, failure, self._worker.frames)
         response.wall_time = time.perf_counter() - started
         return response
