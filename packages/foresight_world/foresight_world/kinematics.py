@@ -65,13 +65,17 @@ def quaternion_from_matrix(m: Array) -> tuple[float, float, float, float]:
 _EYE3 = np.eye(3)
 
 
-def _joint_slice(axes: list[int], axis: int) -> slice:
-    """The joints about ``axis`` as a slice (the PR2 arm alternates its axes evenly)."""
-    joints = [i for i, a in enumerate(axes) if a == axis]
-    step = joints[1] - joints[0] if len(joints) > 1 else 1
-    if joints != list(range(joints[0], joints[-1] + 1, step)):
-        raise ValueError(f"the joints about axis {axis} are not evenly spaced: {joints}")
-    return slice(joints[0], joints[-1] + 1, step)
+def _rotation_entries(axes: list[int]) -> Array:
+    """For the 7 joint rotations (7×3×3, flattened): which column of ``[cos q, sin q, -sin q, 0, 1]`` each entry is."""
+    zero, one = 21, 22
+    entries = np.full((7, 3, 3), zero)
+    for i, axis in enumerate(axes):
+        a, b = (axis + 1) % 3, (axis + 2) % 3
+        entries[i, axis, axis] = one
+        entries[i, a, a] = entries[i, b, b] = i  # cos
+        entries[i, b, a] = 7 + i  # sin
+        entries[i, a, b] = 14 + i  # -sin
+    return entries.ravel()
 
 
 @dataclass(frozen=True)
@@ -103,7 +107,7 @@ class ArmKinematics:
         self.seed_bank: Array = rng.uniform(self.lower, self.upper, size=(seeds, 7))
         self.axes = [_AXIS[a] for a in pr2.ARM_AXES]
         # The joints about each axis, and that axis's two other rows/columns (of the joint's rotation).
-        self._axis_groups = [(axis, _joint_slice(self.axes, axis), (axis + 1) % 3, (axis + 2) % 3) for axis in range(3)]
+        self._rotation_entries = _rotation_entries(self.axes)
 
     def shoulder(self, torso: float) -> Array:
         """Shoulder-pan joint origin in base_footprint."""
@@ -113,18 +117,13 @@ class ArmKinematics:
     def fk_batch(self, torso: float, q: Array) -> tuple[Array, Array, Array, Array]:
         """Tool rotations (N,3,3), positions (N,3), joint axes (N,7,3), joint origins (N,7,3).
 
-        Every joint's rotation is filled in one pass per axis; the chain is then the same
-        products, in the same order, as joint by joint (the results are bit for bit those).
+        Every joint's rotation is gathered at once from its cosine and sine; the chain is then the
+        same products, in the same order, as joint by joint (the results are bit for bit those).
         """
         n = q.shape[0]
-        c, s = np.cos(q), np.sin(q)
-        joint_rot = np.zeros((n, 7, 3, 3))
-        for axis, joints, a, b in self._axis_groups:
-            joint_rot[:, joints, axis, axis] = 1.0
-            joint_rot[:, joints, a, a] = c[:, joints]
-            joint_rot[:, joints, b, b] = c[:, joints]
-            joint_rot[:, joints, a, b] = -s[:, joints]
-            joint_rot[:, joints, b, a] = s[:, joints]
+        s = np.sin(q)
+        values = np.concatenate([np.cos(q), s, -s, np.zeros((n, 1)), np.ones((n, 1))], axis=1)
+        joint_rot = values.take(self._rotation_entries, axis=1).reshape(n, 7, 3, 3)
         rot = np.empty((n, 3, 3))
         rot[:] = _EYE3
         pos = np.empty((n, 3))
@@ -164,8 +163,8 @@ class ArmKinematics:
             ep = pt - pos
             turns = _cross(rot.transpose(0, 2, 1), rt.T)  # column k of rot × column k of rt, k = 0..2
             eo = 0.5 * (turns[:, 0] + turns[:, 1] + turns[:, 2])
-            perr = np.linalg.norm(ep, axis=1)
-            oerr = np.linalg.norm(eo, axis=1)
+            perr = _row_norms(ep)
+            oerr = _row_norms(eo)
             done = (perr < 1e-3) & (oerr < 5e-3)
             if done.any() or (it == 20 and perr.min() > 0.05):
                 break
@@ -179,7 +178,7 @@ class ArmKinematics:
             q = q + dq
             q = np.where(self.continuous, (q + math.pi) % (2 * math.pi) - math.pi, np.clip(q, self.lower, self.upper))
         rot, pos, _, _ = self.fk_batch(torso, q)
-        perr = np.linalg.norm(pt - pos, axis=1)
+        perr = _row_norms(pt - pos)
         cos = np.clip((np.einsum("nij,ij->n", rot, rt) - 1.0) / 2.0, -1.0, 1.0)
         aerr = np.arccos(cos)
         ok = (perr < POSITION_TOLERANCE) & (aerr < ANGLE_TOLERANCE)
@@ -188,6 +187,11 @@ class ArmKinematics:
         dist = np.where(ok, np.abs(q - start).sum(axis=1), np.inf)
         best = int(np.argmin(dist))
         return IKSolution(self.arm, torso, tuple(float(v) for v in q[best]), float(perr[best]), float(aerr[best]))
+
+
+def _row_norms(v: Array) -> Array:
+    """``np.linalg.norm(v, axis=1)`` of a real array, computed as it does, without its argument checks."""
+    return np.sqrt(np.add.reduce(v * v, axis=1))
 
 
 _NEXT = np.array([1, 2, 0])
