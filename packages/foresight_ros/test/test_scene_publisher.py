@@ -1,6 +1,7 @@
 """A scene topic does no work for nobody: scenes kept unbuilt until a subscriber matches, then the last ones.
 
-Also the executive's ``map → odom`` from the driver's nav_msgs/Odometry (no ``/tf`` subscription).
+The same for a latched state topic (:class:`LatchedPublisher`); and the executive's ``map → odom``
+from the driver's nav_msgs/Odometry (no ``/tf`` subscription).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from builtin_interfaces.msg import Time
 from foresight.geometry import Pose
 from foresight_ros.channels import ODOMETRY_TOPIC, ROBOT_STATE_QOS
 from foresight_ros.frames import BASE_FRAME, MAP_FRAME, ODOM_FRAME, map_to_odom, odometry
+from foresight_ros.latched_publisher import LatchedPublisher
 from foresight_ros.localization_frame import LocalizationFrame
 from foresight_ros.scene_markers import SCENE_QOS, ScenePublisher
 from foresight_ros.tf_messages import TF_QOS, TF_TOPIC, odometry_message, odometry_pose, pose_from_transform
@@ -22,6 +24,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from spun import SpunContext
+from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -114,6 +117,23 @@ def test_a_late_subscriber_of_a_history_gets_the_last_runs_and_a_clear_first(spu
     _wait(lambda: len(received) == 3)
     starts = [(m.markers[0].action, m.markers[0].ns) for m in received.messages]
     assert starts == [(Marker.DELETEALL, ""), (Marker.ADD, "run-3"), (Marker.ADD, "run-4")]
+
+
+def test_a_latched_state_is_built_once_for_the_first_subscriber_then_every_time(spun: SpunContext) -> None:
+    publisher = LatchedPublisher(spun.add_node("state_source"), String, "lazy/state")
+    built: list[str] = []
+
+    def state(text: str) -> Callable[[], String]:
+        return lambda: built.append(text) or String(data=text)
+
+    assert not publisher.publish(state("a")) and not publisher.publish(state("b"))
+    got: list[str] = []
+    spun.add_node("state_listener").create_subscription(String, "lazy/state", lambda m: got.append(m.data), _HISTORY)
+    _wait(lambda: got == ["b"])
+    assert built == ["b"]
+    assert publisher.publish(state("c"))
+    _wait(lambda: got == ["b", "c"])
+    assert built == ["b", "c"]
 
 
 def test_map_to_odom_pairs_the_estimate_with_the_odometry_message_of_its_stamp(spun: SpunContext) -> None:

@@ -63,6 +63,7 @@ from ..channels import (
 )
 from ..conversions import belief_to_msg, furniture_to_msgs, pose_to_msg, pose_to_stamped, seconds_to_stamp
 from ..frames import BASE_FRAME, odometry
+from ..latched_publisher import LatchedPublisher
 from ..parameters import declare
 from ..process_module_server import ProcessModuleServer, new_run_id
 from ..runtime import run_node
@@ -151,7 +152,7 @@ class Pr2MotionNode(Node):
         self._run_publisher = self.create_publisher(String, REALITY_RUN_TOPIC, LATCHED)
         self._joints = self.create_publisher(JointState, JOINT_STATES_TOPIC, ROBOT_STATE_QOS)
         self._base = self.create_publisher(PoseStamped, BASE_POSE_TOPIC, ROBOT_STATE_QOS)
-        self._truth = self.create_publisher(BeliefStateMsg, GROUND_TRUTH_TOPIC, LATCHED)
+        self._truth = LatchedPublisher(self, BeliefStateMsg, GROUND_TRUTH_TOPIC)  # built for subscribers only
         self._clock_publisher = self.create_publisher(Clock, CLOCK_TOPIC, 10)
         self._odometry_tf = TfPublisher(self)
         self._odometry = self.create_publisher(Odometry, ODOMETRY_TOPIC, ROBOT_STATE_QOS)
@@ -255,7 +256,7 @@ class Pr2MotionNode(Node):
         base = pose_to_stamped(self._reality.estimate)  # what localization says, not the truth
         base.header.stamp = stamp
         self._base.publish(base)
-        self._truth.publish(belief_to_msg(truth, now))
+        self._truth.publish(lambda: belief_to_msg(truth, now))
         self._clock_publisher.publish(Clock(clock=stamp))
         world = self._reality.world
         self._scene.publish(world.scenario, truth, world.furniture_poses(), now)
