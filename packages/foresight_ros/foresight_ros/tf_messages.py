@@ -106,6 +106,8 @@ class TfPublisher:
 
     def publish(self, transforms: Iterable[tuple[str, Pose]], stamp: Time) -> None:
         """One TFMessage: each ``(child, pose in its parent)`` at ``stamp``."""
-        self._publisher.publish(
-            TFMessage(transforms=[transform_stamped(pose, child, stamp) for child, pose in transforms])
-        )
+        self.publish_transforms([transform_stamped(pose, child, stamp) for child, pose in transforms])
+
+    def publish_transforms(self, transforms: list[TransformStamped]) -> None:
+        """One TFMessage of ready transforms (each with its own frames and stamp)."""
+        self._publisher.publish(TFMessage(transforms=transforms))

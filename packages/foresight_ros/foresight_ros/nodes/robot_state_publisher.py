@@ -2,12 +2,13 @@
 
 What ROS's robot_state_publisher does, for the pip environment (which has none): the fixed joints'
 transforms once, latched on ``/tf_static``; the movable joints' from every joint state on ``/tf``,
-stamped with the joint state's stamp (robot time). Each transform is a joint's child link in its
-parent link (:meth:`foresight_world.robot_model.RobotModel.joint_poses`), so with
-``odom → base_footprint`` (pr2_motion) and ``map → odom`` (the executive) every link has a pose in
-``map`` (:mod:`foresight_ros.frames`). A joint the state leaves out stays at 0. Parameter
-``urdf_file``: the robot model (empty: the shipped PR2, the one pr2_motion latches on
-``/pr2/robot_description``).
+stamped with the joint state's stamp (robot time); a joint state with the same positions as the
+last one (the base moved, or only time passed) sends the same transforms again at its stamp. Each
+transform is a joint's child link in its parent link
+(:meth:`foresight_world.robot_model.RobotModel.joint_poses`), so with ``odom → base_footprint``
+(pr2_motion) and ``map → odom`` (the executive) every link has a pose in ``map``
+(:mod:`foresight_ros.frames`). A joint the state leaves out stays at 0. Parameter ``urdf_file``:
+the robot model (empty: the shipped PR2, the one pr2_motion latches on ``/pr2/robot_description``).
 
 Its clock is never read: every movable joint's transform carries its joint state's stamp and the
 static ones 0 (valid at any time; what a robot clock reads before its first /clock). So it never
@@ -23,6 +24,7 @@ from pathlib import Path
 from builtin_interfaces.msg import Time
 from foresight_world import pr2
 from foresight_world.robot_model import RobotModel
+from geometry_msgs.msg import TransformStamped
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
@@ -30,7 +32,7 @@ from sensor_msgs.msg import JointState
 from ..channels import JOINT_STATES_TOPIC, ROBOT_STATE_QOS
 from ..parameters import USE_SIM_TIME, declare
 from ..runtime import run_node
-from ..tf_messages import TfPublisher
+from ..tf_messages import TfPublisher, transform_stamped
 
 __all__ = ["RobotStatePublisherNode", "main"]
 
@@ -47,6 +49,9 @@ class RobotStatePublisherNode(Node):
         fixed = self._model.joint_poses({}, fixed=True)
         self._static.publish(((j.child, pose) for j, pose in fixed), Time())
         self._movable = set(self._model.movable_joints)
+        self._positions: dict[str, float] | None = None
+        """The last joint state's movable positions, of which :attr:`_transforms` are the transforms."""
+        self._transforms: list[TransformStamped] = []
         self.create_subscription(JointState, JOINT_STATES_TOPIC, self._on_joints, ROBOT_STATE_QOS)
         self.get_logger().info(
             f"robot_state_publisher ready: {self._model.name}, {len(fixed)} fixed joints on /tf_static,"
@@ -55,8 +60,16 @@ class RobotStatePublisherNode(Node):
 
     def _on_joints(self, msg: JointState) -> None:
         positions = {n: float(p) for n, p in zip(msg.name, msg.position, strict=False) if n in self._movable}
-        movable = self._model.joint_poses(positions, fixed=False)
-        self._dynamic.publish(((j.child, pose) for j, pose in movable), msg.header.stamp)
+        stamp = msg.header.stamp
+        if positions != self._positions:  # else (a navigation, an observation) the same transforms, restamped
+            self._positions = positions
+            self._transforms = [
+                transform_stamped(pose, j.child, stamp) for j, pose in self._model.joint_poses(positions, fixed=False)
+            ]
+        else:
+            for t in self._transforms:
+                t.header.stamp = stamp
+        self._dynamic.publish_transforms(self._transforms)
 
 
 def main(args: list[str] | None = None) -> int:
