@@ -12,8 +12,10 @@ compares that with the committed :data:`FINGERPRINT` and lists every difference.
 
 The decisions depend on the CPU's floating-point kernels (numpy's SIMD dispatch and OpenBLAS's
 core, see :func:`float_kernels`): the same commit decided differently on an Intel Xeon with
-AVX-512 and on an AMD EPYC without. A fingerprint is therefore compared only on machines with its
-kernels.
+AVX-512 and on an AMD EPYC without. A fingerprint is therefore compared only with its kernels: on
+a machine whose numpy dispatches to more targets (e.g. AVX-512 besides the fingerprint's X86_V3)
+the comparison runs with those targets turned off (``NPY_DISABLE_CPU_FEATURES``, see
+:func:`kernel_emulation`), which gives the fingerprint's kernels bit for bit.
 
 Renewing (``scripts/fingerprint --renew``) is for a change of behaviour made on purpose; the
 benchmark is then re-run and ``docs/results.*`` regenerated (README, "Behaviour fingerprint").
@@ -87,6 +89,24 @@ def float_kernels() -> dict[str, Any]:
         core = corename().decode()
         break
     return {"numpy_simd": simd, "openblas_core": core}
+
+
+EMULATION_VARIABLE = "NPY_DISABLE_CPU_FEATURES"
+"""numpy reads it once, at import: the SIMD targets it must not dispatch to."""
+
+
+def kernel_emulation(expected: Mapping[str, Any], here: Mapping[str, Any] | None = None) -> dict[str, str] | None:
+    """The environment that gives this machine the ``expected`` float kernels: ``{}`` if it has them,
+    ``None`` if it cannot (another OpenBLAS core, or a numpy target the fingerprint has and it lacks)."""
+    here = here if here is not None else float_kernels()
+    if here == expected:
+        return {}
+    if here.get("openblas_core") != expected.get("openblas_core"):
+        return None
+    mine, theirs = list(here.get("numpy_simd", [])), list(expected.get("numpy_simd", []))
+    if not set(theirs) <= set(mine) or "unknown" in mine:
+        return None
+    return {EMULATION_VARIABLE: " ".join(t for t in mine if t not in theirs)}
 
 
 def _plain(value: Any) -> Any:
@@ -237,6 +257,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.renew and args.pairs:
         parser.error("--renew measures the fingerprint's own pairs; leave out --pairs")
     pairs = tuple(int(p) for p in args.pairs.split(",")) if args.pairs else PAIRS
+    if not args.renew and FINGERPRINT.is_file() and EMULATION_VARIABLE not in os.environ:
+        emulation = kernel_emulation(load()["float_kernels"])
+        if emulation:  # numpy is imported already: run again with the fingerprint's kernels
+            print(f"fingerprint: its float kernels: {EMULATION_VARIABLE}={emulation[EMULATION_VARIABLE]!r}")
+            sys.stdout.flush()
+            again = list(argv) if argv is not None else sys.argv[1:]
+            os.execve(sys.executable, [sys.executable, __file__, *again], {**os.environ, **emulation})
     started = time.monotonic()
     measured = measure(pairs, args.run_dir)
     print(f"fingerprint: {len(measured['runs'])} scenario runs in {time.monotonic() - started:.1f} s", flush=True)

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import copy
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -17,15 +20,28 @@ from foresight_ros.benchmark_figures import MODES
 from foresight_ros.cli.benchmark_options import parse_options
 
 RENEW = "scripts/fingerprint --renew (then scripts/benchmark for docs/results.*)"
+FINGERPRINT_DEADLINE = 280.0
+"""Seconds the fingerprint's own process may take (its 4 scenario runs take about 1 minute)."""
 
 
-def _comparable(fingerprint: dict[str, Any]) -> None:
-    here = fp.float_kernels()
-    if fingerprint["float_kernels"] != here:
+def _emulation(fingerprint: dict[str, Any]) -> dict[str, str]:
+    """The environment with the fingerprint's float kernels here; skips where the machine cannot have them."""
+    emulation = fp.kernel_emulation(fingerprint["float_kernels"])
+    if emulation is None:
         pytest.skip(
-            f"the fingerprint was made with the float kernels {fingerprint['float_kernels']}, this machine has {here}:"
-            " the robot's decisions depend on them (README, 'Behaviour fingerprint')"
+            f"the fingerprint was made with the float kernels {fingerprint['float_kernels']}, this machine has "
+            f"{fp.float_kernels()}: the robot's decisions depend on them (README, 'Behaviour fingerprint')"
         )
+    return emulation
+
+
+def test_a_machine_with_more_simd_targets_emulates_the_fingerprints_kernels() -> None:
+    avx2 = {"numpy_simd": ["X86_V3"], "openblas_core": "Haswell"}
+    avx512 = {"numpy_simd": ["X86_V3", "X86_V4", "AVX512_ICL"], "openblas_core": "Haswell"}
+    assert fp.kernel_emulation(avx2, avx2) == {}
+    assert fp.kernel_emulation(avx2, avx512) == {fp.EMULATION_VARIABLE: "X86_V4 AVX512_ICL"}
+    assert fp.kernel_emulation(avx512, avx2) is None  # a target it lacks cannot be had
+    assert fp.kernel_emulation(avx2, {**avx512, "openblas_core": "SkylakeX"}) is None
 
 
 def test_the_fingerprint_is_of_the_benchmark_protocol_in_both_modes(tmp_path: Path) -> None:
@@ -136,9 +152,17 @@ def test_the_published_rows_are_the_fingerprints() -> None:
 @pytest.mark.system
 def test_the_robot_decides_as_the_fingerprint_says(tmp_path: Path) -> None:
     fingerprint = fp.load()
-    _comparable(fingerprint)
-    measured = fp.measure(fp.PAIRS, tmp_path / "runs")
-    (tmp_path / "measured.json").write_text(json.dumps(measured, indent=1))
+    emulation = _emulation(fingerprint)
+    if emulation:  # numpy is imported here already: measure in a process that starts with those kernels
+        out = tmp_path / "measured.json"
+        command = [sys.executable, str(Path(fp.__file__)), "--json", str(out), "--run-dir", str(tmp_path / "runs")]
+        done = subprocess.run(command, env={**os.environ, **emulation}, timeout=FINGERPRINT_DEADLINE, check=False)
+        assert out.is_file(), f"the fingerprint's process wrote nothing (exit code {done.returncode})"
+        measured = json.loads(out.read_text())
+        assert measured["float_kernels"] == fingerprint["float_kernels"], measured["float_kernels"]
+    else:
+        measured = fp.measure(fp.PAIRS, tmp_path / "runs")
+        (tmp_path / "measured.json").write_text(json.dumps(measured, indent=1))
     assert measured["errors"] == [], f"system errors, nothing compared: {measured['errors']}"
     lines = fp.differences(fingerprint, measured)
     assert not lines, (
