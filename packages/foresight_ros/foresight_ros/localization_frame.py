@@ -16,7 +16,7 @@ import threading
 
 from builtin_interfaces.msg import Time
 from foresight.geometry import Pose
-from nav_msgs.msg import Odometry  # type: ignore[import-untyped]
+from nav_msgs.msg import Odometry
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
 

@@ -21,7 +21,7 @@ from typing import Any
 
 import rclpy
 from rclpy.exceptions import NameValidationException, ParameterException
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 
@@ -88,7 +88,8 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None, thr
             print(startup_message(name, e), file=sys.stderr)
             return STARTUP_ERROR_EXIT
         freeze_use_sim_time(node)  # the time base is chosen at start, on every node
-        executor = YieldingExecutor(num_threads=threads)
+        # One thread: no pool to hand callbacks to (a one-thread pool pays a hand-off per callback).
+        executor: Executor = SingleThreadedExecutor() if threads == 1 else YieldingExecutor(num_threads=threads)
         executor.add_node(node)
         try:
             executor.spin()

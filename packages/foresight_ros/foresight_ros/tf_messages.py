@@ -17,7 +17,7 @@ from collections.abc import Iterable
 from builtin_interfaces.msg import Time
 from foresight.geometry import Pose
 from geometry_msgs.msg import TransformStamped
-from nav_msgs.msg import Odometry  # type: ignore[import-untyped]
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from tf2_msgs.msg import TFMessage

@@ -14,6 +14,7 @@ import math
 import random
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -73,10 +74,11 @@ class _FreeSpace:
         return _FreeSpace(obstacles, scenario.map_x, scenario.map_y)
 
 
-Number = Array | float
+Number = Any
+"""An array of candidates' values or one candidate's float: :func:`_free` applies the same operators to both."""
 
 
-def _free(space: _FreeSpace, half: float, x: Number, y: Number, heading: tuple[Number, Number]) -> Array | bool:
+def _free(space: _FreeSpace, half: float, x: Number, y: Number, heading: tuple[Number, Number]) -> Number:
     """The separating-axis test of :func:`footprint_free`, on arrays or on the floats of one candidate alike."""
     ca, sa = heading
     corner = half * math.sqrt(2.0)
@@ -86,7 +88,7 @@ def _free(space: _FreeSpace, half: float, x: Number, y: Number, heading: tuple[N
         cb, sb = math.cos(f.yaw), math.sin(f.yaw)
         bx, by = f.size[0] / 2.0, f.size[1] / 2.0
         dx, dy = x - f.position[0], y - f.position[1]
-        separated: Array | bool = False
+        separated: Number = False
         for ux, uy in ((ca, sa), (-sa, ca), (cb, sb), (-sb, cb)):
             ra = half * (abs(ux * ca + uy * sa) + abs(-ux * sa + uy * ca))
             rb = bx * abs(ux * cb + uy * sb) + by * abs(-ux * sb + uy * cb)

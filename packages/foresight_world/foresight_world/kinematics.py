@@ -65,10 +65,10 @@ def quaternion_from_matrix(m: Array) -> tuple[float, float, float, float]:
 _EYE3 = np.eye(3)
 
 
-def _rotation_entries(axes: list[int]) -> Array:
+def _rotation_entries(axes: list[int]) -> npt.NDArray[np.intp]:
     """For the 7 joint rotations (7×3×3, flattened): which column of ``[cos q, sin q, -sin q, 0, 1]`` each entry is."""
     zero, one = 21, 22
-    entries = np.full((7, 3, 3), zero)
+    entries = np.full((7, 3, 3), zero, dtype=np.intp)
     for i, axis in enumerate(axes):
         a, b = (axis + 1) % 3, (axis + 2) % 3
         entries[i, axis, axis] = one
@@ -191,7 +191,8 @@ class ArmKinematics:
 
 def _row_norms(v: Array) -> Array:
     """``np.linalg.norm(v, axis=1)`` of a real array, computed as it does, without its argument checks."""
-    return np.sqrt(np.add.reduce(v * v, axis=1))
+    norms: Array = np.sqrt(np.add.reduce(v * v, axis=1))
+    return norms
 
 
 _NEXT = np.array([1, 2, 0])
@@ -203,7 +204,10 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
     Component k is ``a[k+1] * b[k+2] - a[k+2] * b[k+1]``, the same products as ``np.cross``.
     """
-    return a.take(_NEXT, axis=-1) * b.take(_AFTER_NEXT, axis=-1) - a.take(_AFTER_NEXT, axis=-1) * b.take(_NEXT, axis=-1)
+    out: np.ndarray = a.take(_NEXT, axis=-1) * b.take(_AFTER_NEXT, axis=-1) - a.take(_AFTER_NEXT, axis=-1) * b.take(
+        _NEXT, axis=-1
+    )
+    return out
 
 
 class Kinematics:

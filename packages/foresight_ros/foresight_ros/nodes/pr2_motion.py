@@ -41,7 +41,7 @@ from foresight_world.mismatch import DEFAULT_REALITY, REALITY_MODES
 from foresight_world.reality import RealityEngine, RealityModel, build_reality, build_world, reality_model
 from foresight_world.world_state import RunIdentity, capture, load, restore, save
 from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Odometry  # type: ignore[import-untyped]
+from nav_msgs.msg import Odometry
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
