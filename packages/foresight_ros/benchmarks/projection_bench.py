@@ -112,23 +112,37 @@ class _PairedWorkers:
         self.on.close()
 
 
+def _round_context(scenario: str, seed: int, projection: ProjectionSettings) -> PlanContext:
+    """A fresh in-process reality stand-in of ``seed`` and a plan context projecting with ``projection``."""
+    real = World(scenario)
+    return PlanContext(
+        PlanDependencies(
+            RealityEngine(real, rng=seed), GeometricKnowledge(World(scenario, objects=False)), default_library()
+        ),
+        belief=BeliefHolder(BeliefState(robot_pose=real.base_pose(), joint_positions=real.joint_positions())),
+        seed=seed,
+        projection=projection,
+    )
+
+
+def _set_table(ctx: PlanContext, sample: Sample) -> None:
+    """Transport every breakfast object to the table; each one's projection figures go to ``sample``."""
+    for obj in OBJECTS:
+        result = transport(ctx, obj, target_location="table")
+        sample.per_object.append(result.projection_time)
+        sample.object_runs.append([run.duration for run in result.runs])
+        sample.projection_time += result.projection_time
+        sample.runs += len(result.runs)
+
+
 def paired_in_process(scenario: str, runs: int, rounds: int, seed: int) -> tuple[list[float], list[float], list[float]]:
     """Per-run times with key frames off and on (paired, same jobs) and the ghosts' build times."""
     off: list[float] = []
     on: list[float] = []
     ghosts: list[float] = []
     for r in range(rounds):
-        real = World(scenario)
-        reality = RealityEngine(real, rng=seed + r)
         pair = _PairedWorkers(scenario)
-        ctx = PlanContext(
-            PlanDependencies(reality, GeometricKnowledge(World(scenario, objects=False)), default_library()),
-            belief=BeliefHolder(BeliefState(robot_pose=real.base_pose(), joint_positions=real.joint_positions())),
-            seed=seed + r,
-            projection=ProjectionSettings(pair, runs),
-        )
-        for obj in OBJECTS:
-            transport(ctx, obj, target_location="table")
+        _set_table(_round_context(scenario, seed + r, ProjectionSettings(pair, runs)), Sample())
         off += pair.off.times
         on += pair.on.times
         ghosts += pair.on.ghost_times
@@ -150,21 +164,8 @@ def in_process(
     """Project every object ``rounds`` times in this process (reality stand-in in-process too)."""
     sample = Sample()
     for r in range(first_round, first_round + rounds):
-        real = World(scenario)
-        reality = RealityEngine(real, rng=seed + r)
         projection = _TimedWorker(scenario, key_frames=key_frames)
-        ctx = PlanContext(
-            PlanDependencies(reality, GeometricKnowledge(World(scenario, objects=False)), default_library()),
-            belief=BeliefHolder(BeliefState(robot_pose=real.base_pose(), joint_positions=real.joint_positions())),
-            seed=seed + r,
-            projection=ProjectionSettings(projection, runs, rule, samples),
-        )
-        for obj in OBJECTS:
-            result = transport(ctx, obj, target_location="table")
-            sample.per_object.append(result.projection_time)
-            sample.object_runs.append([run.duration for run in result.runs])
-            sample.projection_time += result.projection_time
-            sample.runs += len(result.runs)
+        _set_table(_round_context(scenario, seed + r, ProjectionSettings(projection, runs, rule, samples)), sample)
         sample.wall += projection.times
         sample.worker += projection.times
         sample.ghosts += projection.ghost_times
@@ -243,22 +244,9 @@ def in_processes(scenario: str, workers: int, runs: int, rounds: int, seed: int,
     """Project every object ``rounds`` times with ``workers`` worker processes (no ROS)."""
     sample = Sample()
     for r in range(first_round, first_round + rounds):
-        real = World(scenario)
-        reality = RealityEngine(real, rng=seed + r)
         pool = ProcessWorkers(scenario, workers)
         try:
-            ctx = PlanContext(
-                PlanDependencies(reality, GeometricKnowledge(World(scenario, objects=False)), default_library()),
-                belief=BeliefHolder(BeliefState(robot_pose=real.base_pose(), joint_positions=real.joint_positions())),
-                seed=seed + r,
-                projection=ProjectionSettings(pool, runs),
-            )
-            for obj in OBJECTS:
-                result = transport(ctx, obj, target_location="table")
-                sample.per_object.append(result.projection_time)
-                sample.object_runs.append([run.duration for run in result.runs])
-                sample.projection_time += result.projection_time
-                sample.runs += len(result.runs)
+            _set_table(_round_context(scenario, seed + r, ProjectionSettings(pool, runs)), sample)
             sample.wall += pool.times
             sample.worker += pool.worker_times
         finally:
