@@ -8,9 +8,8 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 
-import pytest
 from builtin_interfaces.msg import Time
 from foresight.geometry import Pose
 from foresight_ros.channels import ODOMETRY_TOPIC, ROBOT_STATE_QOS
@@ -25,6 +24,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from spun import SpunContext
 from std_msgs.msg import String
+from system import wait_until
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -32,20 +32,8 @@ _HISTORY = QoSProfile(depth=10, reliability=SCENE_QOS.reliability, durability=SC
 """A viewer that keeps what comes (a depth-1 reader may lose a message taken too late)."""
 
 
-@pytest.fixture()
-def spun() -> Iterator[SpunContext]:
-    nodes = SpunContext()
-    try:
-        yield nodes
-    finally:
-        nodes.close()
-
-
 def _wait(condition: Callable[[], object], timeout: float = 20.0) -> None:
-    deadline = time.monotonic() + timeout
-    while not condition() and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert condition(), "timed out"
+    assert wait_until(lambda: bool(condition()), timeout), "timed out"
 
 
 def _box(x: float, ns: str = "robot") -> Shape:

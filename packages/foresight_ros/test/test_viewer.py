@@ -8,10 +8,9 @@ import re
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 
-import pytest
 from foresight_interfaces.msg import TaskTreeEvent, TaskTreeSnapshot
 from foresight_ros.channels import TASK_TREE_SNAPSHOT_TOPIC, TASK_TREE_TOPIC, resolve
 from foresight_ros.live_view import VIEWED_TOPICS, LiveView, ServedTopic, subscription_qos
@@ -24,15 +23,6 @@ from spun import TEST_DOMAIN, SpunContext
 from visualization_msgs.msg import Marker, MarkerArray
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-@pytest.fixture()
-def spun() -> Iterator[SpunContext]:
-    nodes = SpunContext()
-    try:
-        yield nodes
-    finally:
-        nodes.close()
 
 
 def _scene() -> MarkerArray:
