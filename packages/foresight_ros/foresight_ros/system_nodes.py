@@ -175,7 +175,8 @@ def _nodes(options: SystemOptions) -> list[NodeLaunch]:
     _set(motion, "real_time_factor", o.real_time_factor)
     _set(motion, "reality_scene", o.scenes)
     nodes.append(NodeLaunch("pr2_motion", "pr2_motion", motion))  # publishes /clock: never follows it
-    nodes.append(NodeLaunch("robot_state_publisher", "robot_state_publisher", dict(sim)))  # the URDF's links on TF
+    # The URDF's links on TF; it never follows /clock (each transform has its joint state's stamp).
+    nodes.append(NodeLaunch("robot_state_publisher", "robot_state_publisher", {}))
     perception: dict[str, ParameterValue] = {"scenario": o.scenario, "seed": o.seed + 1}
     _set(perception, "reality", o.reality)
     _set(perception, "request_timeout", paced_timeout(PERCEPTION_REQUEST_TIMEOUT, o.real_time_factor))

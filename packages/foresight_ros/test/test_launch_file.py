@@ -215,7 +215,7 @@ def test_the_demo_starts_the_nodes_it_started_before_the_table() -> None:
             ["-p", "scenario:=breakfast", "-p", "seed:=3", "-p", "output:=/r/t.mcap", *sim],
         ),
         ("pr2_motion", ["-p", "scenario:=breakfast", "-p", "seed:=3", "-p", "reality:=ideal"]),
-        ("robot_state_publisher", sim),
+        ("robot_state_publisher", []),  # never follows /clock
         ("perception_stub", ["-p", "scenario:=breakfast", "-p", "seed:=4", "-p", "reality:=ideal", *sim]),
         *(
             (
