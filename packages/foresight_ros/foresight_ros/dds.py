@@ -1,4 +1,4 @@
-"""Where DDS may talk: loopback only by default (DESIGN §4), named interfaces for workers on other hosts.
+"""Where DDS may talk: loopback only by default, named interfaces for workers on other hosts.
 
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` limits discovery but not binding: Fast DDS then still
 opens sockets on 0.0.0.0 and on the external address. The shipped profile
