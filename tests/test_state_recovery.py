@@ -155,7 +155,8 @@ def test_a_perception_restarted_while_the_robot_carries_an_object_loses_nothing(
 
 @pytest.mark.parametrize("service", ["/reality/reset", "/perception/reset"])
 def test_a_reset_under_a_running_goal_ends_it_with_a_clear_failure(tmp_path: Path, service: str) -> None:
-    with running_system(tmp_path, workers=1, projection_runs=0) as (_nodes, client):
+    # Paced (3x real time), so the milk stays in the hand for seconds and the poll below sees it.
+    with running_system(tmp_path, workers=1, projection_runs=0, real_time_factor=3.0) as (_nodes, client):
         goal = _start_goal(client, object_type="milk", target_location="table")
         # Reset once the goal has relied on both backends (it detected and grasped the milk): a backend
         # reset before the goal's first answer from it touches nothing the goal decided, and the goal
