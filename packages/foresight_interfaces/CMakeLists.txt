@@ -24,6 +24,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/Project.srv"
   "srv/GroundTruth.srv"
   "srv/Reset.srv"
+  "srv/BackendState.srv"
   "action/Transport.action"
   "action/SetTable.action"
   DEPENDENCIES builtin_interfaces geometry_msgs diagnostic_msgs

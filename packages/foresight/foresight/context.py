@@ -22,7 +22,7 @@ from .introspection import pick_best_parameters_by_distance
 from .knowledge import WorldKnowledge
 from .library import PlanLibrary
 from .process_modules import ProcessModules
-from .projection_contract import ProjectionBackend
+from .projection_contract import ProjectionBackend, RealityReplica
 from .rules import CANDIDATE_ORDERS, Reasoning
 from .task_tree import TaskTree
 
@@ -135,6 +135,12 @@ class ProjectionSettings:
     """Projection run trees get ``tree_id`` ``<prefix>/<run index>`` (:func:`foresight.ids.projection_tree_id`)."""
     on_run_done: Callable[[TaskTree], None] | None = None
     """Called with each projection run's finished tree."""
+    belief_source: Callable[[BeliefState], BeliefState] | None = None
+    """Evaluation only (the perfect-model bound): the belief a projection starts from, given the
+    executive's own; None (every robot use): the executive's belief."""
+    replica: RealityReplica | None = None
+    """Evaluation only (the clairvoyant bound): each candidate is replayed on this copy of reality and
+    the one with the fewest real failures is chosen (ties by cost); None: the rule chooses."""
 
     def __post_init__(self) -> None:
         if self.rule not in PROJECTION_RULES:

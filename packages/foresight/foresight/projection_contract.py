@@ -23,6 +23,7 @@ from .designators import Designator
 from .failures import PlanFailure
 from .geometry import Pose
 from .plain import PlainData, to_plain
+from .process_modules import ProcessModules
 from .segments import Segment
 from .task_tree import TaskTree
 
@@ -37,6 +38,7 @@ __all__ = [
     "ProjectionRecord",
     "ProjectionRunResult",
     "ProjectionUnavailable",
+    "RealityReplica",
 ]
 
 CostFunction = Callable[[TaskTree, str, Pose], float | None]
@@ -93,6 +95,25 @@ class ProjectionBackend(Protocol):
 
     def project(self, job: ProjectionJob) -> ProjectionRunResult:
         """Run ``job``; raises :class:`ProjectionUnavailable` when it cannot be made."""
+        ...
+
+
+@runtime_checkable
+class RealityReplica(Protocol):
+    """Evaluation only (the clairvoyant bound): an exact copy of reality to replay a candidate on.
+
+    Only the physical limit of projection may read reality like this; a robot has no copy of its
+    world. ``copy_reality`` makes the replica the world as it is now (true poses, clock, noise
+    streams, perception), and ``process_modules`` move and perceive in the replica.
+    """
+
+    @property
+    def process_modules(self) -> ProcessModules:
+        """Motions and perception of the replica."""
+        ...
+
+    def copy_reality(self) -> None:
+        """Make the replica an exact copy of reality as it is now."""
         ...
 
 

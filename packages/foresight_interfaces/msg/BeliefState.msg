@@ -11,3 +11,6 @@ string[] held_arms
 string[] held_objects
 # Covariance of robot_pose (the localization estimate), row-major 6x6 over (x, y, z, roll, pitch, yaw).
 float64[36] robot_covariance
+# Furniture poses where they differ from the semantic map (type "furniture"). Set only by the
+# perfect-model bound (evaluation); a robot's belief leaves it empty and projects on the map.
+ObjectState[] furniture

@@ -16,3 +16,8 @@ float64 inference_time
 float64 execution_time
 # Re-projections after a chosen parameterization failed in reality.
 uint32 reprojections
+# For each entry of failure_types: the action it happened in ("reaching", "grasping", "lifting",
+# "placing", "navigating", "detecting", ...) and the phase of the transport ("searching",
+# "fetching", "delivering").
+string[] failure_actions
+string[] failure_phases

@@ -18,3 +18,6 @@ float64 worker_time
 uint32 projection
 int32 candidate
 int32 sample
+# Clairvoyant bound (evaluation only): failures of this run's parameters replayed on an exact
+# copy of reality; -1 = not replayed.
+int32 replay_failures -1
