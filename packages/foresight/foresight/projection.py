@@ -24,6 +24,7 @@ from typing import Any
 
 from .belief import BeliefState
 from .candidates import BEST_RUN, PROJECTION_RULES, Candidate, SampleResult, choose_candidate
+from .clairvoyant import replay_failures
 from .context import PlanContext
 from .designators import Designator
 from .failures import PlanFailure
@@ -40,6 +41,7 @@ from .projection_contract import (
     ProjectionRecord,
     ProjectionRunResult,
     ProjectionUnavailable,
+    RealityReplica,
 )
 from .segments import Segment
 from .task_tree import TaskTree, leaf_failures
@@ -237,7 +239,8 @@ class _Projector:
     def project(self, number: int) -> ProjectionOutcome:
         """Project from the belief of this moment; record a ``projecting`` task; the outcome."""
         ctx = self.ctx
-        belief = ctx.belief.state
+        source = ctx.projection.belief_source
+        belief = ctx.belief.state if source is None else source(ctx.belief.state)
         start = belief.robot_pose
         base_seed = ctx.random.getrandbits(32)
         outcome = ProjectionOutcome(
@@ -262,6 +265,8 @@ class _Projector:
                     best, outcome.chosen_run = record.cost, k
             if self.samples > 1:
                 self._choose_candidate(outcome, sampled)
+            if ctx.projection.replica is not None:
+                self._replay(outcome, ctx.projection.replica)
             t1 = time.perf_counter()
             if all(r.outcome == UNAVAILABLE for r in outcome.records):
                 outcome.unavailable = outcome.records[0].note if outcome.records else ""
@@ -273,6 +278,28 @@ class _Projector:
             ctx.tree.update_parameters(node, outcome.to_data())
         self.outcomes.append(outcome)
         return outcome
+
+    def _replay(self, outcome: ProjectionOutcome, replica: RealityReplica) -> None:
+        """The clairvoyant bound: every candidate replayed on an exact copy of reality; the fewest real
+        failures win, ties to the cheaper, then the earlier, run (see :mod:`foresight.clairvoyant`)."""
+        best: tuple[int, float, int] | None = None
+        for k, record in enumerate(outcome.records):
+            if record.cost is None or record.candidate >= 0:
+                continue  # only successful nominal runs propose a candidate
+            params = {p: record.parameters[p] for p in self.parameters if p in record.parameters}
+            record.replay_failures = replay_failures(
+                self.ctx,
+                replica,
+                self.segment,
+                params,
+                root=(self.root_name, self.root_description),
+                tree_id=f"{self.ctx.projection.tree_prefix}/replay/{record.run_index}",
+            )
+            key = (record.replay_failures, record.cost, k)
+            if best is None or key < best:
+                best = key
+        if best is not None:
+            outcome.chosen_run = best[2]
 
     def _choose_candidate(
         self, outcome: ProjectionOutcome, sampled: Mapping[tuple[int, int], ProjectionRecord]

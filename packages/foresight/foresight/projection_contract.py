@@ -157,14 +157,18 @@ class ProjectionRecord:
     """The worker that made the run (see :class:`ProjectionRunResult`)."""
     worker_time: float = math.nan
     """Seconds the worker spent on the run (NaN when unknown)."""
+    replay_failures: int = -1
+    """The clairvoyant bound: failures of this run's parameters replayed on a copy of reality; -1 not replayed."""
 
     def to_data(self) -> dict[str, PlainData]:
-        """Plain data (the tree by its id); the robust-projection fields only when they are set."""
+        """Plain data (the tree by its id); the robust-projection and bound fields only when they are set."""
         extra: dict[str, PlainData] = {}
         if self.projection:
             extra["projection"] = self.projection
         if self.candidate >= 0:
             extra.update({"candidate": self.candidate, "sample": self.sample})
+        if self.replay_failures >= 0:
+            extra["replay_failures"] = self.replay_failures
         return {
             "run": self.run_index,
             "outcome": self.outcome,
