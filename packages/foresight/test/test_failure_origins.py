@@ -118,8 +118,8 @@ def test_with_projection_the_real_tree_s_failures_keep_their_phases() -> None:
     pm.fail_grips = 1  # reality differs from projection: the chosen grasp fails once
     result = transport(ctx, "cup", search_location="counter", target_location="table")
     assert result.success and result.projection is not None and result.chosen_parameters
-    origins = _origins(result)
-    assert ("gripper-closed-completely", "gripping", "fetching") in {(o.failure_type, o.action, o.phase) for o in origins}
+    where = {(o.failure_type, o.action, o.phase) for o in _origins(result)}
+    assert ("gripper-closed-completely", "gripping", "fetching") in where
 
 
 def test_action_is_the_nearest_action_description_and_phase_the_transport_s_child() -> None:
