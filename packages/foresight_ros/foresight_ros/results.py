@@ -11,9 +11,10 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+from foresight.failure_origins import failure_origins
 from foresight.plans.transporting import TransportResult
 
-__all__ = ["STORED_FIELDS", "WALL_CLOCK_FIELDS", "ObjectRow", "object_row"]
+__all__ = ["ORIGIN_FIELDS", "STORED_FIELDS", "WALL_CLOCK_FIELDS", "ObjectRow", "object_row"]
 
 
 @dataclass(frozen=True)
@@ -26,6 +27,11 @@ class ObjectRow:
     """Failures in the real task tree while transporting this object."""
     failure_type: str = ""
     failure_types: tuple[str, ...] = ()
+    failure_actions: tuple[str, ...] = ()
+    """For each of ``failure_types``: the action it happened in (:mod:`foresight.failure_origins`); empty
+    when unknown (a row from before they were recorded)."""
+    failure_phases: tuple[str, ...] = ()
+    """For each of ``failure_types``: the transport's phase (``searching``, ``fetching``, ``delivering``)."""
     arm: str = ""
     grasp: str = ""
     projection_successes: int = 0
@@ -50,7 +56,7 @@ class ObjectRow:
         """The inverse of :meth:`to_json` (missing fields take their defaults)."""
         known = {f.name for f in fields(cls)} - {"parameters"}
         values = {k: v for k, v in data.items() if k in known}
-        return cls(**{**values, "failure_types": tuple(data.get("failure_types", ()))})
+        return cls(**{**values, **{name: tuple(data.get(name, ())) for name in _TUPLE_FIELDS}})
 
 
 STORED_FIELDS: tuple[str, ...] = (
@@ -59,6 +65,8 @@ STORED_FIELDS: tuple[str, ...] = (
     "failures",
     "failure_type",
     "failure_types",
+    "failure_actions",
+    "failure_phases",
     "arm",
     "grasp",
     "projection_successes",
@@ -69,6 +77,12 @@ STORED_FIELDS: tuple[str, ...] = (
     "message",
 )
 """The fields of a row in a benchmark document's ``raw`` rows and the demo's ``results.json``."""
+
+ORIGIN_FIELDS: tuple[str, ...] = ("failure_actions", "failure_phases")
+"""The stored fields that say where each failure arose: read from the real tree after the fact, they describe
+the failures that ``failure_types`` lists and decide nothing."""
+
+_TUPLE_FIELDS = ("failure_types", *ORIGIN_FIELDS)
 
 WALL_CLOCK_FIELDS: tuple[str, ...] = ("projection_time", "inference_time")
 """The stored fields that are wall-clock times: they depend on the machine and its load, not on what the
@@ -83,15 +97,25 @@ def object_row(
     execution_time: float,
     message: str,
 ) -> ObjectRow:
-    """The row of a finished transport: ``failure_types`` are the real tree's leaf failures under it."""
+    """The row of a finished transport: ``failure_types`` are the real tree's leaf failures under it.
+
+    Each failure's action and phase are read from ``result.tree`` at ``result.task_path``; when the given
+    ``failure_types`` are not that tree's leaf failures there (counted some other way), the row leaves them
+    empty rather than pair them wrongly.
+    """
     parameters = dict(result.parameters or result.chosen_parameters)
     runs = result.runs
+    origins = failure_origins(result.tree, result.task_path)
+    if [o.failure_type for o in origins] != list(failure_types):
+        origins = []
     return ObjectRow(
         object_type=object_type,
         success=result.success,
         failures=len(failure_types),
         failure_type="" if result.failure is None else result.failure.name,
         failure_types=tuple(failure_types),
+        failure_actions=tuple(o.action for o in origins),
+        failure_phases=tuple(o.phase for o in origins),
         arm=str(parameters.get("arm") or ""),
         grasp=str(parameters.get("grasp") or ""),
         projection_successes=sum(1 for r in runs if r.outcome == "succeeded"),

@@ -201,8 +201,9 @@ def test_document_layout_is_json_and_round_trips() -> None:
     assert doc["without_projection"]["total"]["inference_time_s"] == 0.0
     assert doc["without_projection"]["total"]["failures_per_run"] == pytest.approx((14 + 24) / 2)
     assert list(doc["raw"][0]["objects"][0]) == [
-        "object_type", "success", "failures", "failure_type", "failure_types", "arm", "grasp",
-        "projection_successes", "projection_runs", "projection_time", "inference_time", "execution_time", "message",
+        "object_type", "success", "failures", "failure_type", "failure_types", "failure_actions", "failure_phases",
+        "arm", "grasp", "projection_successes", "projection_runs", "projection_time", "inference_time",
+        "execution_time", "message",
     ]  # fmt: skip
     assert BenchmarkDocument.from_json(doc).runs == tuple(runs)
 
