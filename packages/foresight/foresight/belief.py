@@ -1,7 +1,8 @@
 """The belief state: what the executive knows of the world besides the fixed semantic map.
 
 It is what gets synced into a projection world before projecting: the robot's own state,
-the objects perception reported and what each gripper holds. Never ground truth.
+the objects perception reported and what each gripper holds. Never ground truth, except in the
+evaluation-only perfect-model bound, whose belief also names where the furniture truly stands.
 Each object keeps its uncertainty as perception reported it (a pose covariance as in
 ``geometry_msgs/PoseWithCovariance`` and, for boxes, alternative axis hypotheses), and the base
 pose keeps the localization's covariance; :mod:`foresight.belief_sampling` draws worlds from them.
@@ -69,6 +70,9 @@ class BeliefState:
     """arm → name of the object in that gripper."""
     robot_covariance: Covariance = NO_COVARIANCE
     """Covariance of ``robot_pose`` as the localization reports it (``()``: none)."""
+    furniture: dict[str, Pose] = field(default_factory=dict)
+    """Furniture name → its pose in map where it is not where the semantic map says (only the
+    perfect-model bound sets it); pieces not named stand at their map poses."""
 
     def with_object(self, obj: ObjectBelief) -> BeliefState:
         """A copy with ``obj`` added or replaced."""
@@ -84,16 +88,20 @@ class BeliefState:
         }
         if self.robot_covariance:
             data["robot_covariance"] = list(self.robot_covariance)
+        if self.furniture:
+            data["furniture"] = {n: pose.to_data() for n, pose in self.furniture.items()}
         return data
 
     @classmethod
     def from_data(cls, data: dict[str, object]) -> BeliefState:
         """Inverse of :meth:`to_data`."""
         objects_data: dict[str, dict[str, object]] = data.get("objects", {})  # type: ignore[assignment]
+        furniture_data: dict[str, dict[str, object]] = data.get("furniture", {})  # type: ignore[assignment]
         return cls(
             robot_pose=Pose.from_data(data["robot_pose"]),  # type: ignore[arg-type]
             joint_positions={str(k): float(v) for k, v in data.get("joint_positions", {}).items()},  # type: ignore[attr-defined]
             objects={n: ObjectBelief.from_data(n, o) for n, o in objects_data.items()},
             held={str(k): str(v) for k, v in data.get("held", {}).items()},  # type: ignore[attr-defined]
             robot_covariance=tuple(float(v) for v in data.get("robot_covariance", ())),  # type: ignore[attr-defined]
+            furniture={str(n): Pose.from_data(pose) for n, pose in furniture_data.items()},
         )

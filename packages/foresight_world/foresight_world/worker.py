@@ -5,7 +5,9 @@ It owns a world without objects, its teleporting :class:`ProjectionEngine` and i
 leaves out go back to where they started, not where the last run left them) and runs the
 job's segment. A job that asks for a belief sample (robust projection) gets its world drawn
 from the belief's uncertainty (:meth:`~foresight.projection_contract.ProjectionJob.run_belief`): the same
-world, only the sampled object and base poses moved. It is a
+world, only the sampled object and base poses moved. A belief that names furniture poses (the
+perfect-model bound) moves those pieces for its run, and the next belief without them finds the
+map's poses again (:meth:`~foresight_world.world.World.show_furniture`). It is a
 :class:`foresight.projection_contract.ProjectionBackend` with one worker, so it also serves
 projection in-process.
 """
@@ -78,7 +80,8 @@ class ProjectionWorker:
         return 1
 
     def reset(self, belief: BeliefState) -> None:
-        """Make the world show ``belief``; joints it does not name go back to their start positions.
+        """Make the world show ``belief``; joints it does not name go back to their start positions,
+        furniture it does not name to its map poses.
 
         Objects of earlier beliefs stay in the world as hidden bodies (cheap to show again); once
         there are more than :data:`MAX_BODIES` the world is built anew, so no request's leftovers

@@ -8,6 +8,7 @@ every call). Object poses are object-centre poses in ``map``; the robot pose is
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
@@ -18,7 +19,7 @@ from foresight.belief import ARMS, BeliefState, ObjectBelief
 from foresight.geometry import Pose
 
 from . import pr2
-from .scenario import ObjectType, Scenario, load_scenario
+from .scenario import Furniture, ObjectType, Scenario, load_scenario
 
 __all__ = ["Held", "World"]
 
@@ -31,6 +32,13 @@ def _pose(position: tuple[float, ...] | list[float], orientation: tuple[float, .
         (float(position[0]), float(position[1]), float(position[2])),
         (float(orientation[0]), float(orientation[1]), float(orientation[2]), float(orientation[3])),
     )
+
+
+def _at(piece: Furniture, pose: Pose, tolerance: float = 1e-9) -> bool:
+    """Whether ``pose`` is where the map has ``piece`` (position and yaw, what a piece's pose is)."""
+    yaw = math.remainder(pose.yaw - piece.yaw, 2.0 * math.pi)
+    near = all(abs(a - b) <= tolerance for a, b in zip(pose.position, piece.position, strict=True))
+    return near and abs(yaw) <= tolerance
 
 
 @dataclass(frozen=True)
@@ -66,6 +74,9 @@ class World:
             q = p.getQuaternionFromEuler((0.0, 0.0, f.yaw))
             self.furniture[f.name] = p.createMultiBody(0.0, col, vis, list(f.position), q, physicsClientId=c)
         self.furniture_ids: frozenset[int] = frozenset(self.furniture.values())
+        self._map_furniture: dict[str, Furniture] = {f.name: f for f in self.scenario.furniture}
+        self._shown_furniture: dict[str, Pose] = {}
+        """The pieces :meth:`show_furniture` moved off their map poses, and where to."""
         self.robot: int = p.loadURDF(str(pr2.URDF_PATH), useFixedBase=True, physicsClientId=c)
         self.joint_index: dict[str, int] = {}
         self.link_index: dict[str, int] = {"base_footprint": -1}
@@ -206,6 +217,34 @@ class World:
         )
         self.scenario = replace(self.scenario, furniture=moved)
 
+    def show_furniture(self, poses: Mapping[str, Pose]) -> None:
+        """Furniture at ``poses`` (name → pose in map), every other piece back at its map pose.
+
+        For a belief that knows where the furniture truly stands (the perfect-model bound): a
+        world that served such a belief shows the map again for the next one that does not. A
+        piece given at its map pose counts as not moved. ``scenario`` follows (the costmaps'
+        cache is keyed by its furniture, so map poses find the map's entries again). Raises
+        ValueError for a piece this world does not have, before anything moves.
+        """
+        unknown = sorted(set(poses) - set(self.furniture))
+        if unknown:
+            raise ValueError(f"no furniture {', '.join(unknown)} in scenario {self.scenario.name!r}")
+        moved = {n: pose for n, pose in poses.items() if not _at(self._map_furniture[n], pose)}
+        if moved == self._shown_furniture:
+            return
+        for name in self._shown_furniture.keys() - moved.keys():
+            f = self._map_furniture[name]
+            # As the constructor placed it, so the map's poses come back bit for bit.
+            q = p.getQuaternionFromEuler((0.0, 0.0, f.yaw))
+            p.resetBasePositionAndOrientation(self.furniture[name], list(f.position), q, physicsClientId=self.client)
+        self.scenario = replace(
+            self.scenario,
+            furniture=tuple(f if f.name in moved else self._map_furniture[f.name] for f in self.scenario.furniture),
+        )
+        for name, pose in moved.items():
+            self.set_furniture_pose(name, pose)
+        self._shown_furniture = dict(moved)
+
     # --- robot -------------------------------------------------------------------------------
 
     def base_pose(self) -> Pose:
@@ -334,7 +373,9 @@ class World:
             self._present = present
 
     def apply_belief(self, belief: BeliefState) -> None:
-        """Make the world show ``belief``: robot, joints, the believed objects only, holding."""
+        """Make the world show ``belief``: furniture (:meth:`show_furniture`), robot, joints, the
+        believed objects only, holding."""
+        self.show_furniture(belief.furniture)
         self.held = {}
         self.set_base_pose(belief.robot_pose)
         self.set_joint_positions(belief.joint_positions, update_held=False)

@@ -72,6 +72,7 @@ def belief_to_msg(belief: BeliefState, stamp: float = 0.0) -> BeliefStateMsg:
         held_arms=[a for a, _ in held],
         held_objects=[o for _, o in held],
         robot_covariance=covariance_to_msg(belief.robot_covariance),
+        furniture=furniture_to_msgs(belief.furniture),
     )
 
 
@@ -88,4 +89,5 @@ def belief_from_msg(msg: BeliefStateMsg) -> BeliefState:
         },
         held=dict(zip(msg.held_arms, msg.held_objects, strict=True)),
         robot_covariance=covariance_from_msg(msg.robot_covariance),
+        furniture=furniture_from_msgs(msg.furniture),
     )
