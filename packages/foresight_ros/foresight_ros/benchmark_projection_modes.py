@@ -11,6 +11,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from foresight.bounds import CLAIRVOYANT, PERFECT_MODEL
+
 from .benchmark_document import BenchmarkDocument
 from .benchmark_figures import WITH, WITHOUT, ScenarioRun
 from .benchmark_stats import Interval, bootstrap_mean, paired_ratio
@@ -22,12 +24,14 @@ __all__ = ["PROJECTION_MODES", "ModeComparison", "ProjectionMode", "mode_figures
 @dataclass(frozen=True)
 class ProjectionMode:
     """How the runs with projection project: the SetTable goal's ``projection_rule``, ``belief_samples``,
-    ``reprojections``."""
+    ``reprojections`` and (evaluation only) ``bound``."""
 
     title: str
     rule: str
     samples: int
     reprojections: int
+    bound: str = ""
+    """The physical limit this row measures (:mod:`foresight.bounds`); "" for a mode a robot can use."""
 
 
 PROJECTION_MODES: dict[str, ProjectionMode] = {
@@ -37,6 +41,17 @@ PROJECTION_MODES: dict[str, ProjectionMode] = {
     "reprojection": ProjectionMode(
         "ablation: re-projection without sampling (4 runs, 2 re-projections)", "best-run", 1, 2
     ),
+    "perfect-model": ProjectionMode(
+        "bound: perfect model (the paper's 4 runs on reality's true geometry)", "best-run", 1, 0, PERFECT_MODEL
+    ),
+    "clairvoyant": ProjectionMode(
+        "bound: clairvoyant (the paper's candidates replayed on a copy of reality, fewest real failures)",
+        "best-run",
+        1,
+        0,
+        CLAIRVOYANT,
+    ),
+    "limit": ProjectionMode("bound: perfect model + clairvoyant", "best-run", 1, 0, f"{PERFECT_MODEL}+{CLAIRVOYANT}"),
 }
 """What ``--projection`` selects."""
 

@@ -7,6 +7,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from foresight.belief import ARMS
+from foresight.bounds import parse_bound
 from foresight.candidates import PROJECTION_RULES
 from foresight.geometry import Pose
 from foresight_world.scenario import Location
@@ -55,6 +56,8 @@ class TransportRequest:
     """Belief samples per candidate, M (None: the node's ``belief_samples``)."""
     reprojections: int | None = None
     """Re-projections per segment after a failed prediction (None: the node's ``reprojections``)."""
+    bound: frozenset[str] = frozenset()
+    """Evaluation only: the bounds of projection to apply (:mod:`foresight.bounds`); empty for every robot use."""
 
 
 def validate_transport(
@@ -68,7 +71,7 @@ def validate_transport(
 
     With ``surfaces`` (the semantic map's locations) a ``target_pose`` must lie on one of them.
     """
-    for name in ("object_type", "search_location", "target_location", "arm", "grasp", "projection_rule"):
+    for name in ("object_type", "search_location", "target_location", "arm", "grasp", "projection_rule", "bound"):
         _name(goal, name)  # every name is checked before any is looked up
     object_type = _name(goal, "object_type")
     if not object_type:
@@ -104,6 +107,12 @@ def validate_transport(
     again = int(getattr(goal, "reprojections", -1))
     if again != -1 and not 0 <= again <= MAX_REPROJECTIONS:
         raise InvalidGoal(f"reprojections must be -1 (node default), 0 (off) or 1..{MAX_REPROJECTIONS}")
+    try:
+        bound = parse_bound(_name(goal, "bound"))
+    except ValueError as error:
+        raise InvalidGoal(str(error)) from None
+    if bound and runs == 0:
+        raise InvalidGoal(f"bound {_name(goal, 'bound')!r} bounds projection; projection_runs 0 has none")
     return TransportRequest(
         object_type,
         search,
@@ -115,6 +124,7 @@ def validate_transport(
         rule,
         None if samples == -1 else samples,
         None if again == -1 else again,
+        bound,
     )
 
 

@@ -52,3 +52,17 @@ def test_a_target_pose_on_the_table_is_accepted() -> None:
 def test_a_target_pose_off_every_surface_is_refused(x: float, y: float, z: float) -> None:
     with pytest.raises(InvalidGoal, match="not on a known surface"):
         _validate(_pose_goal(x, y, z))
+
+
+def test_a_bound_is_parsed_and_a_wrong_one_refused_with_the_names() -> None:
+    goal = Transport.Goal(object_type="milk", target_location="table")
+    assert _validate(goal).bound == frozenset()
+    goal.bound = "perfect-model+clairvoyant"
+    assert _validate(goal).bound == {"perfect-model", "clairvoyant"}
+    for wrong in ("perfect", "clairvoyant+perfect-model", "clairvoyant+clairvoyant", " clairvoyant"):
+        goal.bound = wrong
+        with pytest.raises(InvalidGoal, match="bound"):
+            _validate(goal)
+    goal.bound, goal.projection_runs = "clairvoyant", 0
+    with pytest.raises(InvalidGoal, match="projection_runs 0"):
+        _validate(goal)

@@ -283,6 +283,7 @@ def _goal(plan: ScenarioPlan, runs: int, projection: str) -> SetTable.Goal:
         goal.projection_rule = mode.rule
         goal.belief_samples = mode.samples
         goal.reprojections = mode.reprojections
+        goal.bound = mode.bound
     return goal
 
 
