@@ -1,4 +1,4 @@
-"""The projection modes side by side (issue 14): no projection, the paper's, robust with re-projection, ablations.
+"""The projection modes side by side: no projection, the paper's, robust with re-projection, ablations, bounds.
 
 The headline benchmark runs without projection and with the paper's projection; each other
 projection mode (``scripts/benchmark --projection robust``, ...) runs the same (layout, seed)
@@ -71,22 +71,34 @@ def _by_pair(runs: Sequence[ScenarioRun], mode: str) -> dict[tuple[int, int], Sc
     return {r.pair: r for r in runs if r.mode == mode and not r.error}
 
 
-def _row(
-    title: str,
-    mine: dict[tuple[int, int], ScenarioRun],
-    base: dict[tuple[int, int], ScenarioRun],
-    paper: dict[tuple[int, int], ScenarioRun],
-    due: int,
-) -> list[str]:
+Runs = dict[tuple[int, int], ScenarioRun]
+"""A mode's runs by (layout seed, seed)."""
+
+
+@dataclass(frozen=True)
+class _References:
+    """What every mode's row is compared with: no projection, the paper's, the perfect model (maybe empty)."""
+
+    base: Runs
+    paper: Runs
+    perfect: Runs
+    due: int
+    """Objects per scenario run."""
+
+
+def _row(title: str, mine: Runs, refs: _References) -> list[str]:
+    base, paper, perfect, due = refs.base, refs.paper, refs.perfect, refs.due
     runs = list(mine.values())
     failures = bootstrap_mean([r.failures for r in runs])
     success = bootstrap_mean([r.delivered / due for r in runs])
 
-    def ratio(reference: dict[tuple[int, int], ScenarioRun]) -> str:
+    def ratio(reference: Runs, *, over: bool = False) -> str:
+        """reference / this (``over``: this / reference), paired over the pairs both ran."""
         common = [p for p in mine if p in reference]
         if not common or reference is mine:
             return "-"
-        r = paired_ratio([reference[p].failures for p in common], [mine[p].failures for p in common])
+        theirs, ours = [reference[p].failures for p in common], [mine[p].failures for p in common]
+        r = paired_ratio(ours, theirs) if over else paired_ratio(theirs, ours)
         return f"{times_interval(r)} ({len(common)} pairs)"
 
     projection_time = [o.projection_time for r in runs for o in r.objects]
@@ -98,6 +110,7 @@ def _row(
         fmt_interval(success, pct),
         ratio(base),
         ratio(paper),
+        ratio(perfect, over=True),
         num(per_object),
     ]
 
@@ -121,19 +134,19 @@ def mode_figures(headline: BenchmarkDocument, doc: BenchmarkDocument) -> ModeCom
 def projection_modes_table(headline: BenchmarkDocument, modes: Mapping[str, BenchmarkDocument]) -> list[str]:
     """The section's lines: one row per mode, paired ratios against no projection and the paper's."""
     base, paper = _by_pair(headline.runs, WITHOUT), _by_pair(headline.runs, WITH)
-    due = len(headline.object_order) or 1
-    rows = [
-        _row("no projection", base, base, paper, due),
-        _row(PROJECTION_MODES["paper"].title, paper, base, paper, due),
-    ]
+    perfect_doc = modes.get(PERFECT_MODEL)
+    perfect = _by_pair(perfect_doc.runs, WITH) if perfect_doc is not None else {}
+    refs = _References(base, paper, perfect, len(headline.object_order) or 1)
+    rows = [_row("no projection", base, refs), _row(PROJECTION_MODES["paper"].title, paper, refs)]
     for name, spec in PROJECTION_MODES.items():
         doc = modes.get(name)
         if name == "paper" or doc is None:
             continue
-        rows.append(_row(spec.title, _by_pair(doc.runs, WITH), base, paper, due))
+        mine = perfect if name == PERFECT_MODEL else _by_pair(doc.runs, WITH)  # the same dict: no self-ratio
+        rows.append(_row(spec.title, mine, refs))
     commits = sorted({str(d.info.commit if d.info.commit is not None else "?") for d in modes.values()})
     return [
-        "## Projection modes side by side (issue 14)",
+        "## Projection modes side by side, and the physical limit",
         "",
         "Robust projection: each of the K = 4 nominal runs (the paper's) that succeeds proposes a candidate, "
         "tested with its parameters bound on M − 1 = 3 more beliefs drawn from the belief's uncertainty (object "
@@ -142,6 +155,12 @@ def projection_modes_table(headline: BenchmarkDocument, modes: Mapping[str, Benc
         "parameters fail in reality, fetching re-perceives and projects again from the updated belief (at most "
         "2 times), each time spending one relocation of the same CRAM counter, so no mode gets more real "
         "attempts than the baseline.",
+        "",
+        "The bounds read every mode against the physical limit; only they read the reality stand-in's ground "
+        "truth. Perfect model: the projection worlds are built from reality's true furniture, objects and base "
+        "instead of the belief. Clairvoyant: each candidate of the paper's projection is replayed on an exact copy "
+        "of reality (world, clock, every noise stream, perception), and the one with the fewest real failures is "
+        "chosen (ties by cost); the real run then meets what its replay met. No robot can do either.",
         "",
         "Each projection mode ran the headline's (layout, seed) pairs with projection only, on the same "
         f"reality; ratios are paired over the pairs both ran (95 % bootstrap). Modes run at {', '.join(commits)}.",
@@ -154,6 +173,7 @@ def projection_modes_table(headline: BenchmarkDocument, modes: Mapping[str, Benc
                 "success",
                 "no projection / this",
                 "paper's / this",
+                "this / perfect model",
                 "proj. time per object (s)",
             ],
             rows,

@@ -542,3 +542,12 @@ def test_projection_modes_are_paired_with_the_headline_by_layout_and_seed() -> N
     assert "7.0× [4.0×, ∞] (2 pairs)" in robust_row  # paper (4 + 3) / robust (1 + 0)
     assert " 2 |" in robust_row and any("Modes run at abc" in line for line in lines)
     assert PROJECTION_MODES["sampling"].title not in rows  # not run: no row
+    assert robust_row.split(" | ")[6] == "-"  # no perfect-model row to compare with
+    # With the perfect-model bound run, every row says how far it is from it: this / perfect model.
+    perfect = _doc(runs("with_projection", [2, 0, 1]), ["milk", "cup"], commit="abc")
+    modes = {"robust": robust, "perfect-model": perfect}
+    lines = projection_modes_table(headline, {k: BenchmarkDocument.from_json(d.to_json()) for k, d in modes.items()})
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
+    assert rows[PROJECTION_MODES["paper"].title].split(" | ")[6].startswith("3.0× [")  # (4 + 3 + 2) / (2 + 0 + 1)
+    assert rows[PROJECTION_MODES["robust"].title].split(" | ")[6].startswith("0.5× [")  # (1 + 0) / (2 + 0)
+    assert rows[PROJECTION_MODES["perfect-model"].title].split(" | ")[6] == "-"
