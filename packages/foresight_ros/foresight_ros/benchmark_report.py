@@ -13,6 +13,7 @@ from typing import Any
 
 from .benchmark_document import Ablations, BenchmarkDocument, Protocol
 from .benchmark_figures import MODE_TITLES, MODES, WITH, WITHOUT
+from .benchmark_prediction import prediction_section
 from .benchmark_projection_modes import mode_figures, projection_modes_table
 from .benchmark_protocol import layouts_text, protocol_text, seed_range
 from .benchmark_tables import fmt_interval, fmt_ratio, markdown_tables, num, pct, table, times_interval
@@ -278,6 +279,8 @@ def results_markdown(
     text = "\n".join(lines) + "\n" + markdown_tables(doc)
     if projection_modes and both:
         text += "\n" + "\n".join(projection_modes_table(doc, projection_modes)) + "\n"
+    if both:
+        text += "\n" + "\n".join(prediction_section(doc, projection_modes)) + "\n"
     if ablations is not None:
         text += "\n" + "\n".join(ablation_table(ablations)) + "\n"
         if ablations.variants:
