@@ -49,6 +49,19 @@ def test_furniture_goes_both_ways_through_the_belief_message() -> None:
     assert list(belief_to_msg(plain).furniture) == [] and belief_from_msg(belief_to_msg(plain)) == plain
 
 
+def test_a_projection_request_carries_the_furniture_to_the_worker() -> None:
+    from foresight.designators import an_action
+    from foresight.projection_contract import ProjectionJob
+    from foresight.segments import Segment
+    from foresight_ros.conversions.projection import job_from_request, job_to_request
+
+    furniture = {"table": Pose.from_xy_yaw(0.39, 1.61, 0.004, 0.37)}
+    belief = BeliefState(robot_pose=Pose.from_xy_yaw(1.0, 2.9, 1.5), furniture=furniture)
+    action = an_action(type="transporting")
+    job = ProjectionJob(0, "projection/test/0", 3, belief, Segment("fetch-and-deliver", {}), "transporting", action)
+    assert job_from_request(job_to_request(job)).belief.furniture == furniture
+
+
 def test_no_answer_in_time_is_backend_unavailable() -> None:
     with SpunContext("ground_truth_nobody", namespace="/nobody") as spun:  # no stand-in in this namespace
         truth = GroundTruthBelief(spun.node, timeout=0.5, callback_group=MutuallyExclusiveCallbackGroup())

@@ -131,9 +131,15 @@ def test_a_belief_without_furniture_leaves_a_moved_world_alone_only_if_nothing_w
 
 def test_a_piece_at_its_map_pose_is_not_moved_and_an_unknown_piece_is_refused(empty_world: World) -> None:
     w = empty_world
-    before = w.furniture_poses()
+    before, scenario = w.furniture_poses(), w.scenario
     w.show_furniture({"table": before["table"]})
     assert w.furniture_poses() == before
+    ideal = build_world("breakfast", REALITY_SEED, reality_model("ideal"))  # no map error: the map's poses
+    try:
+        w.show_furniture(ideal.furniture_poses())
+    finally:
+        ideal.close()
+    assert w.furniture_poses() == before and w.scenario is scenario
     with pytest.raises(ValueError, match="no furniture sofa"):
         w.show_furniture({"sofa": Pose(), "table": Pose.from_xy_yaw(0.5, 1.6, 0.0, 0.37)})
     assert w.furniture_poses() == before
