@@ -280,10 +280,12 @@ def prediction_section(headline: BenchmarkDocument, modes: Mapping[str, Benchmar
         "",
     ]
     if bounds:
+        which = "All rows here were" if len(bounds) == len(found) else "The rows of " + ", ".join(bounds) + " were"
         lines += [
-            "Rows stored before failure phases were recorded (" + ", ".join(bounds) + ") give bounds only: "
-            "their failures are told apart from searching's only by type and order (the possibly searching "
-            "failures at the head of each object's list, ≤), so precision is a range and per action n/a.",
+            f"{which} stored before failure phases were recorded: they give bounds only. Their failures are told "
+            "apart from searching's only by type and order (those a searching can raise, at the head of each "
+            "object's list, are at most searching's: ≤; the rest at least: ≥), so precision is a range "
+            "(≥ succeeded without any failure, ≤ succeeded with only those) and per action n/a.",
             "",
         ]
     projected = [m for m in found if m.projected]
@@ -298,7 +300,14 @@ def prediction_section(headline: BenchmarkDocument, modes: Mapping[str, Benchmar
         "projection everything not while searching is in the fallback column.",
         "",
         *table(
-            ["mode", "runs", "failures per run", "searching", "no projected success", "after a projected choice"],
+            [
+                "mode",
+                "runs",
+                "failures per run",
+                "searching",
+                "no projected success (without projection: the rest)",
+                "after a projected choice",
+            ],
             [[m.title, str(m.runs), *_attribution_cells(m.attribution)] for m in found],
         ),
         "",

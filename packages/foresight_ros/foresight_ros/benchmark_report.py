@@ -17,7 +17,7 @@ from .benchmark_prediction import prediction_section
 from .benchmark_projection_modes import mode_figures, projection_modes_table
 from .benchmark_protocol import layouts_text, protocol_text, seed_range
 from .benchmark_tables import fmt_interval, fmt_ratio, markdown_tables, num, pct, table, times_interval
-from .results import WALL_CLOCK_FIELDS
+from .results import ORIGIN_FIELDS, WALL_CLOCK_FIELDS
 
 __all__ = [
     "FAILURE_RATIO_TARGET",
@@ -117,7 +117,9 @@ def targets_table(doc: BenchmarkDocument, projection_modes: Mapping[str, Benchma
 
 def _comparable(doc: BenchmarkDocument, mode: str) -> dict[tuple[int, int], list[dict[str, Any]]]:
     """A mode's object rows per (layout, seed) pair without the wall-clock fields: what must repeat
-    for the same pair (the simulated time to a µs; its float sums differ in the last digits)."""
+    for the same pair (the simulated time to a µs; its float sums differ in the last digits). The
+    failure origins are left out too: read from the tree afterwards, they decide nothing, and rows
+    stored before them have none."""
     rows = {}
     for run in doc.runs:
         if run.mode == mode:
@@ -125,7 +127,7 @@ def _comparable(doc: BenchmarkDocument, mode: str) -> dict[tuple[int, int], list
                 {
                     k: round(v, 6) if k == "execution_time" else v
                     for k, v in o.to_json().items()
-                    if k not in WALL_CLOCK_FIELDS
+                    if k not in WALL_CLOCK_FIELDS and k not in ORIGIN_FIELDS
                 }
                 for o in run.objects
             ]

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from typing import Any
 
 import pytest
 from foresight.plans.transporting import transport
 from foresight.task_tree import leaf_failures
 from foresight.testing import FakeProjection, make_fake_context
-from foresight_ros.benchmark_document import BenchmarkDocument, RunInfo
+from foresight_ros.benchmark_document import Ablations, AblationVariant, BenchmarkDocument, RunInfo
 from foresight_ros.benchmark_figures import ScenarioRun
 from foresight_ros.benchmark_prediction import (
     ACTIONS,
@@ -212,3 +213,15 @@ def test_rows_of_real_transports_have_the_figures_inputs() -> None:
     assert p is not None and p.chosen == 2 and p.overall is not None
     assert p.overall.estimate == 0.5  # the grip that failed in reality is a misprediction
     assert p.actions["reaching/grasping"].estimate == 0.5
+
+
+def test_rows_stored_before_the_failure_origins_still_repeat_the_headline_s() -> None:
+    """The report's check that a run repeats (the ablations' reference against the headline) leaves the origins out."""
+    headline = _doc(_without() + _with())
+    old = [replace(r, objects=tuple(_old(o) for o in r.objects)) for r in headline.runs]
+    variant = AblationVariant("reference", "reference", "mismatch", "sampled", 0.015, _doc(old))
+    page = results_markdown(headline, None, Ablations([variant], command="x"))
+    assert "share 5 scenario runs" in page and "5 of them have identical rows." in page
+    changed = [replace(r, objects=(replace(r.objects[0], arm="left"), *r.objects[1:])) for r in old]
+    variant = replace(variant, document=_doc(changed))
+    assert "0 of them have identical rows." in results_markdown(headline, None, Ablations([variant], command="x"))
