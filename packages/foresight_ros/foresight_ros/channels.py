@@ -38,18 +38,24 @@ __all__ = [
     "LATCHED",
     "NAMESPACED_REMAPS",
     "ODOMETRY_TOPIC",
+    "PERCEPTION_GET_STATE_SERVICE",
     "PERCEPTION_RESET_SERVICE",
     "PERCEPTION_RUN_TOPIC",
+    "PERCEPTION_SET_STATE_SERVICE",
     "PROJECTION_PREFIX",
     "PROJECTION_SCENE_PATTERN",
     "PROJECTION_TASK_TREE_TOPIC",
     "REAL",
+    "REALITY_GET_STATE_SERVICE",
     "REALITY_RESET_SERVICE",
     "REALITY_RUN_TOPIC",
     "REALITY_SCENE_TOPIC",
+    "REALITY_SET_STATE_SERVICE",
     "RECORDER_NODE",
     "RECORDER_STATUS_QOS",
     "RECORDER_STATUS_TOPIC",
+    "REPLICA",
+    "REPLICA_NAMESPACE",
     "ROBOT_DESCRIPTION_TOPIC",
     "ROBOT_STATE_QOS",
     "SET_TABLE_ACTION",
@@ -64,6 +70,7 @@ __all__ = [
     "normalized_namespace",
     "project_service",
     "projection_scene_topic",
+    "replica_name",
     "resolve",
     "ros_namespace",
     "tool_arguments",
@@ -106,6 +113,17 @@ GROUND_TRUTH_SERVICE = "reality/get_ground_truth"
 REALITY_RESET_SERVICE = "reality/reset"
 PERCEPTION_RESET_SERVICE = "perception/reset"
 EXECUTIVE_RESET_SERVICE = "executive/reset"
+REALITY_GET_STATE_SERVICE = "reality/get_state"
+"""``BackendState``: the stand-in's whole true world as JSON (its history, poses, clock, noise streams);
+reading it changes nothing. Every pr2_motion serves it."""
+REALITY_SET_STATE_SERVICE = "reality/set_state"
+"""``BackendState``: make this stand-in an exact copy of the one whose get_state answer the request
+carries. Only a replica's pr2_motion (parameter ``replica``) serves it: a real robot's backend never
+takes a foreign world."""
+PERCEPTION_GET_STATE_SERVICE = "perception/get_state"
+"""``BackendState``: the perception stub's noise stream, remembered flips and world copy as JSON."""
+PERCEPTION_SET_STATE_SERVICE = "perception/set_state"
+"""``BackendState``: take another perception stub's state; served only by a replica's."""
 TRANSPORT_ACTION = "executive/transport"
 SET_TABLE_ACTION = "executive/set_table"
 CLOCK_TOPIC = "/clock"
@@ -140,6 +158,22 @@ class Channels:
 
 
 REAL = Channels(motion="pr2", perception="perception")
+REPLICA_NAMESPACE = "replica"
+"""Where the reality replica's nodes live (relative: ``/replica``, or ``/robot1/replica`` in a namespace)."""
+
+
+def replica_name(name: str) -> str:
+    """The replica's twin of a relative real name: ``pr2/navigate`` → ``replica/pr2/navigate``."""
+    if name.startswith("/"):
+        raise ValueError(
+            f"{name!r} is absolute: the replica's names are the relative real ones under {REPLICA_NAMESPACE}/"
+        )
+    return f"{REPLICA_NAMESPACE}/{name}"
+
+
+REPLICA = Channels(motion=replica_name(REAL.motion), perception=replica_name(REAL.perception))
+"""The reality replica's motions and perception (``replica/pr2/...``, ``replica/perception/...``): an
+exact copy of reality that only an evaluation bound moves, never a normal run."""
 
 
 def project_service(worker: str) -> str:

@@ -17,7 +17,7 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-from .channels import NAMESPACED_REMAPS, normalized_namespace
+from .channels import NAMESPACED_REMAPS, REPLICA_NAMESPACE, normalized_namespace
 
 __all__ = [
     "DEFAULT_VIEWER_PORT",
@@ -102,6 +102,9 @@ class SystemOptions:
     """A ROS parameter file (``config/foresight.yaml``) every node reads; the options above override it."""
     log_level: str | None = None
     """Every node's log level (:data:`LOG_LEVELS`); None: info."""
+    reality_replica: bool = False
+    """Also a replica of reality (its pr2_motion and perception_stub under ``replica``) that an
+    evaluation bound copies reality into and replays candidates on; never moved by a normal run."""
 
     def __post_init__(self) -> None:
         if self.workers < 1:  # the executive needs one (projection_runs 0 turns projection off)
@@ -127,7 +130,8 @@ class NodeLaunch:
     name: str
     parameters: Mapping[str, ParameterValue] = field(default_factory=dict)
     namespace: str = ""
-    """``""``: the root namespace (or the one a launch file pushes)."""
+    """``""``: the root namespace (or the one a launch file pushes); in :func:`system_nodes`'s
+    table, relative to the system's namespace (``replica``: ``/replica``, ``/robot1/replica``)."""
     remappings: tuple[tuple[str, str], ...] = ()
     params_file: str | None = None
     """Read before ``parameters``, which override it."""
@@ -146,11 +150,12 @@ def system_nodes(options: SystemOptions) -> list[NodeLaunch]:
 
 def _placed(node: NodeLaunch, options: SystemOptions) -> NodeLaunch:
     """``node`` in the options' namespace, with their parameter file and log level."""
+    namespace = "/".join(n for n in (options.namespace, node.namespace) if n)
     return NodeLaunch(
         node.executable,
         node.name,
         node.parameters,
-        namespace=options.namespace,
+        namespace=namespace if not namespace or namespace.startswith("/") else "/" + namespace,
         remappings=NAMESPACED_REMAPS,  # in the root namespace the same names
         params_file=options.params_file,
         log_level=None if options.log_level is None else options.log_level.lower(),
@@ -181,6 +186,20 @@ def _nodes(options: SystemOptions) -> list[NodeLaunch]:
     _set(perception, "reality", o.reality)
     _set(perception, "request_timeout", paced_timeout(PERCEPTION_REQUEST_TIMEOUT, o.real_time_factor))
     nodes.append(NodeLaunch("perception_stub", "perception_stub", {**perception, **sim}))
+    if o.reality_replica:
+        # Everything relative (and /clock, /tf remapped): the replica publishes only under replica/.
+        # No state file: it holds whatever was last copied into it, nothing of its own to keep.
+        copy: dict[str, ParameterValue] = {"replica": True, "state_file": "", "reality_scene": False}
+        replica_motion = {k: v for k, v in motion.items() if k not in ("real_time_factor", "reality_scene")}
+        nodes.append(NodeLaunch("pr2_motion", "pr2_motion", {**replica_motion, **copy}, namespace=REPLICA_NAMESPACE))
+        nodes.append(
+            NodeLaunch(
+                "perception_stub",
+                "perception_stub",
+                {**perception, **sim, "replica": True},
+                namespace=REPLICA_NAMESPACE,
+            )
+        )
     workers = [f"w{i}" for i in range(o.workers)]
     for worker in workers:
         params: dict[str, ParameterValue] = {"scenario": o.worker_scenario or o.scenario, "worker": worker}
@@ -268,6 +287,11 @@ LAUNCH_ARGUMENTS: tuple[LaunchArgument, ...] = (
         " (the launch file's default: the installed config/foresight.yaml)",
     ),
     LaunchArgument("log_level", "", f"Log level of every node ({', '.join(LOG_LEVELS)}); empty = info"),
+    LaunchArgument(
+        "reality_replica",
+        "false",
+        "Also start a replica of reality under replica/ for the clairvoyant bound (true/false)",
+    ),
 )
 
 
@@ -323,4 +347,5 @@ def options_from_launch(values: Mapping[str, str]) -> SystemOptions:
         namespace=v["namespace"].strip(),
         params_file=optional("params_file"),
         log_level=optional("log_level"),
+        reality_replica=_bool("reality_replica", v["reality_replica"]),
     )

@@ -90,6 +90,14 @@ class Perception:
         self.flip_angle = flip_angle
         self._flips: dict[str, list[tuple[Pose, float]]] = {}
 
+    def remembered_flips(self) -> dict[str, list[tuple[Pose, float]]]:
+        """The flip memory: per object, each viewpoint (camera in object frame) with its flip, in order seen."""
+        return {name: list(seen) for name, seen in self._flips.items()}
+
+    def remember_flips(self, flips: dict[str, list[tuple[Pose, float]]]) -> None:
+        """Replace the flip memory with ``flips`` (:meth:`remembered_flips` of another perception)."""
+        self._flips = {name: list(seen) for name, seen in flips.items()}
+
     def reset(self, rng: random.Random) -> None:
         """Start over with ``rng`` and an empty flip memory."""
         self.rng = rng

@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 import os
 import random
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -25,7 +25,18 @@ from foresight.geometry import Pose
 from .reality import RealityEngine
 from .world import Held
 
-__all__ = ["FORMAT", "RealityState", "RunIdentity", "StateFileError", "capture", "load", "restore", "save"]
+__all__ = [
+    "FORMAT",
+    "RealityState",
+    "RunIdentity",
+    "StateFileError",
+    "capture",
+    "load",
+    "random_state",
+    "restore",
+    "save",
+    "set_random_state",
+]
 
 FORMAT = "foresight-reality-state/1"
 """The file's format tag: a file of another format is refused, never half-read."""
@@ -67,12 +78,14 @@ class RunIdentity:
         )
 
 
-def _random_state(rng: random.Random) -> list[Any]:
+def random_state(rng: random.Random) -> list[Any]:
+    """``rng``'s whole state as JSON-able data (:func:`set_random_state` puts it back)."""
     version, internal, gauss = rng.getstate()
     return [version, list(internal), gauss]
 
 
-def _set_random_state(rng: random.Random, data: list[Any]) -> None:
+def set_random_state(rng: random.Random, data: Sequence[Any]) -> None:
+    """Make ``rng`` draw on from the state ``data`` (:func:`random_state`)."""
     version, internal, gauss = data
     rng.setstate((int(version), tuple(int(v) for v in internal), None if gauss is None else float(gauss)))
 
@@ -146,7 +159,7 @@ def capture(reality: RealityEngine, identity: RunIdentity, extra: Mapping[str, A
         objects={n: (w.types[n], w.object_pose(n)) for n in w.object_names()},
         held={arm: (h.name, h.in_tool) for arm, h in w.held.items()},
         furniture=w.furniture_poses(),
-        rngs={k: _random_state(r) for k, r in reality.noise_streams().items()},
+        rngs={k: random_state(r) for k, r in reality.noise_streams().items()},
         extra=dict(extra or {}),
     )
 
@@ -176,7 +189,7 @@ def restore(reality: RealityEngine, state: RealityState) -> None:
     reality.estimate = state.estimate
     for key, rng in reality.noise_streams().items():
         if key in state.rngs:
-            _set_random_state(rng, state.rngs[key])
+            set_random_state(rng, state.rngs[key])
     reality.furniture_moved()
 
 

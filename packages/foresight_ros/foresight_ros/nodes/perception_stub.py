@@ -13,27 +13,45 @@ A detection with ``include_held`` is a look at the robot's own hands: objects in
 reported too, when at least :data:`HELD_VISIBLE_FRACTION` of them is in sight (the fingers and the
 arm hide the rest). Every run has an id, new at start and at a reset, in every answer
 (MotionOutcome.run_id) and latched on ``/perception/run``.
+
+/perception/get_state answers what decides the next detections as JSON (:data:`STATE_FORMAT`: the
+noise stream's state, the remembered flips, the world copy's bodies in creation order, the robot
+time); reading it changes nothing. A node started with ``replica`` also serves
+/perception/set_state, which takes such a state (a copy of reality's perception for evaluation)
+under a run id of its own, new at every copy; without ``replica`` there is none.
 """
 
 from __future__ import annotations
 
+import json
 import random
 import sys
 import threading
+from collections.abc import Mapping
+from typing import Any
 
 from foresight.failures import PerceptionObjectNotFound
+from foresight.geometry import Pose
 from foresight.process_modules import Detection
-from foresight_interfaces.srv import GroundTruth, Reset
+from foresight_interfaces.srv import BackendState, GroundTruth, Reset
 from foresight_world.mismatch import DEFAULT_REALITY
 from foresight_world.perception import Perception
 from foresight_world.reality import RealityModel, reality_model
 from foresight_world.world import World
+from foresight_world.world_state import StateFileError, random_state, set_random_state
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.client import Client
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from ..channels import LATCHED, PERCEPTION_RESET_SERVICE, PERCEPTION_RUN_TOPIC, REAL
+from ..channels import (
+    LATCHED,
+    PERCEPTION_GET_STATE_SERVICE,
+    PERCEPTION_RESET_SERVICE,
+    PERCEPTION_RUN_TOPIC,
+    PERCEPTION_SET_STATE_SERVICE,
+    REAL,
+)
 from ..conversions import belief_from_msg, furniture_from_msgs, pose_from_msg, stamp_to_seconds
 from ..parameters import declare
 from ..process_module_client import call_service
@@ -46,9 +64,13 @@ __all__ = [
     "HELD_VISIBLE_FRACTION",
     "PERCEPTION_RESET_SERVICE",
     "PERCEPTION_RUN_TOPIC",
+    "STATE_FORMAT",
     "PerceptionStubNode",
     "main",
 ]
+
+STATE_FORMAT = "foresight-perception-state/1"
+"""The format tag of /perception/get_state's answer: another is refused."""
 
 DETECTION_DURATION = 1.0
 """Robot time one detection takes, seconds (DESIGN §6)."""
@@ -79,6 +101,43 @@ class _Detector:
         self.robot_time = 0.0
         self.state_stamp = 0.0
         """The stand-in's clock after the last detection (the stamp of the robot state it published)."""
+        self.run: tuple[str, int, str] = ("", 0, "")
+        """The run's scenario, seed and reality (what a copy builds its perception for)."""
+
+    def state_data(self) -> dict[str, object]:
+        """What decides the next detections, as plain data (JSON-able); the caller holds :attr:`lock`."""
+        world = self.world
+        return {
+            "format": STATE_FORMAT,
+            "run": list(self.run),
+            "rng": random_state(self.perception.rng),
+            "flips": {
+                n: [[view.to_data(), flip] for view, flip in seen]
+                for n, seen in self.perception.remembered_flips().items()
+            },
+            # Creation order decides the body ids and the order detections are drawn in.
+            "bodies": [[n, world.types.get(n, ""), n in world.object_names()] for n in world.bodies],
+            "robot_time": self.robot_time,
+            "state_stamp": self.state_stamp,
+        }
+
+    def take_state(self, data: Mapping[str, Any], world: World) -> None:
+        """Take ``data`` (:meth:`state_data`) on ``world`` (a copy of the scenario's, with the
+        state's bodies first in its order); the caller holds :attr:`lock`."""
+        scenario, seed, mode = data["run"]
+        perception = _perception(int(seed), reality_model(str(mode)))
+        set_random_state(perception.rng, data["rng"])
+        perception.remember_flips(
+            {str(n): [(Pose.from_data(v), float(f)) for v, f in seen] for n, seen in data["flips"].items()}
+        )
+        for name, type_name, present in data["bodies"]:
+            if not str(name).startswith("probe/"):
+                world.add_object(str(name), str(type_name), Pose())
+                if not present:
+                    world.remove_object(str(name))
+        self.world, self.perception = world, perception
+        self.run = (str(scenario), int(seed), str(mode))
+        self.robot_time, self.state_stamp = float(data["robot_time"]), float(data["state_stamp"])
 
     def detect(self, object_type: str) -> list[Detection]:
         return self._detect(object_type, held=False)
@@ -130,6 +189,7 @@ class PerceptionStubNode(Node):
         # The ground-truth answer must be processed while a detection waits for it: another group.
         truth = self.create_client(GroundTruth, GROUND_TRUTH_SERVICE, callback_group=MutuallyExclusiveCallbackGroup())
         self._detector = _Detector(self._world, _perception(seed, model), truth, timeout)
+        self._detector.run = (self._scenario, seed, model.name)
         group = MutuallyExclusiveCallbackGroup()
         self._run_id = new_run_id()
         self._server = ProcessModuleServer(
@@ -142,6 +202,9 @@ class PerceptionStubNode(Node):
             run_id=lambda: self._run_id,
         )
         self.create_service(Reset, PERCEPTION_RESET_SERVICE, self._reset, callback_group=group)
+        self.create_service(BackendState, PERCEPTION_GET_STATE_SERVICE, self._get_state, callback_group=group)
+        if declare(self, "replica", False, "A replica of reality's perception (for evaluation): serve set_state"):
+            self.create_service(BackendState, PERCEPTION_SET_STATE_SERVICE, self._set_state, callback_group=group)
         self._run_publisher = self.create_publisher(String, PERCEPTION_RUN_TOPIC, LATCHED)
         self._run_publisher.publish(String(data=self._run_id))
         self.get_logger().info(
@@ -170,6 +233,7 @@ class PerceptionStubNode(Node):
                 self._world, self._world_scenario = world, scenario
                 self._detector.world = world
             self._detector.perception = _perception(request.seed, model)
+            self._detector.run = (scenario, request.seed, model.name)
             self._detector.robot_time = 0.0
             self._detector.state_stamp = 0.0
             self._run_id = new_run_id()
@@ -177,6 +241,45 @@ class PerceptionStubNode(Node):
         response.success = True
         response.message = f"perception reset: scenario {scenario}, seed {request.seed}, reality {model.name}"
         self.get_logger().info(response.message)
+        return response
+
+    def _get_state(self, _request: BackendState.Request, response: BackendState.Response) -> BackendState.Response:
+        """What decides the next detections, as JSON; nothing changes."""
+        with self._detector.lock:
+            response.state_json = json.dumps(self._detector.state_data())
+        response.success, response.message = True, f"run {self._run_id}"
+        return response
+
+    def _set_state(self, request: BackendState.Request, response: BackendState.Response) -> BackendState.Response:
+        """A replica only: take another perception stub's state (its get_state answer), under a new run id."""
+        try:
+            data = json.loads(request.state_json)
+            if not isinstance(data, dict) or data.get("format") != STATE_FORMAT:
+                raise StateFileError(f"not a {STATE_FORMAT} state")
+            scenario = str(data["run"][0])
+            wanted = [str(b[0]) for b in data["bodies"]]
+            with self._detector.lock:
+                have = list(self._world.bodies)
+                keep = scenario == self._world_scenario and wanted[: len(have)] == have
+                world = self._world if keep else World(scenario, objects=False)
+                try:
+                    if wanted[: len(world.bodies)] != list(world.bodies):
+                        raise StateFileError(f"the state's bodies are not those of a {scenario} world copy")
+                    self._detector.take_state(data, world)
+                except Exception:
+                    if world is not self._world:
+                        world.close()
+                    raise
+                if world is not self._world:
+                    self._world.close()
+                    self._world, self._world_scenario = world, scenario
+                self._run_id = new_run_id()
+        except Exception as error:  # a bad state leaves the old one (its run) as it was
+            response.success, response.message = False, f"state refused: {type(error).__name__}: {error}"
+            self.get_logger().warning(response.message)
+            return response
+        self._run_publisher.publish(String(data=self._run_id))
+        response.success, response.message = True, f"copy of perception as run {self._run_id}"
         return response
 
     def destroy_node(self) -> None:

@@ -23,22 +23,32 @@ new at a fresh start or a reset, kept by a restore: it is in every answer (Motio
 and latched on ``/reality/run``, so a client sees a world that changed under it. Like a real
 PR2's gripper controller, the finger joints on /pr2/joint_states carry an effort: the commanded
 one while the fingers are stalled on an object, 0 otherwise.
+
+/reality/get_state answers the whole true world as JSON (:func:`foresight_world.reality_history.copy_to_data`:
+the state now and every engine call since the run began); reading it changes nothing, publishes
+nothing. A node started with ``replica`` (a copy of reality for evaluation, in its own namespace)
+also serves /reality/set_state, which makes its world an exact copy of such an answer's (the same
+motions then draw the same noise and fail alike) under a run id of its own, new at every copy. A
+real robot's backend never takes a foreign world: without ``replica`` there is no set_state.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, cast
 
 from foresight.belief import ARMS
 from foresight_interfaces.msg import BeliefState as BeliefStateMsg
-from foresight_interfaces.srv import GroundTruth, Reset
+from foresight_interfaces.srv import BackendState, GroundTruth, Reset
 from foresight_world import pr2
 from foresight_world.mismatch import DEFAULT_REALITY, REALITY_MODES
 from foresight_world.reality import RealityEngine, RealityModel, build_reality, build_world, reality_model
+from foresight_world.reality_history import MOTIONS, RealityHistory, copy_from_data, copy_into, copy_to_data
 from foresight_world.world_state import RunIdentity, capture, load, restore, save
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
@@ -57,8 +67,10 @@ from ..channels import (
     LATCHED,
     ODOMETRY_TOPIC,
     REAL,
+    REALITY_GET_STATE_SERVICE,
     REALITY_RESET_SERVICE,
     REALITY_RUN_TOPIC,
+    REALITY_SET_STATE_SERVICE,
     ROBOT_STATE_QOS,
 )
 from ..conversions import belief_to_msg, furniture_to_msgs, pose_to_msg, pose_to_stamped, seconds_to_stamp
@@ -94,18 +106,22 @@ class _Gripping:
 
     A real gripper controller reports the effort it holds while its fingers are stalled on an
     object; the stand-in reports the commanded one (:meth:`Pr2MotionNode._finger_efforts`).
+    Every motion goes through ``history`` (what a copy of this world is made from).
     """
 
     def __init__(self, reality: RealityEngine, efforts: dict[str, float]) -> None:
         self._reality = reality
         self.efforts = efforts
+        self.history = RealityHistory()
 
     def __getattr__(self, name: str) -> Any:
+        if name in MOTIONS:
+            return lambda *args: self.history.call(self._reality, name, *args)
         return getattr(self._reality, name)
 
     def grip(self, arm: str, effort: float) -> None:
         self.efforts[arm] = float(effort)
-        self._reality.grip(arm, effort)
+        self.history.call(self._reality, "grip", arm, effort)
 
 
 class Pr2MotionNode(Node):
@@ -134,6 +150,12 @@ class Pr2MotionNode(Node):
             "",
             "File the true world is kept in after every motion and restored from at start; empty: none (a fresh world)",
         )
+        self._replica = declare(
+            self,
+            "replica",
+            False,
+            "A replica of reality (for evaluation): serve reality/set_state, which replaces the whole world",
+        )
         self._state_file = Path(state_file) if state_file else None
         self._save_failed = False
         saved = load(self._state_file) if self._state_file is not None and self._state_file.exists() else None
@@ -146,9 +168,13 @@ class Pr2MotionNode(Node):
         i = self._identity
         self._reality = build_reality(i.scenario, i.seed, i.reality, layout_seed=i.layout_seed)
         self._efforts: dict[str, float] = {}
+        self._motions = _Gripping(self._reality, self._efforts)
         if saved is not None:
             restore(self._reality, saved)
             self._efforts.update({str(a): float(e) for a, e in saved.extra.get("grip_efforts", {}).items()})
+            self._motions.history = RealityHistory(base=saved)  # this run goes on from the restored world
+        self._mirrored: tuple[RunIdentity, RealityHistory] | None = None
+        """A replica's last copy (the run and its history) while it has not moved since."""
         self._run_publisher = self.create_publisher(String, REALITY_RUN_TOPIC, LATCHED)
         self._joints = self.create_publisher(JointState, JOINT_STATES_TOPIC, ROBOT_STATE_QOS)
         self._base = self.create_publisher(PoseStamped, BASE_POSE_TOPIC, ROBOT_STATE_QOS)
@@ -164,7 +190,7 @@ class Pr2MotionNode(Node):
             self,
             REAL,
             group,
-            motions=cast(Any, _Gripping(self._reality, self._efforts)),
+            motions=cast(Any, self._motions),
             clock=self._reality.clock.now,
             after_request=self._after_motion,
             state_stamp=self._reality.clock.now,
@@ -174,6 +200,9 @@ class Pr2MotionNode(Node):
         # reset never lands in the middle of one.
         self.create_service(GroundTruth, GROUND_TRUTH_SERVICE, self._ground_truth, callback_group=group)
         self.create_service(Reset, REALITY_RESET_SERVICE, self._reset, callback_group=group)
+        self.create_service(BackendState, REALITY_GET_STATE_SERVICE, self._get_state, callback_group=group)
+        if self._replica:
+            self.create_service(BackendState, REALITY_SET_STATE_SERVICE, self._set_state, callback_group=group)
         self._published_at = self._reality.clock.now()
         self._publish_state()
         self._run_publisher.publish(String(data=i.run_id))
@@ -184,6 +213,7 @@ class Pr2MotionNode(Node):
         )
 
     def _after_motion(self, _name: str) -> None:
+        self._mirrored = None
         if self._rtf > 0.0:  # pace the simulated robot like a real one
             time.sleep((self._reality.clock.now() - self._published_at) / self._rtf)
         self._published_at = self._reality.clock.now()
@@ -192,7 +222,7 @@ class Pr2MotionNode(Node):
     def _ground_truth(self, request: GroundTruth.Request, response: GroundTruth.Response) -> GroundTruth.Response:
         if request.duration != 0.0:  # an observation's robot time passes on the one clock
             if math.isfinite(request.duration) and 0.0 < request.duration <= MAX_OBSERVATION:
-                self._reality.clock.advance(request.duration)
+                self._motions.history.advance(self._reality, request.duration)
                 self._after_motion("ground_truth")
             else:
                 self.get_logger().warning(f"ground truth: duration {request.duration} s ignored (0..{MAX_OBSERVATION})")
@@ -214,6 +244,8 @@ class Pr2MotionNode(Node):
         self._reality.restart(world, request.seed, model)
         old.close()
         self._efforts.clear()
+        self._motions.history = RealityHistory()
+        self._mirrored = None
         scenario = request.scenario or self._scenario
         self._identity = RunIdentity(scenario, request.layout_seed, request.seed, model.name, new_run_id())
         self._published_at = self._reality.clock.now()
@@ -225,6 +257,41 @@ class Pr2MotionNode(Node):
             f"seed {request.seed}, reality {model.name}"
         )
         self.get_logger().info(response.message)
+        return response
+
+    def _extra(self) -> dict[str, object]:
+        return {"grip_efforts": dict(self._efforts)}
+
+    def _get_state(self, _request: BackendState.Request, response: BackendState.Response) -> BackendState.Response:
+        """The whole true world and how it came to be, as JSON; nothing moves, nothing is published."""
+        state = capture(self._reality, self._identity, self._extra())
+        response.state_json = json.dumps(copy_to_data(state, self._motions.history))
+        response.success, response.message = True, f"run {self._identity.run_id} at {state.clock:.3f} s"
+        return response
+
+    def _set_state(self, request: BackendState.Request, response: BackendState.Response) -> BackendState.Response:
+        """A replica only: become an exact copy of the stand-in whose get_state answer ``request`` carries."""
+        try:
+            state, history = copy_from_data(json.loads(request.state_json))
+            copy_into(self._reality, state, history, self._mirrored)
+        except Exception as error:  # a refused or failed copy leaves no world to trust: a new run id says so
+            self._mirrored = None
+            self._identity = replace(self._identity, run_id=new_run_id())
+            self._run_publisher.publish(String(data=self._identity.run_id))
+            response.success, response.message = False, f"copy refused: {type(error).__name__}: {error}"
+            self.get_logger().warning(response.message)
+            return response
+        self._efforts.clear()
+        self._efforts.update({str(a): float(e) for a, e in state.extra.get("grip_efforts", {}).items()})
+        self._motions.history = RealityHistory(history.base, list(history.entries))
+        self._scenario, self._mode = state.identity.scenario, state.identity.reality
+        self._identity = replace(state.identity, run_id=new_run_id())
+        self._published_at = self._reality.clock.now()
+        self._publish_state()
+        self._mirrored = (state.identity, RealityHistory(history.base, list(history.entries)))
+        self._run_publisher.publish(String(data=self._identity.run_id))
+        response.success = True
+        response.message = f"copy of run {state.identity.run_id} at {state.clock:.3f} s as run {self._identity.run_id}"
         return response
 
     def _finger_efforts(self) -> dict[str, float]:
@@ -266,9 +333,8 @@ class Pr2MotionNode(Node):
         """Keep the true world in the state file (after every motion and reset: a crash loses nothing)."""
         if self._state_file is None:
             return
-        extra = {"grip_efforts": dict(self._efforts)}
         try:
-            save(self._state_file, capture(self._reality, self._identity, extra))
+            save(self._state_file, capture(self._reality, self._identity, self._extra()))
         except OSError as error:  # a full disk must not end the robot's driver mid-motion
             if not self._save_failed:
                 self.get_logger().error(
