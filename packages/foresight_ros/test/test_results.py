@@ -9,6 +9,7 @@ from foresight.failure_origins import failure_origins
 from foresight.plans.transporting import transport
 from foresight.task_tree import leaf_failures
 from foresight.testing import FakeProjection, make_fake_context
+from foresight_interfaces.msg import ObjectResult
 from foresight_ros.conversions import (
     object_row_from_msg,
     object_row_to_msg,
@@ -16,6 +17,7 @@ from foresight_ros.conversions import (
     transport_result_to_msg,
 )
 from foresight_ros.results import STORED_FIELDS, ObjectRow, object_row
+from rclpy.serialization import deserialize_message, serialize_message
 
 
 def _row(seed: int = 3, fail_grips: int = 1) -> ObjectRow:
@@ -36,6 +38,8 @@ def _row(seed: int = 3, fail_grips: int = 1) -> ObjectRow:
 
 def test_each_failure_of_a_row_has_its_action_and_phase() -> None:
     row = _row()
+    wire = deserialize_message(serialize_message(object_row_to_msg(row)), ObjectResult)  # as DDS carries it
+    assert object_row_from_msg(wire) == row and tuple(wire.failure_phases) == row.failure_phases
     assert row.failures == len(row.failure_types) == len(row.failure_actions) == len(row.failure_phases) > 0
     assert ("gripper-closed-completely", "gripping", "fetching") in set(
         zip(row.failure_types, row.failure_actions, row.failure_phases, strict=True)
