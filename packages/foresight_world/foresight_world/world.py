@@ -218,17 +218,17 @@ class World:
         self.scenario = replace(self.scenario, furniture=moved)
 
     def show_furniture(self, poses: Mapping[str, Pose]) -> None:
-        """Furniture at ``poses`` (name → pose in map), every other piece back at its map pose.
+        """Furniture at ``poses`` (name → pose in map), every other piece at its map pose again.
 
-        For a belief that knows where the furniture truly stands (the perfect-model bound): a
-        world that served such a belief shows the map again for the next one that does not. A
-        piece given at its map pose counts as not moved. ``scenario`` follows (the costmaps'
-        cache is keyed by its furniture, so map poses find the map's entries again). Raises
-        ValueError for a piece this world does not have, before anything moves.
+        For the perfect-model bound: the next belief without furniture finds the map again. A piece
+        at its map pose counts as not moved; ``scenario`` follows (the costmaps' cache is keyed by
+        its furniture). ValueError for an unknown piece or a pose not finite, before anything moves.
         """
-        unknown = sorted(set(poses) - set(self.furniture))
-        if unknown:
-            raise ValueError(f"no furniture {', '.join(unknown)} in scenario {self.scenario.name!r}")
+        for name, pose in poses.items():
+            if name not in self.furniture:
+                raise ValueError(f"no furniture {name!r} in scenario {self.scenario.name!r}")
+            if not all(math.isfinite(v) for v in (*pose.position, *pose.orientation)):
+                raise ValueError(f"furniture {name}: pose {pose} is not finite")
         moved = {n: pose for n, pose in poses.items() if not _at(self._map_furniture[n], pose)}
         if moved == self._shown_furniture:
             return

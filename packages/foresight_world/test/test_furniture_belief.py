@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import replace
 
@@ -140,6 +141,8 @@ def test_a_piece_at_its_map_pose_is_not_moved_and_an_unknown_piece_is_refused(em
     finally:
         ideal.close()
     assert w.furniture_poses() == before and w.scenario is scenario
-    with pytest.raises(ValueError, match="no furniture sofa"):
+    with pytest.raises(ValueError, match="no furniture 'sofa'"):
         w.show_furniture({"sofa": Pose(), "table": Pose.from_xy_yaw(0.5, 1.6, 0.0, 0.37)})
+    with pytest.raises(ValueError, match="not finite"):
+        w.show_furniture({"table": Pose.from_xy_yaw(0.5, 1.6, 0.0, 0.37), "counter": Pose((math.nan, 3.7, 0.45))})
     assert w.furniture_poses() == before
