@@ -5,25 +5,34 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 from foresight.belief import BeliefState, ObjectBelief
+from foresight.designators import a_location, an_action, an_object
 from foresight.geometry import Pose
-from foresight_interfaces.srv import GroundTruth, Navigate
+from foresight.introspection import fetch_and_deliver_parameters
+from foresight.projection_contract import ProjectionJob
+from foresight.segments import Segment
+from foresight.task_tree import TaskTree
+from foresight_interfaces.srv import GroundTruth, Navigate, Project
 from foresight_ros.conversions import (
     belief_from_msg,
     belief_to_msg,
     furniture_from_msgs,
     pose_from_msg,
     pose_to_stamped,
+    tree_from_snapshot,
 )
+from foresight_ros.conversions.projection import job_from_request, job_to_request
 from foresight_ros.dds import dds_environment
 from foresight_ros.ground_truth_belief import GroundTruthBelief
 from foresight_ros.launcher import NodeSet, executable
 from foresight_ros.process_module_client import BackendUnavailable
 from foresight_world.reality import build_world, reality_model
 from foresight_world.scenario import load_scenario
+from foresight_world.worker import ProjectionWorker
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from spun import TEST_DOMAIN, SpunContext
@@ -50,10 +59,6 @@ def test_furniture_goes_both_ways_through_the_belief_message() -> None:
 
 
 def test_a_projection_request_carries_the_furniture_to_the_worker() -> None:
-    from foresight.designators import an_action
-    from foresight.projection_contract import ProjectionJob
-    from foresight.segments import Segment
-    from foresight_ros.conversions.projection import job_from_request, job_to_request
 
     furniture = {"table": Pose.from_xy_yaw(0.39, 1.61, 0.004, 0.37)}
     belief = BeliefState(robot_pose=Pose.from_xy_yaw(1.0, 2.9, 1.5), furniture=furniture)
@@ -136,3 +141,47 @@ def test_a_node_that_never_asks_has_no_client_of_the_truth(nodes: NodeSet, spun:
     assert wait_until(lambda: _truth_clients(node) == [TRUTH], 10.0)  # the check sees a client when there is one
     truth.destroy()
     assert wait_until(lambda: _truth_clients(node) == [], 10.0)
+
+
+@pytest.mark.system
+def test_a_projection_world_node_alternating_map_and_true_furniture_answers_as_fresh_workers(
+    nodes: NodeSet, spun: SpunContext
+) -> None:
+
+    nodes.start("projection_world", ros_args=["-p", "worker:=wf", "-p", "projection_scene:=false"])
+    spun.add_node("projection_furniture_test")
+    truth_world = build_world("breakfast", 2, reality_model("mismatch"))
+    try:
+        truth, furniture = truth_world.ground_truth(), truth_world.furniture_poses()
+    finally:
+        truth_world.close()
+    on_map = BeliefState(truth.robot_pose, truth.joint_positions, dict(truth.objects))
+    perfect = replace(on_map, furniture=furniture)
+    milk = an_object(type="milk", name="milk-1", location=truth.objects["milk-1"].pose)
+    action = an_action(type="transporting", object=an_object(type="milk"), target=a_location(on="table"))
+    segment = Segment("fetch-and-deliver", {"object": milk.to_data(), "action": action.to_data()})
+
+    def job(belief: BeliefState) -> ProjectionJob:
+        return ProjectionJob(0, "projection/test/4", 4, belief, segment, "transporting", action)
+
+    def outcome(tree: TaskTree) -> tuple[object, ...]:
+        statuses = [(n.path, str(n.status), n.failure_type) for n in tree]
+        return statuses, fetch_and_deliver_parameters(tree, "transporting")
+
+    def fresh(belief: BeliefState) -> tuple[object, ...]:
+        worker = ProjectionWorker("breakfast")
+        try:
+            result = worker.project(job(belief))
+        finally:
+            worker.close()
+        failure = "" if result.failure is None else result.failure.name
+        return failure, *outcome(result.tree)
+
+    expected = {"map": fresh(on_map), "true": fresh(perfect)}
+    assert expected["map"] != expected["true"]
+    for label in ("map", "true", "map", "true"):
+        answer = spun.call(
+            Project, "/projection/wf/project", job_to_request(job(on_map if label == "map" else perfect)), 60.0
+        )
+        assert not answer.error, answer.error
+        assert (answer.failure_type, *outcome(tree_from_snapshot(answer.tree))) == expected[label], label
