@@ -143,6 +143,9 @@ def projection_modes_table(headline: BenchmarkDocument, modes: Mapping[str, Benc
         if name == "paper" or doc is None:
             continue
         mine = perfect if name == PERFECT_MODEL else _by_pair(doc.runs, WITH)  # the same dict: no self-ratio
+        if not mine:  # every run of it was a system error: nothing to say but that
+            rows.append([spec.title, "0", *["-"] * 6])
+            continue
         rows.append(_row(spec.title, mine, refs))
     commits = sorted({str(d.info.commit if d.info.commit is not None else "?") for d in modes.values()})
     return [

@@ -52,6 +52,7 @@ from .conversions import projection_runs_to_msgs, set_table_result_to_msg, trans
 from .goals import InvalidGoal, TransportRequest, validate_transport
 from .process_module_client import BackendReset, BackendUnavailable, RosProcessModules
 from .progress import TransportProgress
+from .projection_bounds import ProjectionBounds
 from .projection_client import RosProjection
 from .recorder_watch import RecorderWatch
 from .results import ObjectRow, object_row
@@ -146,6 +147,7 @@ class Executive:
         self._projection = RosProjection(
             node, config.workers, config.request_timeout, backend_group, refresh=self._robot.with_robot_state
         )
+        self._bounds = ProjectionBounds(node, config.request_timeout, backend_group)  # evaluation only
         self._real_events = TaskTreePublisher(node, TASK_TREE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC)
         # Robot time with use_sim_time (the backend's /clock), never behind the last motion's answer.
         self._clock = tree_clock(node, lambda: self._real.state_stamp)
@@ -266,6 +268,7 @@ class Executive:
                 goal.projection_rule = handle.request.projection_rule
                 goal.belief_samples = handle.request.belief_samples
                 goal.reprojections = handle.request.reprojections
+                goal.bound = handle.request.bound
 
                 def forward(f: Transport.Feedback, i: int = index, o: str = object_type) -> None:
                     handle.publish_feedback(
@@ -296,13 +299,15 @@ class Executive:
             self._goal_lock.release()
 
     def _validate(self, goal: Any) -> TransportRequest:
-        return validate_transport(
+        request = validate_transport(
             goal,
             self._knowledge.object_types(),
             self._knowledge.location_names(),
             self._knowledge.grasps,
             self._config.surfaces,
         )
+        self._bounds.check(request.bound)
+        return request
 
     def _new_tree(self) -> TaskTree:
         recording, timeout = self._config.recording, self._config.request_timeout
@@ -363,6 +368,7 @@ class Executive:
                 cost_function=self._config.cost_function,
                 tree_prefix=projection_prefix(tree.tree_id, len(tree.roots)),
                 on_run_done=progress.on_projection_done,
+                **self._bounds.settings(request.bound),
             ),
         )
         # A call waiting for a hung backend or worker ends within CANCEL_POLL of a cancel.

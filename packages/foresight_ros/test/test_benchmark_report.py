@@ -551,3 +551,7 @@ def test_projection_modes_are_paired_with_the_headline_by_layout_and_seed() -> N
     assert rows[PROJECTION_MODES["paper"].title].split(" | ")[6].startswith("3.0× [")  # (4 + 3 + 2) / (2 + 0 + 1)
     assert rows[PROJECTION_MODES["robust"].title].split(" | ")[6].startswith("0.5× [")  # (1 + 0) / (2 + 0)
     assert rows[PROJECTION_MODES["perfect-model"].title].split(" | ")[6] == "-"
+    # A mode whose every run was a system error has a row that says so, and the table is still made.
+    broken = replace(robust, runs=[replace(r, error="nodes died") for r in robust.runs])
+    lines = projection_modes_table(headline, {"clairvoyant": BenchmarkDocument.from_json(broken.to_json())})
+    assert any(line.startswith(f"| {PROJECTION_MODES['clairvoyant'].title} | 0 | - |") for line in lines)

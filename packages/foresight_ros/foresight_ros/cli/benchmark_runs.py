@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from foresight.bounds import CLAIRVOYANT, parse_bound
 from foresight_interfaces.action import SetTable
 from foresight_interfaces.srv import Reset
 
@@ -163,6 +164,7 @@ class System:
             candidate_order=variant.candidate_order,
             reach_margin=variant.reach_margin,
             namespace=self.settings.namespace,
+            reality_replica=CLAIRVOYANT in parse_bound(PROJECTION_MODES[variant.projection].bound),
         )
         ns = self.settings.namespace
         client_args = ["benchmark", *(["--ros-args", "-r", f"__ns:={ns}"] if ns else [])]

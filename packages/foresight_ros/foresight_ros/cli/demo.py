@@ -147,6 +147,7 @@ def start_system(
     namespace: str = "",
     params_file: Path | None = None,
     log_level: str | None = None,
+    reality_replica: bool = False,
 ) -> None:
     """Start the reality stand-in, perception, ``workers`` projection worlds, the executive and,
     with ``recording``, the task-tree recorder writing that bag directory, with ``viewer_port`` the
@@ -159,7 +160,8 @@ def start_system(
     set those node parameters; None keeps the node's default. ``scenes`` switches every scene
     topic on or off (``reality_scene``, ``projection_scene``, ``belief_scene``). ``use_sim_time``:
     every node but pr2_motion follows its /clock. ``namespace`` (``/robot1``) puts every node there,
-    ``params_file`` is a parameter file they read (the arguments override it), ``log_level`` theirs."""
+    ``params_file`` is a parameter file they read (the arguments override it), ``log_level`` theirs.
+    ``reality_replica`` also starts the copy of reality that the clairvoyant bound replays on."""
     options = SystemOptions(
         scenario=scenario,
         workers=workers,
@@ -178,6 +180,7 @@ def start_system(
         namespace=namespace,
         params_file=None if params_file is None else str(params_file),
         log_level=log_level,
+        reality_replica=reality_replica,
     )
     for node in system_nodes(options):
         nodes.launch(node)
