@@ -228,6 +228,8 @@ def parameter_text(value: ParameterValue) -> str:
         return "true" if value else "false"
     if isinstance(value, float):
         return repr(value)
+    if value == "":
+        return "''"  # YAML's empty string: rcl refuses ``-p name:=`` with nothing after it
     if isinstance(value, int | str):
         return str(value)
     return "[" + ",".join(str(v) for v in value) + "]"
