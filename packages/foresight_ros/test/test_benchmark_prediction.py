@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
 from dataclasses import replace
 from typing import Any
 
 import pytest
+from foresight.geometry import Pose
 from foresight.plans.transporting import transport
 from foresight.task_tree import leaf_failures
-from foresight.testing import FakeProjection, make_fake_context
+from foresight.testing import FakeKnowledge, FakeProjection, make_fake_context
 from foresight_ros.benchmark_document import Ablations, AblationVariant, BenchmarkDocument, RunInfo
 from foresight_ros.benchmark_figures import ScenarioRun
 from foresight_ros.benchmark_prediction import (
@@ -225,3 +227,39 @@ def test_rows_stored_before_the_failure_origins_still_repeat_the_headline_s() ->
     changed = [replace(r, objects=(replace(r.objects[0], arm="left"), *r.objects[1:])) for r in old]
     variant = replace(variant, document=_doc(changed))
     assert "0 of them have identical rows." in results_markdown(headline, None, Ablations([variant], command="x"))
+
+
+class _LooksAwayFirst(FakeKnowledge):
+    """The first search point sees nothing: a searching failure before the projection."""
+
+    def search_locations(self, object_type: str, location: str | None) -> Iterator[Pose]:
+        yield Pose((0.0, 1.4, 0.9))
+        yield from super().search_locations(object_type, location)
+
+
+def test_the_bounds_of_rows_without_phases_hold_the_figures_of_the_same_rows_with_them() -> None:
+    runs = []
+    for i, (grips, away) in enumerate(((0, True), (1, False), (2, True), (1, True))):
+        ctx, pm = make_fake_context(seed=2 + i, projection=FakeProjection(), runs=3)
+        if away:
+            ctx.deps = replace(ctx.deps, knowledge=_LooksAwayFirst())
+        rows = []
+        for kind in ("cup", "bowl"):
+            pm.fail_grips = grips
+            result = transport(ctx, kind, search_location="counter", target_location="table")
+            failures = leaf_failures(ctx.tree, result.task_path)
+            rows.append(object_row(kind, result, failure_types=failures, execution_time=1.0, message=""))
+        runs.append(_run("with_projection", i, *rows))
+    assert sum(o.failure_phases.count("searching") for r in runs for o in r.objects) >= 3
+    true = mode_prediction("new", runs, projected=True)
+    old = mode_prediction("old", [replace(r, objects=tuple(_old(o) for o in r.objects)) for r in runs], projected=True)
+    p, bounds = true.precision, old.precision
+    assert p is not None and p.overall is not None and bounds is not None and bounds.overall is None
+    assert bounds.low is not None and bounds.high is not None
+    assert bounds.low.estimate <= p.overall.estimate <= bounds.high.estimate
+    assert bounds.low.estimate < bounds.high.estimate  # the searching failures make it a range
+    a, b = true.attribution, old.attribution
+    assert b.after_choice is not None and a.after_choice is not None
+    assert b.searching.estimate >= a.searching.estimate > 0
+    assert b.fallback.estimate <= a.fallback.estimate and b.after_choice.estimate <= a.after_choice.estimate
+    assert b.total == a.total
