@@ -136,8 +136,9 @@ class ProjectionSettings:
     on_run_done: Callable[[TaskTree], None] | None = None
     """Called with each projection run's finished tree."""
     belief_source: Callable[[BeliefState], BeliefState] | None = None
-    """Evaluation only (the perfect-model bound): the belief a projection starts from, given the
-    executive's own; None (every robot use): the executive's belief."""
+    """The belief a projection starts from, given the context's own: e.g. with the robot's latest
+    joint state (the ROS executive), or reality's ground truth (the perfect-model bound, evaluation
+    only); None: the context's belief as it is."""
     replica: RealityReplica | None = None
     """Evaluation only (the clairvoyant bound): each candidate is replayed on this copy of reality and
     the one with the fewest real failures is chosen (ties by cost); None: the rule chooses."""

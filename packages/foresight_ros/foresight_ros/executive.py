@@ -144,9 +144,7 @@ class Executive:
         self._robot = RobotState(node, self._real, self._belief, self._robot_covariance)
         # Before the first goal plans: what the hands hold, as the robot reports it (after a restart).
         self._recovery = StateRecovery.from_knowledge(node, self._real, self._belief, self._robot, knowledge)
-        self._projection = RosProjection(
-            node, config.workers, config.request_timeout, backend_group, refresh=self._robot.with_robot_state
-        )
+        self._projection = RosProjection(node, config.workers, config.request_timeout, backend_group)
         self._bounds = ProjectionBounds(node, config.request_timeout, backend_group)  # evaluation only
         self._real_events = TaskTreePublisher(node, TASK_TREE_TOPIC, TASK_TREE_SNAPSHOT_TOPIC)
         # Robot time with use_sim_time (the backend's /clock), never behind the last motion's answer.
@@ -353,6 +351,8 @@ class Executive:
         self._robot.wait_for_state(self._config.request_timeout)
         remove = tree.add_listener(progress.on_real_event)
         robot_time = self._real.robot_time
+        # A projection starts from the belief with the robot's latest joints, or (a bound) from ground truth.
+        bounds = {"belief_source": self._robot.with_robot_state, **self._bounds.settings(request.bound)}
         ctx = PlanContext(
             PlanDependencies(self._real, self._knowledge, self._library, candidate_order=self._config.candidate_order),
             belief=self._belief,
@@ -368,7 +368,7 @@ class Executive:
                 cost_function=self._config.cost_function,
                 tree_prefix=projection_prefix(tree.tree_id, len(tree.roots)),
                 on_run_done=progress.on_projection_done,
-                **self._bounds.settings(request.bound),
+                **bounds,
             ),
         )
         # A call waiting for a hung backend or worker ends within CANCEL_POLL of a cancel.

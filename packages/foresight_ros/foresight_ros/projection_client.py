@@ -14,9 +14,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import replace
 
-from foresight.belief import BeliefState
 from foresight.failures import failure_from_name
 from foresight.language import TaskCanceled
 from foresight.projection_contract import ProjectionJob, ProjectionRunResult, ProjectionUnavailable
@@ -56,7 +54,6 @@ class RosProjection:
         workers: Sequence[str],
         timeout: float,
         callback_group: CallbackGroup,
-        refresh: Callable[[BeliefState], BeliefState] | None = None,
         *,
         suspension: float = SUSPENSION,
         clock: Callable[[], float] = time.monotonic,
@@ -65,7 +62,6 @@ class RosProjection:
             raise ValueError("at least one projection worker is needed")
         self.timeout = timeout
         """Seconds a worker may take to answer a run (settable at run time)."""
-        self._refresh = refresh
         self._suspension = suspension
         self._clock = clock
         self._names = list(dict.fromkeys(workers))
@@ -167,8 +163,7 @@ class RosProjection:
             failed = ""
             try:
                 self._cleared(worker)
-                belief = self._refresh(job.belief) if self._refresh else job.belief
-                request = job_to_request(replace(job, belief=belief))
+                request = job_to_request(job)
                 response = call_service(self._clients[worker], request, self.timeout, cancel=self.cancel)
             except BackendUnavailable as e:
                 failed = f"{worker}: {e}"

@@ -214,4 +214,8 @@ def checked_belief(belief: BeliefState) -> BeliefState:
     for arm, name in belief.held.items():
         checked_arm(arm)
         checked_name(name, f"object held by {arm}")
+    if len(belief.furniture) > MAX_BELIEF_OBJECTS:
+        raise InvalidRequest(f"{len(belief.furniture)} furniture poses in the belief; at most {MAX_BELIEF_OBJECTS}")
+    for name, pose in belief.furniture.items():
+        _checked_domain_pose(pose, f"pose of furniture {checked_name(name, 'furniture name')}")
     return belief

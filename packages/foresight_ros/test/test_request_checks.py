@@ -39,6 +39,8 @@ def test_a_sensible_belief_passes() -> None:
             "objects in the belief",
         ),
         (BeliefState(held={"third": "cup-1"}), "unknown arm"),
+        (BeliefState(furniture={"table": Pose((math.nan, 0.0, 0.0))}), "pose of furniture table"),
+        (BeliefState(furniture={f"f{i}": CUP.pose for i in range(MAX_BELIEF_OBJECTS + 1)}), "furniture poses"),
     ],
     ids=[
         "nan-pose",
@@ -50,6 +52,8 @@ def test_a_sensible_belief_passes() -> None:
         "far-object",
         "too-many",
         "arm",
+        "nan-furniture",
+        "too-much-furniture",
     ],
 )
 def test_nonsense_beliefs_are_refused(belief: BeliefState, reason: str) -> None:
