@@ -13,7 +13,7 @@ from typing import Any
 
 from .benchmark_document import Ablations, BenchmarkDocument, Protocol
 from .benchmark_figures import MODE_TITLES, MODES, WITH, WITHOUT
-from .benchmark_prediction import prediction_section
+from .benchmark_prediction import mode_prediction, prediction_section
 from .benchmark_projection_modes import mode_figures, projection_modes_table
 from .benchmark_protocol import layouts_text, protocol_text, seed_range
 from .benchmark_tables import fmt_interval, fmt_ratio, markdown_tables, num, pct, table, times_interval
@@ -21,6 +21,7 @@ from .results import ORIGIN_FIELDS, WALL_CLOCK_FIELDS
 
 __all__ = [
     "FAILURE_RATIO_TARGET",
+    "PRECISION_TARGET",
     "SUCCESS_TARGET",
     "WALL_TARGET",
     "ablation_table",
@@ -31,6 +32,8 @@ __all__ = [
 FAILURE_RATIO_TARGET = 10.0
 """DESIGN §8: failures per run with projection at least this many times fewer than without."""
 SUCCESS_TARGET = 0.99
+PRECISION_TARGET = 0.80
+"""DESIGN §8: the share of chosen parameterizations that succeed in reality without a failure, best mode."""
 WALL_TARGET = (30, 600.0)
 """DESIGN §8: 30 + 30 scenario runs in at most 600 s wall time."""
 
@@ -86,6 +89,7 @@ def targets_table(doc: BenchmarkDocument, projection_modes: Mapping[str, Benchma
                 _status(s.estimate, s.low, SUCCESS_TARGET),
             ]
         )
+    rows.append(_precision_target(robust))
     success = on.intervals.get("success_rate")
     rows.append(
         [
@@ -113,6 +117,28 @@ def targets_table(doc: BenchmarkDocument, projection_modes: Mapping[str, Benchma
         ]
     )
     return table(["target (DESIGN §8)", "measured (95 % interval)", ""], rows)
+
+
+def _precision_target(robust: BenchmarkDocument | None) -> list[str]:
+    """The precision target's row, for the robust projection; rows without failure phases give bounds."""
+    label = f"prediction precision ≥ {pct(PRECISION_TARGET)} with robust projection"
+    runs = [r for r in robust.runs if r.mode == WITH and not r.error] if robust is not None else []
+    if not runs:
+        return [label, "not measured (`scripts/benchmark --projection robust`)", "not evaluated"]
+    p = mode_prediction("robust", runs, projected=True).precision
+    if p is None or not p.chosen:
+        return [label, "no chosen parameterization", "not evaluated"]
+    if p.overall is not None:
+        return [label, fmt_interval(p.overall, pct), _status(p.overall.estimate, p.overall.low, PRECISION_TARGET)]
+    low, high = p.low, p.high
+    if low is None or high is None:
+        return [label, "no chosen parameterization", "not evaluated"]
+    measured = f"≥ {pct(low.estimate)}, ≤ {pct(high.estimate)} (rows without failure phases)"
+    if high.estimate < PRECISION_TARGET:
+        return [label, measured, "missed (even the upper bound)"]
+    if low.estimate >= PRECISION_TARGET:
+        return [label, measured, _status(low.estimate, low.low, PRECISION_TARGET) + " (the lower bound)"]
+    return [label, measured, "not decided by these rows"]
 
 
 def _comparable(doc: BenchmarkDocument, mode: str) -> dict[tuple[int, int], list[dict[str, Any]]]:

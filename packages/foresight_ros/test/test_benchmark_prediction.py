@@ -24,7 +24,7 @@ from foresight_ros.benchmark_prediction import (
     searching_bound,
 )
 from foresight_ros.benchmark_projection_modes import PROJECTION_MODES
-from foresight_ros.benchmark_report import results_markdown
+from foresight_ros.benchmark_report import results_markdown, targets_table
 from foresight_ros.results import ObjectRow, object_row
 
 PONF, MPU, GCC, NAV = (
@@ -263,3 +263,20 @@ def test_the_bounds_of_rows_without_phases_hold_the_figures_of_the_same_rows_wit
     assert b.searching.estimate >= a.searching.estimate > 0
     assert b.fallback.estimate <= a.fallback.estimate and b.after_choice.estimate <= a.after_choice.estimate
     assert b.total == a.total
+
+
+def test_the_precision_target_is_read_on_the_robust_projection() -> None:
+    headline = _doc(_without() + _with())
+
+    def row(modes: dict[str, BenchmarkDocument]) -> str:
+        (line,) = [line for line in targets_table(headline, modes) if "prediction precision" in line]
+        return line
+
+    assert row({}).endswith("| not measured (`scripts/benchmark --projection robust`) | not evaluated |")
+    assert row({"robust": _doc(_with())}).endswith("| 25% [0%, 50%] | missed |")
+    perfect = [_run("with_projection", i, _row("milk", True, True), _row("cup", True, True)) for i in range(2)]
+    assert row({"robust": _doc(perfect)}).endswith("| 100% [100%, 100%] | met (the whole interval) |")
+    old = [replace(r, objects=tuple(_old(o) for o in r.objects)) for r in _with()]
+    assert row({"robust": _doc(old)}).endswith(
+        "| ≥ 0%, ≤ 25% (rows without failure phases) | missed (even the upper bound) |"
+    )
