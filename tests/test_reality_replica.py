@@ -167,13 +167,21 @@ def test_a_copy_answers_every_later_motion_and_detection_as_reality_does(
     assert real.runs._known[MOTION] == reality["state"]["identity"]["run_id"]
     assert replica.process_modules.runs._known[MOTION] == copy["state"]["identity"]["run_id"]
     assert replica.process_modules.runs._known[PERCEPTION] != real.runs._known[PERCEPTION]
-    # A copy right after a copy (the replica did not move): the replica mirrors, replaying only what is new.
-    for _ in range(20):
+    # Copies after a move of the replica (a candidate replayed on it) rebuild its world and replay
+    # reality's whole run; a copy right after a copy (the replica did not move) replays only what is new.
+    rebuilt, mirrored = [], []
+    for i in range(20):
+        replica.process_modules.move_torso(0.1 + 0.01 * i)
         replica.copy_reality()
-        copy_ms.append(replica.last_copy_seconds * 1000.0)
+        rebuilt.append(replica.last_copy_seconds * 1000.0)
+        replica.copy_reality()
+        mirrored.append(replica.last_copy_seconds * 1000.0)
+    reality, copy = _get(client, REALITY_GET_STATE_SERVICE), _get(client, replica_name(REALITY_GET_STATE_SERVICE))
+    assert _without_run_id(copy) == _without_run_id(reality)
     print(
-        f"copy_reality: median {statistics.median(copy_ms[2:]):.1f} ms of 20 repeated,"
-        f" first two {copy_ms[0]:.0f}, {copy_ms[1]:.0f} ms; state JSON {replica.last_state_size} characters,"
+        f"copy_reality: median of 20 {statistics.median(rebuilt):.0f} ms after a replica move (rebuild),"
+        f" {statistics.median(mirrored):.1f} ms right after a copy; the two in the test {copy_ms[0]:.0f},"
+        f" {copy_ms[1]:.0f} ms; state JSON {replica.last_state_size} characters,"
         f" history {len(reality['history']['entries'])} entries"
     )
     replica.destroy()
