@@ -41,7 +41,7 @@ from foresight_ros.benchmark_document import machine_info
 from foresight_ros.benchmark_figures import MODES
 from foresight_ros.cli.benchmark_options import scenario_plan
 from foresight_ros.cli.benchmark_runs import RunSettings, RunSpec, System, Variant, repeated_run
-from foresight_ros.results import STORED_FIELDS
+from foresight_ros.results import ORIGIN_FIELDS, STORED_FIELDS, WALL_CLOCK_FIELDS
 
 ROOT = Path(__file__).resolve().parents[1]
 FINGERPRINT = ROOT / "tests" / "data" / "behaviour_fingerprint.json"
@@ -64,10 +64,14 @@ RETRIES = 2
 DIGITS = 6
 """Decimals kept of floats (robot time, poses): the simulated time's sums differ in the last bit."""
 
-WALL_CLOCK_FIELDS = ("projection_time", "inference_time")
-ROW_FIELDS = (*(name for name in STORED_FIELDS if name not in WALL_CLOCK_FIELDS), "reprojections")
+ROW_FIELDS = (
+    *(name for name in STORED_FIELDS if name not in WALL_CLOCK_FIELDS and name not in ORIGIN_FIELDS),
+    "reprojections",
+)
 """What the fingerprint keeps of a benchmark row (``foresight_ros.results.ObjectRow``), besides its
-``parameters``; the wall-clock fields (``projection_time``, ``inference_time``) are left out."""
+``parameters``; the wall-clock fields (``projection_time``, ``inference_time``) are left out, and so are
+the failure origins (``failure_actions``, ``failure_phases``): read from the real tree afterwards, they
+decide nothing, and the fingerprint was made before rows had them."""
 
 
 def float_kernels() -> dict[str, Any]:
