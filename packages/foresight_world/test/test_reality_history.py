@@ -186,3 +186,23 @@ def test_a_mirror_replays_only_what_came_since_and_a_diverged_copy_is_refused(en
         copy_into(copy, later, forged)
     with pytest.raises(StateFileError, match="format"):
         copy_from_data({"format": "foresight-reality-state/1"})
+
+
+def test_a_stand_in_restored_from_its_state_file_is_copied_from_that_state_on(engines: Any) -> None:
+    """A restarted backend's run begins at the restored state: the history's base."""
+    before = engines()
+    _run(_Logged(before, RealityHistory(), _perception()), ("milk",))
+    saved = capture(before, IDENTITY)
+    reality = engines()
+    restore(reality, saved)  # what pr2_motion does at start with a state file
+    logged = _Logged(reality, RealityHistory(base=saved), _perception())
+    _run(logged, ("cup",))
+    state, history = copy_from_data(json.loads(json.dumps(copy_to_data(capture(reality, IDENTITY), logged.history))))
+    assert history.base == saved
+    copy = engines(seed=0)
+    copy_into(copy, state, history)
+    perception = _perception_copy(logged.perception)
+    logged.calls.clear()
+    _run(logged, ("cereal",))
+    assert _replay(copy, perception, logged.calls) == logged.calls
+    assert _state(copy) == _state(reality)
