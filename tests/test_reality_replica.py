@@ -31,7 +31,7 @@ from foresight_ros.channels import (
     replica_name,
 )
 from foresight_ros.launcher import NodeSet
-from foresight_ros.process_module_client import MOTION, PERCEPTION, RosProcessModules
+from foresight_ros.process_module_client import MOTION, PERCEPTION, BackendUnavailable, RosProcessModules
 from foresight_ros.reality_replica import ReplicaCopyRefused, RosRealityReplica
 from foresight_ros.system_nodes import SystemOptions, system_nodes
 from foresight_world.knowledge import GeometricKnowledge
@@ -144,8 +144,11 @@ def test_a_copy_answers_every_later_motion_and_detection_as_reality_does(
     replica = RosRealityReplica(client.node, TIMEOUT, group)
     assert replica.available(TIMEOUT)
     recording = _Recording(real)
+    replica.copy_reality()  # the replica idle from here on: the next copy only replays what came since
     _fetch(recording, _get(client, REALITY_GET_STATE_SERVICE), ("milk",))  # a history with a placement
     copy_ms: list[float] = []
+    # Phase 0 copies onto the idle replica (it replays the new calls), phase 1 onto one that has
+    # moved (it rebuilds its world and replays the whole run).
     for phase, objects in enumerate((("cup",), ("cereal", "bowl"))):
         replica.copy_reality()
         copy_ms.append(replica.last_copy_seconds * 1000.0)
@@ -219,11 +222,18 @@ def test_only_a_replica_takes_a_state(system: tuple[NodeSet, SpunContext]) -> No
         BackendState, replica_name(REALITY_SET_STATE_SERVICE), BackendState.Request(state_json="{}"), TIMEOUT
     )
     assert not refused.success and "copy refused" in refused.message
-    replica = RosRealityReplica(node, 2.0)
-    replica._clients["reality/get"] = replica._clients["reality/set"]  # a "reality" that is the replica's set
-    with pytest.raises(ReplicaCopyRefused):
-        replica.copy_reality()
+    replica = RosRealityReplica(node, TIMEOUT)
+    assert replica.available(TIMEOUT)
+    with pytest.raises(ReplicaCopyRefused, match="refused the copy: copy refused: StateFileError"):
+        replica._set("reality/set", json.dumps({"format": "foresight-reality-state/1"}))
     replica.destroy()
+    # Where no reality answers (another namespace), a copy is a typed fault that names the service.
+    with SpunContext("replica_elsewhere", namespace="/nowhere") as elsewhere:
+        lost = RosRealityReplica(elsewhere.node, 1.0)
+        assert not lost.available(0.5)
+        with pytest.raises(BackendUnavailable, match="/nowhere/reality/get_state is not available"):
+            lost.copy_reality()
+        lost.destroy()
 
 
 def test_nothing_of_the_replica_is_on_a_real_channel(system: tuple[NodeSet, SpunContext]) -> None:
