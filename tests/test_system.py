@@ -45,6 +45,12 @@ def test_bad_goals_get_a_reason(system, fields, reason) -> None:
     assert reason in result.message
 
 
+def test_a_clairvoyant_goal_without_a_reality_replica_is_refused_with_how_to_start_one(system) -> None:
+    _, client, _ = system
+    result = client.transport(object_type="milk", target_location="table", bound="clairvoyant")
+    assert result.failure_type == "invalid-goal" and "reality_replica" in result.message, result.message
+
+
 @pytest.mark.parametrize(("frame", "x", "reason"), [("map", math.nan, "NaN"), ("base_footprint", 1.0, "frame 'map'")])
 def test_bad_target_pose_gets_a_reason(system, frame, x, reason) -> None:
     _, client, _ = system

@@ -100,6 +100,7 @@ def projection_runs_to_msgs(result: TransportResult) -> list[ProjectionRun]:
             projection=record.projection,
             candidate=record.candidate,
             sample=record.sample,
+            replay_failures=record.replay_failures,
         )
         for record in result.runs
     ]
@@ -120,6 +121,8 @@ def transport_result_to_msg(
         execution_time=row.execution_time,
         failures=row.failures,
         failure_types=list(row.failure_types),
+        failure_actions=list(row.failure_actions),
+        failure_phases=list(row.failure_phases),
         tree_id=tree_id,
         recording=recording,
     )
