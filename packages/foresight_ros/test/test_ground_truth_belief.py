@@ -3,10 +3,7 @@
 from __future__ import annotations
 
 import math
-import os
-from collections.abc import Iterator
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
 from foresight.belief import BeliefState, ObjectBelief
@@ -26,16 +23,15 @@ from foresight_ros.conversions import (
     tree_from_snapshot,
 )
 from foresight_ros.conversions.projection import job_from_request, job_to_request
-from foresight_ros.dds import dds_environment
 from foresight_ros.ground_truth_belief import GroundTruthBelief
-from foresight_ros.launcher import NodeSet, executable
+from foresight_ros.launcher import NodeSet
 from foresight_ros.process_module_client import BackendUnavailable
 from foresight_world.reality import build_world, reality_model
 from foresight_world.scenario import load_scenario
 from foresight_world.worker import ProjectionWorker
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
-from spun import TEST_DOMAIN, SpunContext
+from spun import SpunContext
 from system import wait_until
 
 SEED = 3
@@ -74,19 +70,6 @@ def test_no_answer_in_time_is_backend_unavailable() -> None:
         with pytest.raises(BackendUnavailable, match="perfect-model bound needs the reality stand-in's ground truth"):
             truth(BeliefState())
         truth.destroy()
-
-
-@pytest.fixture()
-def nodes(tmp_path: Path) -> Iterator[NodeSet]:
-    """Node processes of a test, stopped (SIGINT, SIGKILL after 5 s) whatever happens."""
-    try:
-        executable("pr2_motion")
-    except Exception as error:  # not built
-        pytest.skip(str(error))
-    env = dds_environment({**os.environ, "ROS_DOMAIN_ID": str(TEST_DOMAIN)})
-    node_set = NodeSet(tmp_path / "logs", env)
-    with node_set.running():
-        yield node_set
 
 
 @pytest.mark.system

@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import math
-import os
 import time
 from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import pytest
@@ -20,12 +18,11 @@ from foresight_ros.conversions import (
     pose_to_point_stamped,
     pose_to_stamped,
 )
-from foresight_ros.dds import dds_environment
-from foresight_ros.launcher import NodeSet, executable
+from foresight_ros.launcher import NodeSet
 from foresight_ros.nodes.pr2_motion import LATCHED
 from foresight_world.scenario import load_scenario
 from geometry_msgs.msg import PoseStamped
-from spun import TEST_DOMAIN, SpunContext
+from spun import SpunContext
 from system import wait_until
 
 PICK_BASE = Pose.from_xy_yaw(1.05, 2.99, math.pi / 2)  # faces the breakfast counter
@@ -50,19 +47,6 @@ class _Client(SpunContext):
         response = self.call(Navigate, "/pr2/navigate", Navigate.Request(goal=pose_to_stamped(pose)))
         assert response.outcome.success, response.outcome.message
         return response
-
-
-@pytest.fixture()
-def nodes(tmp_path: Path) -> Iterator[NodeSet]:
-    """Node processes of a test, stopped (SIGINT, SIGKILL after 5 s) whatever happens."""
-    try:
-        executable("pr2_motion")
-    except Exception as error:  # not built
-        pytest.skip(str(error))
-    env = dds_environment({**os.environ, "ROS_DOMAIN_ID": str(TEST_DOMAIN)})
-    node_set = NodeSet(tmp_path / "logs", env)
-    with node_set.running():
-        yield node_set
 
 
 @pytest.fixture()
