@@ -22,7 +22,7 @@ from .introspection import pick_best_parameters_by_distance
 from .knowledge import WorldKnowledge
 from .library import PlanLibrary
 from .process_modules import ProcessModules
-from .projection_contract import ProjectionBackend, RealityReplica
+from .projection_contract import FALLBACKS, ONLINE, ProjectionBackend, RealityReplica
 from .rules import CANDIDATE_ORDERS, Reasoning
 from .task_tree import TaskTree
 
@@ -129,6 +129,9 @@ class ProjectionSettings:
     """Belief samples per candidate (M, the nominal belief included); 1 = the paper's projection."""
     reprojections: int = 0
     """Re-projections per projected segment after a chosen parameterization failed in reality."""
+    fallback: str = ONLINE
+    """What follows a projection without a successful run: ``online`` reasoning in the real run (the
+    paper), or ``widen``: project again with a wider candidate set first (:data:`.projection_contract.WIDEN`)."""
     cost_function: str = DEFAULT_COST
     """The plan library's name of the cost function that rates the runs."""
     tree_prefix: str = "projection"
@@ -146,6 +149,8 @@ class ProjectionSettings:
     def __post_init__(self) -> None:
         if self.rule not in PROJECTION_RULES:
             raise ValueError(f"projection rule must be one of {', '.join(PROJECTION_RULES)}, not {self.rule!r}")
+        if self.fallback not in FALLBACKS:
+            raise ValueError(f"projection fallback must be one of {', '.join(FALLBACKS)}, not {self.fallback!r}")
 
 
 @dataclass

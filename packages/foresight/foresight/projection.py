@@ -33,6 +33,8 @@ from .ids import projection_tree_id, run_seed, sample_seed
 from .language import current_context, current_task, task
 from .projection_contract import (
     UNAVAILABLE,
+    WIDEN,
+    WIDENED_REACH_MARGIN,
     CostFunction,
     ParameterExtractor,
     ProjectionBackend,
@@ -116,6 +118,7 @@ class _RunSpec:
     seed: int
     sample_seed: int | None = None
     bindings: dict[str, Any] | None = None
+    reach_margin: float | None = None
 
 
 @dataclass
@@ -151,6 +154,7 @@ class _Projector:
             self.ctx.deps.candidate_order,
             spec.sample_seed,
             spec.bindings,
+            spec.reach_margin,
         )
         try:
             # A fresh contextvars.Context per run: runs never see each other's task or context.
@@ -183,7 +187,8 @@ class _Projector:
             for j in range(1, self.samples):
                 index = first + len(nominal) + k * drawn + j - 1
                 seed = run_seed(base_seed, index - first)
-                specs.append((k, j, _RunSpec(index, seed, sample_seed(base_seed, j), params)))
+                margin = nominal[k].reach_margin
+                specs.append((k, j, _RunSpec(index, seed, sample_seed(base_seed, j), params, margin)))
             return specs
 
         records: dict[int, ProjectionRecord] = {}
@@ -236,8 +241,11 @@ class _Projector:
             worker_time=result.worker_time,
         )
 
-    def project(self, number: int) -> ProjectionOutcome:
-        """Project from the belief of this moment; record a ``projecting`` task; the outcome."""
+    def project(self, number: int, *, widened: bool = False) -> ProjectionOutcome:
+        """Project from the belief of this moment; record a ``projecting`` task; the outcome.
+
+        ``widened``: every run's world has :data:`~foresight.projection_contract.WIDENED_REACH_MARGIN`.
+        """
         ctx = self.ctx
         source = ctx.projection.belief_source
         belief = ctx.belief.state if source is None else source(ctx.belief.state)
@@ -249,14 +257,18 @@ class _Projector:
             rule=self.rule,
             samples=self.samples,
             number=number,
+            widened=widened,
         )
         task_parameters: dict[str, Any] = {"parameters": list(self.parameters), "runs": self.runs}
         if number:
             task_parameters["reprojection"] = number
+        if widened:
+            task_parameters["widened"] = True
         with task("projecting", task_parameters) as node:
             t0 = time.perf_counter()
             first = self.next_index
-            nominal = [_RunSpec(first + i, run_seed(base_seed, i)) for i in range(self.runs)]
+            margin = WIDENED_REACH_MARGIN if widened else None
+            nominal = [_RunSpec(first + i, run_seed(base_seed, i), reach_margin=margin) for i in range(self.runs)]
             self.next_index += self.runs * self.samples
             outcome.records, sampled = self._run_pipelined(nominal, belief, start, number, base_seed)
             best: float | None = None
@@ -379,7 +391,10 @@ def with_projected_task_tree(
             parent.name if parent is not None else "projected",
             parent.description if parent is not None else None,
         )
-        chosen = projector.project(0).chosen_parameters
+        outcome = projector.project(0)
+        if not outcome.chosen_parameters and not outcome.unavailable and ctx.projection.fallback == WIDEN:
+            outcome = projector.project(0, widened=True)  # no run succeeded: is it the margin?
+        chosen = outcome.chosen_parameters
         bindings = ProjectedBindings(chosen, projector, reprojections) if reprojections > 0 else dict(chosen)
     run = ProjectedRun(projector.outcomes if projector is not None else [])
     try:

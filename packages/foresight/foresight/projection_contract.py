@@ -28,7 +28,11 @@ from .segments import Segment
 from .task_tree import TaskTree
 
 __all__ = [
+    "FALLBACKS",
+    "ONLINE",
     "UNAVAILABLE",
+    "WIDEN",
+    "WIDENED_REACH_MARGIN",
     "CostFunction",
     "HardBindings",
     "ParameterExtractor",
@@ -40,6 +44,15 @@ __all__ = [
     "ProjectionUnavailable",
     "RealityReplica",
 ]
+
+ONLINE = "online"
+"""When no projection run succeeded, the real run reasons online (the paper, CRAM)."""
+WIDEN = "widen"
+"""When no projection run succeeded, project again with :data:`WIDENED_REACH_MARGIN` (a wider candidate
+set: a parameterization the margin refused may still work) and bind a run that succeeds then."""
+FALLBACKS = (ONLINE, WIDEN)
+WIDENED_REACH_MARGIN = 0.0
+"""The reach margin of a widened projection's worlds: none."""
 
 CostFunction = Callable[[TaskTree, str, Pose], float | None]
 """``cost(run_tree, parent_path, start_pose)``: a run's cost, None if it cannot be rated."""
@@ -65,6 +78,9 @@ class ProjectionJob:
     """Draw the run's world from ``belief``'s uncertainty with this seed (None: the nominal belief)."""
     bindings: dict[str, Any] | None = None
     """Parameters the run must use (hard bindings of a candidate), None: the run chooses its own."""
+    reach_margin: float | None = None
+    """The reach margin of the run's world, m (:data:`WIDENED_REACH_MARGIN` in a widened projection);
+    None: the worker's own."""
 
     def run_belief(self) -> BeliefState:
         """The belief the run's world shows: ``belief``, or a sample of it when ``sample_seed`` is set."""
@@ -201,6 +217,8 @@ class ProjectionOutcome:
     """Belief samples per candidate (M; sample 0 is the nominal belief)."""
     number: int = 0
     """0 for the first projection of the segment, n for its n-th re-projection."""
+    widened: bool = False
+    """Made with :data:`WIDENED_REACH_MARGIN` after the projection before it had no successful run."""
     candidates: list[Candidate] = field(default_factory=list)
     """The candidates with their per-sample outcomes (empty when ``samples`` is 1)."""
 
@@ -217,6 +235,8 @@ class ProjectionOutcome:
             )
         if self.number:
             extra["reprojection"] = self.number
+        if self.widened:
+            extra["widened"] = True
         return {
             "parameters": list(self.parameters),
             "runs": [r.to_data() for r in self.records],

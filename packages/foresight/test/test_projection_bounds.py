@@ -9,6 +9,7 @@ from collections.abc import Mapping
 from dataclasses import replace
 from typing import Any
 
+import pytest
 from foresight.belief import BeliefState, ObjectBelief
 from foresight.context import ProjectionSettings
 from foresight.failures import GripperClosedCompletely
@@ -16,7 +17,13 @@ from foresight.geometry import Pose
 from foresight.language import current_context, run_task, use_context
 from foresight.plans import default_library
 from foresight.projection import ProjectedRun, with_projected_task_tree
-from foresight.projection_contract import ProjectionJob, ProjectionRunResult
+from foresight.projection_contract import (
+    ONLINE,
+    WIDEN,
+    WIDENED_REACH_MARGIN,
+    ProjectionJob,
+    ProjectionRunResult,
+)
 from foresight.segments import Segment
 from foresight.task_tree import TaskTree, leaf_failures
 from foresight.testing import FakeProcessModules, FakeProjection, default_world, make_fake_context
@@ -162,3 +169,46 @@ def test_the_perfect_model_projects_on_the_belief_it_is_given_and_keeps_the_exec
     assert seen == [ctx.belief.state]
     assert "box-1" not in ctx.belief.state.objects  # the executive's own belief is untouched
     assert ProjectionSettings().belief_source is None and ProjectionSettings().replica is None
+
+
+class MarginProjection(FakeProjection):
+    """Runs succeed only in a world without a reach margin (``reach_margin`` 0), as when the margin
+    refuses the only parameterizations that work; remembers each job's margin."""
+
+    def __init__(self) -> None:
+        super().__init__(library=LIBRARY)
+        self.margins: list[float | None] = []
+
+    def project(self, job: ProjectionJob) -> ProjectionRunResult:
+        self.margins.append(job.reach_margin)
+        if job.reach_margin != WIDENED_REACH_MARGIN:
+            return ProjectionRunResult(TaskTree(job.tree_id), GripperClosedCompletely("out of reach by the margin"))
+        return super().project(job)
+
+
+def _project_with_margin(fallback: str) -> tuple[ProjectedRun, Any, MarginProjection]:
+    ctx, _ = make_fake_context(seed=4, library=LIBRARY)
+    ctx.deps = replace(ctx.deps, process_modules=ToyReality(4))
+    ctx.projection = replace(ctx.projection, fallback=fallback)
+    projection = MarginProjection()
+    with use_context(ctx):
+        run = run_task(
+            "outer", lambda: with_projected_task_tree(["grasp"], 4, _cost, TOY, projection, extract=_extract)
+        )
+    return run, ctx, projection
+
+
+def test_a_projection_without_success_is_widened_only_when_asked_and_its_choice_is_bound() -> None:
+    online, ctx, projection = _project_with_margin(ONLINE)
+    assert projection.margins == [None] * 4 and len(online.projections) == 1
+    assert online.outcome is not None and online.outcome.chosen_parameters == {}
+    widened, ctx, projection = _project_with_margin(WIDEN)
+    assert projection.margins == [None] * 4 + [WIDENED_REACH_MARGIN] * 4
+    first, second = widened.projections
+    assert not first.chosen_parameters and not first.widened
+    assert second.widened and second.chosen_parameters == {"grasp": "A"}  # the cheapest widened run
+    assert second.to_data()["widened"] is True
+    assert [n.parameters.get("widened", False) for n in ctx.tree if n.name == "projecting"] == [False, True]
+    assert widened.value == "A"  # the real run was told the widened choice
+    with pytest.raises(ValueError, match="fallback"):
+        ProjectionSettings(fallback="later")

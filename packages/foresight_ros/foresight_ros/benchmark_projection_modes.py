@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from foresight.bounds import CLAIRVOYANT, PERFECT_MODEL
+from foresight.projection_contract import WIDEN
 
 from .benchmark_document import BenchmarkDocument
 from .benchmark_figures import WITH, WITHOUT, ScenarioRun
@@ -32,6 +33,8 @@ class ProjectionMode:
     reprojections: int
     bound: str = ""
     """The physical limit this row measures (:mod:`foresight.bounds`); "" for a mode a robot can use."""
+    fallback: str = ""
+    """The goal's ``fallback`` after a projection without a successful run; "" the node's (online)."""
 
 
 PROJECTION_MODES: dict[str, ProjectionMode] = {
@@ -40,6 +43,13 @@ PROJECTION_MODES: dict[str, ProjectionMode] = {
     "sampling": ProjectionMode("ablation: sampling without re-projection (4 × 4)", "robust", 4, 0),
     "reprojection": ProjectionMode(
         "ablation: re-projection without sampling (4 runs, 2 re-projections)", "best-run", 1, 2
+    ),
+    "widen": ProjectionMode(
+        "robust with re-projection, widened when no run succeeds (the reach margin off)",
+        "robust",
+        4,
+        2,
+        fallback=WIDEN,
     ),
     "perfect-model": ProjectionMode(
         "bound: perfect model (the paper's 4 runs on reality's true geometry)", "best-run", 1, 0, PERFECT_MODEL
@@ -157,7 +167,10 @@ def projection_modes_table(headline: BenchmarkDocument, modes: Mapping[str, Benc
         "the candidate most likely to succeed wins, ties by expected cost. Re-projection: when the chosen "
         "parameters fail in reality, fetching re-perceives and projects again from the updated belief (at most "
         "2 times), each time spending one relocation of the same CRAM counter, so no mode gets more real "
-        "attempts than the baseline.",
+        "attempts than the baseline."
+        " Widened: when no run of a projection succeeded, the segment is projected once more with the reach "
+        "margin off (a wider candidate set: the margin may have refused the only parameterizations that work), "
+        "and a run that succeeds then is bound; only if none does, the real run reasons online as the paper's.",
         "",
         "The bounds read every mode against the physical limit; only they read the reality stand-in's ground "
         "truth. Perfect model: the projection worlds are built from reality's true furniture, objects and base "

@@ -29,6 +29,7 @@ from foresight.library import PlanLibrary
 from foresight.plans import default_library
 from foresight.plans.set_table import SetTablePlan
 from foresight.plans.transporting import TransportResult, transport
+from foresight.projection_contract import ONLINE
 from foresight.task_tree import TaskTree, leaf_failures
 from foresight_interfaces.action import SetTable, Transport
 from foresight_interfaces.msg import ProjectionRun
@@ -105,6 +106,8 @@ class ExecutiveConfig:
     """Belief samples per candidate, M (the nominal belief included); 1 = the paper's projection."""
     reprojections: int = 0
     """Re-projections per segment after a chosen parameterization failed in reality; 0 = off."""
+    projection_fallback: str = ONLINE
+    """After a projection without a successful run: ``online`` (the paper) or ``widen``."""
     localization_xy_sigma: float = Mismatch.localization_xy_sigma
     """σ of the base's localization estimate in x and y, m: what the robot knows of its localization
     (by default the stand-in's own magnitude — a modelling assumption: a real robot's localization
@@ -267,6 +270,7 @@ class Executive:
                 goal.belief_samples = handle.request.belief_samples
                 goal.reprojections = handle.request.reprojections
                 goal.bound = handle.request.bound
+                goal.fallback = handle.request.fallback
 
                 def forward(f: Transport.Feedback, i: int = index, o: str = object_type) -> None:
                     handle.publish_feedback(
@@ -365,6 +369,7 @@ class Executive:
                 rule=request.projection_rule or self._config.projection_rule,
                 belief_samples=samples,
                 reprojections=self._config.reprojections if request.reprojections is None else request.reprojections,
+                fallback=request.fallback or self._config.projection_fallback,
                 cost_function=self._config.cost_function,
                 tree_prefix=projection_prefix(tree.tree_id, len(tree.roots)),
                 on_run_done=progress.on_projection_done,

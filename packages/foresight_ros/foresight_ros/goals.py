@@ -10,6 +10,7 @@ from foresight.belief import ARMS
 from foresight.bounds import parse_bound
 from foresight.candidates import PROJECTION_RULES
 from foresight.geometry import Pose
+from foresight.projection_contract import FALLBACKS
 from foresight_world.scenario import Location
 
 from .conversions import pose_from_stamped
@@ -56,6 +57,8 @@ class TransportRequest:
     """Belief samples per candidate, M (None: the node's ``belief_samples``)."""
     reprojections: int | None = None
     """Re-projections per segment after a failed prediction (None: the node's ``reprojections``)."""
+    fallback: str | None = None
+    """After a projection without a successful run: ``online`` or ``widen`` (None: the node's)."""
     bound: frozenset[str] = frozenset()
     """Evaluation only: the bounds of projection to apply (:mod:`foresight.bounds`); empty for every robot use."""
 
@@ -71,7 +74,8 @@ def validate_transport(
 
     With ``surfaces`` (the semantic map's locations) a ``target_pose`` must lie on one of them.
     """
-    for name in ("object_type", "search_location", "target_location", "arm", "grasp", "projection_rule", "bound"):
+    names = ("object_type", "search_location", "target_location", "arm", "grasp", "projection_rule", "fallback")
+    for name in (*names, "bound"):
         _name(goal, name)  # every name is checked before any is looked up
     object_type = _name(goal, "object_type")
     if not object_type:
@@ -107,6 +111,9 @@ def validate_transport(
     again = int(getattr(goal, "reprojections", -1))
     if again != -1 and not 0 <= again <= MAX_REPROJECTIONS:
         raise InvalidGoal(f"reprojections must be -1 (node default), 0 (off) or 1..{MAX_REPROJECTIONS}")
+    fallback = _name(goal, "fallback") or None
+    if fallback is not None and fallback not in FALLBACKS:
+        raise InvalidGoal(f"fallback must be '' (node default) or one of {', '.join(FALLBACKS)}")
     try:
         bound = parse_bound(_name(goal, "bound"))
     except ValueError as error:
@@ -124,6 +131,7 @@ def validate_transport(
         rule,
         None if samples == -1 else samples,
         None if again == -1 else again,
+        fallback,
         bound,
     )
 

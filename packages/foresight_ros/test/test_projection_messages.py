@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import pytest
 from foresight.belief import BeliefState, ObjectBelief
 from foresight.designators import an_action, an_object
@@ -34,6 +37,8 @@ def test_a_job_crosses_its_request_unchanged() -> None:
     assert back.root_name == "transporting" and back.root_description == job.root_description
     assert back.belief.objects["milk-1"].pose.distance_to(job.belief.objects["milk-1"].pose) < 1e-12
     assert back.belief.joint_positions == job.belief.joint_positions
+    assert back.reach_margin is None  # the worker's own
+    assert job_from_request(job_to_request(replace(job, reach_margin=0.0))).reach_margin == 0.0
 
 
 @pytest.mark.parametrize(
@@ -44,9 +49,11 @@ def test_a_job_crosses_its_request_unchanged() -> None:
         ("segment", "", "needs a segment"),
         ("root_name", "", "root_name"),
         ("root_description_json", '{"kind": "action"}', "malformed"),
+        ("reach_margin", math.nan, "reach_margin"),
+        ("reach_margin", 5.0, "reach_margin"),
     ],
 )
-def test_malformed_requests_are_refused_with_a_reason(field: str, value: str, reason: str) -> None:
+def test_malformed_requests_are_refused_with_a_reason(field: str, value: object, reason: str) -> None:
     request: Project.Request = job_to_request(_job())
     setattr(request, field, value)
     with pytest.raises(ValueError, match=reason):

@@ -93,13 +93,15 @@ class ProjectionWorker:
         self.world.apply_belief(replace(belief, joint_positions=joints))
 
     def project(self, job: ProjectionJob) -> ProjectionRunResult:
-        """Reset the world to ``job.belief`` and run the job; ``ValueError`` for a bad job.
+        """Reset the world to ``job.belief`` and run the job (with its reach margin, if it names one);
+        ``ValueError`` for a bad job.
 
         The result's ``worker_time`` covers the reset and the run.
         """
         started = time.perf_counter()
         belief = job.run_belief()
         self.reset(belief)
+        self.engine.reach_margin = self._reach_margin if job.reach_margin is None else job.reach_margin
         process_modules: ProcessModules = self.engine
         recorder = KeyFrameRecorder(self.engine, self.world) if self.key_frames else None
         if recorder is not None:

@@ -1,5 +1,7 @@
 """ProjectionWorker: runs projection jobs from the belief alone, whatever the previous run left behind."""
 
+from dataclasses import replace
+
 import pytest
 from foresight.belief import BeliefState, ObjectBelief
 from foresight.designators import a_location, an_action, an_object
@@ -81,3 +83,19 @@ def test_leftovers_of_many_beliefs_do_not_pile_up_and_the_next_job_is_unchanged(
         assert _outcome(worker, job) == before
     finally:
         worker.close()
+
+
+def test_a_job_that_names_a_reach_margin_gets_it_and_the_next_job_the_workers_own() -> None:
+    worker = ProjectionWorker("breakfast", reach_margin=0.15)
+    fresh = ProjectionWorker("breakfast", reach_margin=0.0)
+    try:
+        job = _cereal_job(seed=3)
+        widened = _outcome(worker, replace(job, reach_margin=0.0))
+        assert worker.engine.reach_margin == 0.0
+        assert widened == _outcome(fresh, job)  # as a worker without a margin
+        own = _outcome(worker, job)
+        assert worker.engine.reach_margin == 0.15
+        assert own != widened, "a 15 cm margin should change the cereal's runs"
+    finally:
+        worker.close()
+        fresh.close()

@@ -286,6 +286,7 @@ def _goal(plan: ScenarioPlan, runs: int, projection: str) -> SetTable.Goal:
         goal.belief_samples = mode.samples
         goal.reprojections = mode.reprojections
         goal.bound = mode.bound
+        goal.fallback = mode.fallback
     return goal
 
 

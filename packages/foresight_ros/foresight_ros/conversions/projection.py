@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 from foresight.designators import Designator
 from foresight.plain import from_plain, to_plain
@@ -13,7 +14,11 @@ from foresight_interfaces.srv import Project
 
 from .belief import belief_from_msg, belief_to_msg
 
+MAX_REACH_MARGIN = 0.2
+"""Metres: the largest reach margin a request may ask for (the projection_world parameter's range)."""
+
 __all__ = [
+    "MAX_REACH_MARGIN",
     "job_from_request",
     "job_to_request",
 ]
@@ -34,6 +39,7 @@ def job_to_request(job: ProjectionJob) -> Project.Request:
         sample_belief=job.sample_seed is not None,
         sample_seed=0 if job.sample_seed is None else job.sample_seed,
         bindings_json="" if job.bindings is None else json.dumps(to_plain(job.bindings)),
+        reach_margin=-1.0 if job.reach_margin is None else job.reach_margin,
     )
 
 
@@ -55,6 +61,9 @@ def job_from_request(request: Project.Request) -> ProjectionJob:
         raise ValueError("bindings_json must be a JSON object")
     if not request.segment or not request.root_name:
         raise ValueError("a projection request needs a segment and a root_name")
+    margin = float(request.reach_margin)
+    if math.isnan(margin) or margin > MAX_REACH_MARGIN:
+        raise ValueError(f"reach_margin must be negative (the worker's own) or 0..{MAX_REACH_MARGIN} m, not {margin}")
     order = request.candidate_order or "sampled"
     if order not in CANDIDATE_ORDERS:
         raise ValueError(f"candidate_order must be one of {', '.join(CANDIDATE_ORDERS)}, not {order!r}")
@@ -69,4 +78,5 @@ def job_from_request(request: Project.Request) -> ProjectionJob:
         candidate_order=order,
         sample_seed=int(request.sample_seed) if request.sample_belief else None,
         bindings=bindings,
+        reach_margin=None if margin < 0 else margin,
     )

@@ -9,6 +9,7 @@ from foresight.context import DEFAULT_COST, BeliefHolder
 from foresight.library import PlanLibrary, UnknownName
 from foresight.plans import default_library
 from foresight.plans.set_table import set_table_plan
+from foresight.projection_contract import FALLBACKS, ONLINE
 from foresight.rules import CANDIDATE_ORDERS
 from foresight_world.knowledge import GeometricKnowledge
 from foresight_world.world import World
@@ -101,6 +102,15 @@ class ExecutiveNode(Node):
             "Re-projections per projected segment after a chosen parameterization failed in reality; 0 = off",
             int_range=(0, MAX_REPROJECTIONS),
         )
+        fallback = declare(
+            self,
+            "projection_fallback",
+            ONLINE,
+            "When no projection run succeeded: online (the paper: the real run reasons online) or widen "
+            "(project again with the reach margin off, and bind a run that succeeds then)",
+        )
+        if fallback not in FALLBACKS:
+            raise ValueError(f"unknown projection_fallback {fallback!r}; available: {', '.join(FALLBACKS)}")
         xy_sigma = declare(
             self,
             "localization_xy_sigma",
@@ -133,6 +143,7 @@ class ExecutiveNode(Node):
             projection_rule=rule,
             belief_samples=samples,
             reprojections=reprojections,
+            projection_fallback=fallback,
             localization_xy_sigma=xy_sigma,
             localization_yaw_sigma=yaw_sigma,
             surfaces=spec.locations,

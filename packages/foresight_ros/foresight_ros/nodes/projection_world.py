@@ -28,6 +28,7 @@ from std_srvs.srv import Trigger
 
 from ..channels import PROJECTION_TASK_TREE_TOPIC, clear_scene_service, project_service
 from ..conversions import job_from_request, tree_to_snapshot
+from ..conversions.projection import MAX_REACH_MARGIN
 from ..parameters import declare
 from ..request_checks import checked_belief
 from ..runtime import run_node
@@ -49,7 +50,7 @@ class ProjectionWorldNode(Node):
             "reach_margin",
             REACH_MARGIN,
             "Metres the base may be off (away from a waypoint) while projection still counts it reachable; 0 = off",
-            float_range=(0.0, 0.2),
+            float_range=(0.0, MAX_REACH_MARGIN),
         )
         scene = declare(
             self, "projection_scene", True, "Publish each run's key frames as ghosts on /projection/<worker>/scene"
