@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import random
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from functools import partial
 from typing import Any
@@ -22,11 +22,11 @@ from .context import PlanContext
 from .designators import Designator
 from .failures import PlanFailure
 from .language import run_task, use_context
-from .projection_contract import RealityReplica
+from .projection_contract import ProjectionOutcome, RealityReplica
 from .segments import Segment
 from .task_tree import TaskTree, leaf_failures
 
-__all__ = ["copy_random", "replay_failures"]
+__all__ = ["choose_by_replay", "copy_random", "replay_failures"]
 
 
 def copy_random(source: random.Random) -> random.Random:
@@ -64,3 +64,29 @@ def replay_failures(
     with use_context(run), contextlib.suppress(PlanFailure):
         run_task(name, partial(body, dict(parameters)), description, {"replay": tree_id})
     return len(leaf_failures(run.tree))
+
+
+def choose_by_replay(
+    ctx: PlanContext,
+    outcome: ProjectionOutcome,
+    replica: RealityReplica,
+    segment: Segment,
+    parameters: Sequence[str],
+    *,
+    root: tuple[str, Designator | None],
+) -> None:
+    """Replay every candidate of ``outcome`` (its successful nominal runs' ``parameters``) and choose the one
+    with the fewest real failures; ties to the cheaper, then the earlier, run. Each run's
+    ``replay_failures`` says what its replay met."""
+    best: tuple[int, float, int] | None = None
+    for k, record in enumerate(outcome.records):
+        if record.cost is None or record.candidate >= 0:
+            continue  # only successful nominal runs propose a candidate
+        params = {p: record.parameters[p] for p in parameters if p in record.parameters}
+        tree_id = f"{ctx.projection.tree_prefix}/replay/{record.run_index}"
+        record.replay_failures = replay_failures(ctx, replica, segment, params, root=root, tree_id=tree_id)
+        key = (record.replay_failures, record.cost, k)
+        if best is None or key < best:
+            best = key
+    if best is not None:
+        outcome.chosen_run = best[2]

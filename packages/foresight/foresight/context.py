@@ -131,7 +131,8 @@ class ProjectionSettings:
     """Re-projections per projected segment after a chosen parameterization failed in reality."""
     fallback: str = ONLINE
     """What follows a projection without a successful run: ``online`` reasoning in the real run (the
-    paper), or ``widen``: project again with a wider candidate set first (:data:`.projection_contract.WIDEN`)."""
+    paper), ``widen``: project again with a wider candidate set first (:data:`.projection_contract.WIDEN`),
+    or ``evidence``: widen, and if nothing succeeds then, try only a few times in reality."""
     cost_function: str = DEFAULT_COST
     """The plan library's name of the cost function that rates the runs."""
     tree_prefix: str = "projection"

@@ -5,7 +5,9 @@ backend makes in a world reset to the current belief (task tree ``<prefix>/<run>
 copy and random source) and answers with a :class:`ProjectionRunResult`. The cost function rates
 every run's tree, and the segment's body (built from the very same segment, so projected and
 real code cannot diverge) runs once more in the real context with the cheapest successful run's
-parameters bound. When every run fails, the real run gets no bindings (online reasoning). With
+parameters bound. When every run fails, the real run gets no bindings (online reasoning), or as the
+context's ``fallback`` says: the runs are made again widened, and if none succeeds then either, only
+a few real attempts follow (:class:`~foresight.projection_contract.InfeasibleAsPerceived`). With
 ``backend.workers > 1`` runs execute concurrently. The whole projection is recorded in the real
 tree as a ``projecting`` task whose parameters list every run with its outcome, failures and
 cost, and the chosen run; the outcomes come back on the return path (:class:`ProjectedRun`).
@@ -24,7 +26,7 @@ from typing import Any
 
 from .belief import BeliefState
 from .candidates import BEST_RUN, PROJECTION_RULES, Candidate, SampleResult, choose_candidate
-from .clairvoyant import replay_failures
+from .clairvoyant import choose_by_replay
 from .context import PlanContext
 from .designators import Designator
 from .failures import PlanFailure
@@ -32,10 +34,12 @@ from .geometry import Pose
 from .ids import projection_tree_id, run_seed, sample_seed
 from .language import current_context, current_task, task
 from .projection_contract import (
+    EVIDENCE,
     UNAVAILABLE,
     WIDEN,
     WIDENED_REACH_MARGIN,
     CostFunction,
+    InfeasibleAsPerceived,
     ParameterExtractor,
     ProjectionBackend,
     ProjectionJob,
@@ -292,26 +296,9 @@ class _Projector:
         return outcome
 
     def _replay(self, outcome: ProjectionOutcome, replica: RealityReplica) -> None:
-        """The clairvoyant bound: every candidate replayed on an exact copy of reality; the fewest real
-        failures win, ties to the cheaper, then the earlier, run (see :mod:`foresight.clairvoyant`)."""
-        best: tuple[int, float, int] | None = None
-        for k, record in enumerate(outcome.records):
-            if record.cost is None or record.candidate >= 0:
-                continue  # only successful nominal runs propose a candidate
-            params = {p: record.parameters[p] for p in self.parameters if p in record.parameters}
-            record.replay_failures = replay_failures(
-                self.ctx,
-                replica,
-                self.segment,
-                params,
-                root=(self.root_name, self.root_description),
-                tree_id=f"{self.ctx.projection.tree_prefix}/replay/{record.run_index}",
-            )
-            key = (record.replay_failures, record.cost, k)
-            if best is None or key < best:
-                best = key
-        if best is not None:
-            outcome.chosen_run = best[2]
+        """The clairvoyant bound (:func:`foresight.clairvoyant.choose_by_replay`)."""
+        root = (self.root_name, self.root_description)
+        choose_by_replay(self.ctx, outcome, replica, self.segment, self.parameters, root=root)
 
     def _choose_candidate(
         self, outcome: ProjectionOutcome, sampled: Mapping[tuple[int, int], ProjectionRecord]
@@ -392,10 +379,14 @@ def with_projected_task_tree(
             parent.description if parent is not None else None,
         )
         outcome = projector.project(0)
-        if not outcome.chosen_parameters and not outcome.unavailable and ctx.projection.fallback == WIDEN:
+        fallback = ctx.projection.fallback
+        if not outcome.chosen_parameters and not outcome.unavailable and fallback in (WIDEN, EVIDENCE):
             outcome = projector.project(0, widened=True)  # no run succeeded: is it the margin?
         chosen = outcome.chosen_parameters
-        bindings = ProjectedBindings(chosen, projector, reprojections) if reprojections > 0 else dict(chosen)
+        if not chosen and not outcome.unavailable and fallback == EVIDENCE:
+            bindings = InfeasibleAsPerceived(sum(len(o.records) for o in projector.outcomes))
+        else:
+            bindings = ProjectedBindings(chosen, projector, reprojections) if reprojections > 0 else dict(chosen)
     run = ProjectedRun(projector.outcomes if projector is not None else [])
     try:
         run.value = body(bindings)

@@ -28,6 +28,7 @@ from .segments import Segment
 from .task_tree import TaskTree
 
 __all__ = [
+    "EVIDENCE",
     "FALLBACKS",
     "ONLINE",
     "UNAVAILABLE",
@@ -35,6 +36,7 @@ __all__ = [
     "WIDENED_REACH_MARGIN",
     "CostFunction",
     "HardBindings",
+    "InfeasibleAsPerceived",
     "ParameterExtractor",
     "ProjectionBackend",
     "ProjectionJob",
@@ -50,7 +52,10 @@ ONLINE = "online"
 WIDEN = "widen"
 """When no projection run succeeded, project again with :data:`WIDENED_REACH_MARGIN` (a wider candidate
 set: a parameterization the margin refused may still work) and bind a run that succeeds then."""
-FALLBACKS = (ONLINE, WIDEN)
+EVIDENCE = "evidence"
+"""As :data:`WIDEN`; and when the widened projection has no successful run either, that is evidence: the
+real run makes only a few attempts (:class:`InfeasibleAsPerceived`) instead of the whole retry budget."""
+FALLBACKS = (ONLINE, WIDEN, EVIDENCE)
 WIDENED_REACH_MARGIN = 0.0
 """The reach margin of a widened projection's worlds: none."""
 
@@ -131,6 +136,15 @@ class RealityReplica(Protocol):
     def copy_reality(self) -> None:
         """Make the replica an exact copy of reality as it is now."""
         ...
+
+
+class InfeasibleAsPerceived(dict[str, Any]):
+    """No bindings, and the evidence that none would do: every projected run (``runs`` of them, widened
+    ones included) failed. The body tries only a few times in reality before it gives up (:data:`EVIDENCE`)."""
+
+    def __init__(self, runs: int) -> None:
+        super().__init__()
+        self.runs = runs
 
 
 class HardBindings(dict[str, Any]):

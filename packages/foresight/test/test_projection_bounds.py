@@ -12,12 +12,14 @@ from typing import Any
 import pytest
 from foresight.belief import BeliefState, ObjectBelief
 from foresight.context import ProjectionSettings
-from foresight.failures import GripperClosedCompletely
+from foresight.failures import GripperClosedCompletely, ObjectUnfetchable
 from foresight.geometry import Pose
 from foresight.language import current_context, run_task, use_context
 from foresight.plans import default_library
+from foresight.plans.transporting import INFEASIBLE_RELOCATIONS, TransportResult, transport
 from foresight.projection import ProjectedRun, with_projected_task_tree
 from foresight.projection_contract import (
+    EVIDENCE,
     ONLINE,
     WIDEN,
     WIDENED_REACH_MARGIN,
@@ -212,3 +214,28 @@ def test_a_projection_without_success_is_widened_only_when_asked_and_its_choice_
     assert widened.value == "A"  # the real run was told the widened choice
     with pytest.raises(ValueError, match="fallback"):
         ProjectionSettings(fallback="later")
+
+
+class FailingProjection(FakeProjection):
+    """Every run fails, widened or not: what projection says of an object out of the robot's reach."""
+
+    def project(self, job: ProjectionJob) -> ProjectionRunResult:
+        return ProjectionRunResult(TaskTree(job.tree_id), GripperClosedCompletely("nothing works here"))
+
+
+def _transport_out_of_reach(fallback: str) -> TransportResult:
+    ctx, _ = make_fake_context(seed=1, arm_reach=0.05)  # reality: no arm reaches anything from anywhere
+    ctx.projection = replace(ctx.projection, backend=FailingProjection(), runs=4, fallback=fallback)
+    return transport(ctx, "milk", target_location="table")
+
+
+def test_evidence_of_an_infeasible_object_spends_a_few_real_attempts_not_the_whole_budget() -> None:
+    online, evidence = _transport_out_of_reach(ONLINE), _transport_out_of_reach(EVIDENCE)
+    assert not online.success and not evidence.success
+    assert isinstance(online.failure, ObjectUnfetchable) and isinstance(evidence.failure, ObjectUnfetchable)
+    assert "infeasible as perceived: none of 8 projected runs succeeded" in evidence.failure.message
+    assert [len(p.records) for p in evidence.projections] == [4, 4] and evidence.projections[1].widened
+    given_up, exhausted = (len(leaf_failures(r.tree, r.task_path)) for r in (evidence, online))
+    assert 0 < given_up < exhausted / 3, (given_up, exhausted)
+    relocations = [n.parameters.get("relocations", 0) for n in evidence.tree if n.name == "fetching"]
+    assert relocations == [INFEASIBLE_RELOCATIONS]

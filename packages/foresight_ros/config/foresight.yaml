@@ -14,7 +14,7 @@
     projection_rule: best-run    # best-run (the paper) | robust (most likely to succeed over the belief samples)
     belief_samples: 1            # M belief samples per candidate, the nominal belief included; 1 = the paper
     reprojections: 0             # re-projections per segment after a chosen parameterization failed; 0 = off
-    projection_fallback: online  # no projection run succeeded: online (the paper) | widen (project again, reach margin off)
+    projection_fallback: online  # no projection run succeeded: online (the paper) | widen (project again, reach margin off) | evidence (widen, then few real attempts)
     localization_xy_sigma: 0.01  # m; the base pose covariance the robot assumes (the mismatch model's localization σ)
     localization_yaw_sigma: 0.008727  # rad (0.5°)
     belief_scene: true           # publish /executive/belief_scene (believed robot, objects with uncertainty)

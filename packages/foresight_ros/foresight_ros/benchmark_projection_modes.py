@@ -12,7 +12,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from foresight.bounds import CLAIRVOYANT, PERFECT_MODEL
-from foresight.projection_contract import WIDEN
+from foresight.projection_contract import EVIDENCE, WIDEN
 
 from .benchmark_document import BenchmarkDocument
 from .benchmark_figures import WITH, WITHOUT, ScenarioRun
@@ -50,6 +50,13 @@ PROJECTION_MODES: dict[str, ProjectionMode] = {
         4,
         2,
         fallback=WIDEN,
+    ),
+    "evidence": ProjectionMode(
+        "robust with re-projection, widened, then few real attempts when still no run succeeds",
+        "robust",
+        4,
+        2,
+        fallback=EVIDENCE,
     ),
     "perfect-model": ProjectionMode(
         "bound: perfect model (the paper's 4 runs on reality's true geometry)", "best-run", 1, 0, PERFECT_MODEL
@@ -170,7 +177,9 @@ def projection_modes_table(headline: BenchmarkDocument, modes: Mapping[str, Benc
         "attempts than the baseline."
         " Widened: when no run of a projection succeeded, the segment is projected once more with the reach "
         "margin off (a wider candidate set: the margin may have refused the only parameterizations that work), "
-        "and a run that succeeds then is bound; only if none does, the real run reasons online as the paper's.",
+        "and a run that succeeds then is bound; only if none does, the real run reasons online as the paper's."
+        " Evidence: as widened, but when the widened runs fail too, the real fetching has one relocation (the "
+        "first base pose and one more) instead of ten, then gives up: the object is infeasible as perceived.",
         "",
         "The bounds read every mode against the physical limit; only they read the reality stand-in's ground "
         "truth. Perfect model: the projection worlds are built from reality's true furniture, objects and base "

@@ -5,7 +5,8 @@ then next arm, then next base location); a navigation, looking or perception fai
 base location. Every change of base location after a failure is a relocation; after
 :data:`RELOCATION_RETRIES` of them fetching gives up with ``object-unfetchable``. A gripper
 failure (nothing grasped) is retried :data:`REGRASP_RETRIES` time with the same grounding
-after re-perceiving.
+after re-perceiving. A ``relocations`` property sets another budget (e.g. a few attempts where
+projection found the object infeasible as perceived).
 
 Soft constraints (``prefer``: the arm, grasp and base a projection chose) are tried first and
 relaxed in :data:`RELAXATION` order — base location, then arm and grasp — on the same counters:
@@ -63,7 +64,8 @@ def fetching(action: Designator) -> Designator:
     ctx = current_context()
     obj: Designator = action["object"]
     solutions = relaxed_groundings(action, RELAXATION)
-    relocations = RetryCounter("relocation-for-ik", RELOCATION_RETRIES)
+    budget = int(action.get("relocations", RELOCATION_RETRIES))
+    relocations = RetryCounter("relocation-for-ik", budget)
     regrasps = RetryCounter("regrasp", REGRASP_RETRIES)
     try:
         g = solutions.next()
@@ -119,7 +121,7 @@ def fetching(action: Designator) -> Designator:
             raise ObjectUnfetchable(f"no further grounding after {failure.name}") from failure
         if g["robot-location"] != previous:
             if not relocations.consume():
-                raise ObjectUnfetchable(f"gave up after {RELOCATION_RETRIES} relocations: {failure.name}") from failure
+                raise ObjectUnfetchable(f"gave up after {budget} relocations: {failure.name}") from failure
             node = current_task()
             if node is not None:
                 ctx.tree.update_parameters(node, {"relocations": relocations.used})

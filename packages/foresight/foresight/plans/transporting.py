@@ -20,19 +20,20 @@ from typing import Any
 
 from ..context import PlanContext
 from ..designators import Designator, a_location, an_action, an_object
-from ..failures import ObjectUndeliverable, PlanFailure
+from ..failures import ObjectUndeliverable, ObjectUnfetchable, PlanFailure
 from ..geometry import Pose
 from ..introspection import FETCH_AND_DELIVER_PARAMETERS, PUTTING_BACK, fetch_and_deliver_parameters
 from ..language import current_context, perform, plan, replanning, run_task, task, use_context
 from ..plain import PlainData, to_plain
 from ..projection import ProjectedBindings, ProjectedRun, with_projected_task_tree
-from ..projection_contract import HardBindings, ProjectionOutcome, ProjectionRecord
+from ..projection_contract import HardBindings, InfeasibleAsPerceived, ProjectionOutcome, ProjectionRecord
 from ..rule_library import location_pose
 from ..segments import Segment, SegmentBody
 from ..task_tree import TaskTree
 
 __all__ = [
     "FETCH_AND_DELIVER",
+    "INFEASIBLE_RELOCATIONS",
     "TransportResult",
     "fetch_and_deliver",
     "fetch_and_deliver_segment",
@@ -42,6 +43,9 @@ __all__ = [
 ]
 
 FETCH_AND_DELIVER = "fetch-and-deliver"
+INFEASIBLE_RELOCATIONS = 1
+"""Relocations of a real fetching after every projected run failed (the evidence fallback): the first
+base pose and one more, each with the arms and grasps the rules give there — not the whole budget."""
 
 
 def _fetch_preferences(bound: Mapping[str, Any]) -> Designator | None:
@@ -53,8 +57,26 @@ def _fetch_preferences(bound: Mapping[str, Any]) -> Designator | None:
 def _fetch(obj: Designator, action: Designator, bound: Mapping[str, Any]) -> Designator:
     """Fetch; the projection's arm, grasp and base (if any) are preferred, not required.
 
-    :class:`~foresight.projection_contract.HardBindings` (a candidate on a belief sample) are required instead.
+    :class:`~foresight.projection_contract.HardBindings` (a candidate on a belief sample) are required
+    instead; :class:`~foresight.projection_contract.InfeasibleAsPerceived` allows only
+    :data:`INFEASIBLE_RELOCATIONS` relocations, and giving up then says why.
     """
+    if isinstance(bound, InfeasibleAsPerceived):
+        try:
+            tried: Designator = perform(
+                an_action(
+                    type="fetching",
+                    object=obj,
+                    arm=action.get("arm"),
+                    grasp=action.get("grasp"),
+                    relocations=INFEASIBLE_RELOCATIONS,
+                )
+            )
+        except ObjectUnfetchable as failure:
+            raise ObjectUnfetchable(
+                f"infeasible as perceived: none of {bound.runs} projected runs succeeded, and {failure.message}"
+            ) from failure
+        return tried
     if isinstance(bound, HardBindings):
         hard = action_properties(_fetch_preferences(bound))
         fetched: Designator = perform(an_action(type="fetching", object=obj, **hard))

@@ -106,8 +106,9 @@ class ExecutiveNode(Node):
             self,
             "projection_fallback",
             ONLINE,
-            "When no projection run succeeded: online (the paper: the real run reasons online) or widen "
-            "(project again with the reach margin off, and bind a run that succeeds then)",
+            "When no projection run succeeded: online (the paper: the real run reasons online), widen "
+            "(project again with the reach margin off, and bind a run that succeeds then) or evidence "
+            "(widen; if no run succeeds then either, fetch with one relocation only, then give up)",
         )
         if fallback not in FALLBACKS:
             raise ValueError(f"unknown projection_fallback {fallback!r}; available: {', '.join(FALLBACKS)}")
