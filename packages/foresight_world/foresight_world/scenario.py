@@ -163,7 +163,7 @@ class Scenario:
 
 
 def scenario_path(name: str) -> Path:
-    """Path of a shipped scenario (``breakfast``, ``breakfast_jam``, ``island_kitchen``)."""
+    """Path of a shipped scenario (``breakfast``, ``breakfast_jam``, ``galley_kitchen``, ``island_kitchen``)."""
     return SCENARIO_DIR / f"{name}.yaml"
 
 

@@ -27,7 +27,7 @@ from foresight_world.layouts import (
 from foresight_world.scenario import Scenario, load_scenario, parse_scenario
 from foresight_world.world import World
 
-SCENARIOS = ("breakfast", "island_kitchen")
+SCENARIOS = ("breakfast", "island_kitchen", "galley_kitchen")
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ from foresight_world.scenario import ScenarioError, load_scenario, parse_scenari
 from foresight_world.stability import is_stable
 from foresight_world.world import World
 
-SCENARIOS = ["breakfast", "island_kitchen"]
+SCENARIOS = ["breakfast", "island_kitchen", "galley_kitchen"]
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
