@@ -29,9 +29,8 @@ def _usage_error(capsys: pytest.CaptureFixture[str], *args: str) -> str:
 
 def test_bad_input_is_refused_with_a_reason(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert "no scenario file" in _usage_error(capsys, "--scenario", str(tmp_path / "nowhere.yaml"))
-    assert "no scenario named 'nope' (shipped: breakfast, breakfast_jam, galley_kitchen, island_kitchen" in _usage_error(
-        capsys, "--scenario", "nope"
-    )
+    shipped = "shipped: breakfast, breakfast_jam, galley_kitchen, island_kitchen"
+    assert f"no scenario named 'nope' ({shipped}" in _usage_error(capsys, "--scenario", "nope")
     (tmp_path / "bad.yaml").write_text("name: bad\nobjects: 3\n")
     assert "bad.yaml" in _usage_error(capsys, "--scenario", str(tmp_path / "bad.yaml"))
     assert "--runs must be at least 1, not 0" in _usage_error(capsys, "--runs", "0")
