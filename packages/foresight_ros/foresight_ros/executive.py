@@ -14,28 +14,23 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from collections.abc import Callable, Sequence
+from dataclasses import replace
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticStatus
-from foresight.belief import NO_COVARIANCE, BeliefState, Covariance
-from foresight.belief_sampling import diagonal_covariance
-from foresight.context import DEFAULT_COST, BeliefHolder, PlanContext, PlanDependencies, ProjectionSettings
+from foresight.belief import BeliefState, Covariance
+from foresight.context import BeliefHolder, PlanContext, PlanDependencies, ProjectionSettings
 from foresight.ids import goal_seed, projection_prefix, real_tree_id
 from foresight.knowledge import WorldKnowledge
 from foresight.language import TaskCanceled
 from foresight.library import PlanLibrary
 from foresight.plans import default_library
-from foresight.plans.set_table import SetTablePlan
 from foresight.plans.transporting import TransportResult, transport
-from foresight.projection_contract import ONLINE
 from foresight.task_tree import TaskTree, leaf_failures
 from foresight_interfaces.action import SetTable, Transport
 from foresight_interfaces.msg import ProjectionRun
 from foresight_interfaces.srv import Reset
-from foresight_world.mismatch import Mismatch
-from foresight_world.scenario import Location
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 
@@ -50,6 +45,7 @@ from .channels import (
     TRANSPORT_ACTION,
 )
 from .conversions import projection_runs_to_msgs, set_table_result_to_msg, transport_result_to_msg
+from .executive_config import ExecutiveConfig
 from .goals import InvalidGoal, TransportRequest, validate_transport
 from .process_module_client import BackendReset, BackendUnavailable, RosProcessModules
 from .progress import TransportProgress
@@ -67,7 +63,6 @@ __all__ = [
     "RESET_SERVICE",
     "RESULT_RETENTION",
     "Executive",
-    "ExecutiveConfig",
 ]
 
 RESET_SERVICE = EXECUTIVE_RESET_SERVICE
@@ -79,46 +74,6 @@ MAX_SEED = 2**31 - 1
 BUSY = "executive-busy"
 INVALID_GOAL = "invalid-goal"
 CANCELED = "canceled"
-
-
-@dataclass(frozen=True)
-class ExecutiveConfig:
-    """The executive's parameters (see config/executive.yaml)."""
-
-    projection_runs: int = 4
-    workers: tuple[str, ...] = ("w0",)
-    seed: int = 0
-    request_timeout: float = 10.0
-    set_table: SetTablePlan = field(default_factory=lambda: SetTablePlan(("milk", "cup", "cereal", "bowl", "spoon")))
-    """What SetTable transports in which order, and where each type goes (the scenario's ``set_table_plan``)."""
-    cost_function: str = DEFAULT_COST
-    """The plan library's name of the cost function that rates projection runs."""
-    recording: str = ""
-    surfaces: Mapping[str, Location] | None = None
-    """The semantic map's locations: a goal's ``target_pose`` must lie on one."""
-    scenario: str = ""
-    """The ``scenario`` parameter the semantic map came from (a reset for another one is refused)."""
-    candidate_order: str = "sampled"
-    """How the rules order arms and grasps (``sampled``: the paper's baseline; ``fixed``: ablation)."""
-    projection_rule: str = "best-run"
-    """``best-run`` (the paper) or ``robust`` (issue 14)."""
-    belief_samples: int = 1
-    """Belief samples per candidate, M (the nominal belief included); 1 = the paper's projection."""
-    reprojections: int = 0
-    """Re-projections per segment after a chosen parameterization failed in reality; 0 = off."""
-    projection_fallback: str = ONLINE
-    """After a projection without a successful run: ``online`` (the paper) or ``widen``."""
-    localization_xy_sigma: float = Mismatch.localization_xy_sigma
-    """σ of the base's localization estimate in x and y, m: what the robot knows of its localization
-    (by default the stand-in's own magnitude — a modelling assumption: a real robot's localization
-    reports its covariance)."""
-    localization_yaw_sigma: float = Mismatch.localization_yaw_sigma
-    """σ of the localization estimate's yaw, rad."""
-
-    def robot_covariance(self) -> Covariance:
-        """The base pose's covariance from the localization σ (a real robot's localization reports it)."""
-        s, yaw = self.localization_xy_sigma, self.localization_yaw_sigma
-        return diagonal_covariance(x=s, y=s, yaw=yaw) if s > 0 or yaw > 0 else NO_COVARIANCE
 
 
 class Executive:

@@ -10,7 +10,8 @@ from typing import Any
 import pytest
 import rclpy
 from foresight_interfaces.action import SetTable, Transport
-from foresight_ros.executive import Executive, ExecutiveConfig
+from foresight_ros.executive import Executive
+from foresight_ros.executive_config import ExecutiveConfig
 from foresight_ros.goals import InvalidGoal, TransportRequest, validate_transport
 from foresight_ros.results import ObjectRow
 from rclpy.context import Context

@@ -13,7 +13,8 @@ from action_msgs.msg import GoalStatus
 from builtin_interfaces.msg import Time
 from foresight_interfaces.action import SetTable, Transport
 from foresight_ros.action_servers import retaining_action_server
-from foresight_ros.executive import Executive, ExecutiveConfig
+from foresight_ros.executive import Executive
+from foresight_ros.executive_config import ExecutiveConfig
 from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node

@@ -15,7 +15,8 @@ from foresight_world.knowledge import GeometricKnowledge
 from foresight_world.world import World
 from rclpy.node import Node
 
-from ..executive import Executive, ExecutiveConfig
+from ..executive import Executive
+from ..executive_config import ExecutiveConfig
 from ..goals import MAX_BELIEF_SAMPLES, MAX_REPROJECTIONS
 from ..parameters import Check, RuntimeParameters, declare
 from ..runtime import run_node
