@@ -39,20 +39,18 @@ class ProjectionMode:
 
 PROJECTION_MODES: dict[str, ProjectionMode] = {
     "paper": ProjectionMode("the paper's projection (4 runs, best run)", "best-run", 1, 0),
-    "robust": ProjectionMode("robust projection with re-projection (4 × 4, 2 re-projections)", "robust", 4, 2),
-    "sampling": ProjectionMode("ablation: sampling without re-projection (4 × 4)", "robust", 4, 0),
-    "reprojection": ProjectionMode(
-        "ablation: re-projection without sampling (4 runs, 2 re-projections)", "best-run", 1, 2
+    "robust": ProjectionMode(
+        "robust projection (4 × 4, 2 re-projections, widened when no run succeeds)", "robust", 4, 2, fallback=WIDEN
     ),
-    "widen": ProjectionMode(
-        "robust with re-projection, widened when no run succeeds (the reach margin off)",
-        "robust",
-        4,
-        2,
-        fallback=WIDEN,
+    "online-fallback": ProjectionMode(
+        "ablation: robust without widening (online reasoning when no run succeeds, as the paper's)", "robust", 4, 2
+    ),
+    "sampling": ProjectionMode("ablation: sampling without re-projection (4 × 4, online fallback)", "robust", 4, 0),
+    "reprojection": ProjectionMode(
+        "ablation: re-projection without sampling (4 runs, 2 re-projections, online fallback)", "best-run", 1, 2
     ),
     "evidence": ProjectionMode(
-        "robust with re-projection, widened, then few real attempts when still no run succeeds",
+        "ablation: robust, then only one relocation when the widened runs fail too (infeasible as perceived)",
         "robust",
         4,
         2,
@@ -175,11 +173,13 @@ def projection_modes_table(headline: BenchmarkDocument, modes: Mapping[str, Benc
         "parameters fail in reality, fetching re-perceives and projects again from the updated belief (at most "
         "2 times), each time spending one relocation of the same CRAM counter, so no mode gets more real "
         "attempts than the baseline."
-        " Widened: when no run of a projection succeeded, the segment is projected once more with the reach "
+        " Widened (part of robust projection): when no run of a projection succeeded, the segment is projected "
+        "once more with the reach "
         "margin off (a wider candidate set: the margin may have refused the only parameterizations that work), "
         "and a run that succeeds then is bound; only if none does, the real run reasons online as the paper's."
-        " Evidence: as widened, but when the widened runs fail too, the real fetching has one relocation (the "
-        "first base pose and one more) instead of ten, then gives up: the object is infeasible as perceived.",
+        " Evidence (an ablation, not the default: it trades deliveries for failures): as robust, but when the "
+        "widened runs fail too, the real fetching has one relocation (the first base pose and one more) instead "
+        "of ten, then gives up: the object is infeasible as perceived.",
         "",
         "The bounds read every mode against the physical limit; only they read the reality stand-in's ground "
         "truth. Perfect model: the projection worlds are built from reality's true furniture, objects and base "
