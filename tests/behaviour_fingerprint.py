@@ -24,8 +24,6 @@ benchmark is then re-run and ``docs/results.*`` regenerated (README, "Behaviour 
 from __future__ import annotations
 
 import argparse
-import ctypes
-import glob
 import json
 import math
 import os
@@ -36,11 +34,11 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from foresight_ros.benchmark_document import machine_info
 from foresight_ros.benchmark_figures import MODES
 from foresight_ros.cli.benchmark_options import scenario_plan
 from foresight_ros.cli.benchmark_runs import RunSettings, RunSpec, System, Variant, repeated_run
+from foresight_ros.float_kernels import float_kernels
 from foresight_ros.results import ORIGIN_FIELDS, STORED_FIELDS, WALL_CLOCK_FIELDS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,27 +70,6 @@ ROW_FIELDS = (
 ``parameters``; the wall-clock fields (``projection_time``, ``inference_time``) are left out, and so are
 the failure origins (``failure_actions``, ``failure_phases``): read from the real tree afterwards, they
 decide nothing, and the fingerprint was made before rows had them."""
-
-
-def float_kernels() -> dict[str, Any]:
-    """What decides the last bits of this machine's floating-point results: numpy's dispatched SIMD
-    targets and the core OpenBLAS chose (``unknown`` when it cannot be asked)."""
-    try:
-        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
-
-        simd = [name for name in __cpu_dispatch__ if __cpu_features__.get(name)]
-    except ImportError:
-        simd = ["unknown"]
-    core = "unknown"
-    for path in sorted(glob.glob(os.path.join(os.path.dirname(np.__file__), os.pardir, "numpy.libs", "*openblas*"))):
-        try:
-            corename = ctypes.CDLL(path).scipy_openblas_get_corename64_
-        except (OSError, AttributeError):
-            continue
-        corename.restype = ctypes.c_char_p
-        core = corename().decode()
-        break
-    return {"numpy_simd": simd, "openblas_core": core}
 
 
 EMULATION_VARIABLE = "NPY_DISABLE_CPU_FEATURES"

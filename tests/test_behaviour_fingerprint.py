@@ -129,10 +129,11 @@ def test_the_published_rows_are_the_fingerprints() -> None:
     """docs/results.json has the fingerprint's rows for its pairs: renewing it means re-running the benchmark."""
     fingerprint = fp.load()
     results = json.loads(fp.RESULTS.read_text())
-    published = results["machine"]["cpu_model"]
-    made_on = fingerprint.get("machine", {}).get("cpu_model")
-    if published != made_on:
-        pytest.skip(f"docs/results.json was measured on {published!r}, the fingerprint on {made_on!r}")
+    published, made_with = results["machine"].get("float_kernels"), fingerprint.get("float_kernels")
+    if published is None:  # a document from before the kernels were recorded: the CPU model must do
+        published, made_with = results["machine"]["cpu_model"], fingerprint.get("machine", {}).get("cpu_model")
+    if published != made_with:
+        pytest.skip(f"docs/results.json was measured with {published!r}, the fingerprint with {made_with!r}")
     workers = results["workers"]
     if workers != fp.WORKERS:
         pytest.skip(f"docs/results.json was measured with {workers} workers, the fingerprint with {fp.WORKERS}")

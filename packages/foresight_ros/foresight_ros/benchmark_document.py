@@ -21,6 +21,7 @@ from typing import Any
 from .benchmark_comparison import Comparison, LayoutRow, compare_modes, layout_table, paired_runs
 from .benchmark_figures import MODES, ModeFigures, ScenarioRun, aggregate
 from .benchmark_projection_timing import projection_timing
+from .float_kernels import float_kernels
 
 __all__ = [
     "AblationVariant",
@@ -50,10 +51,12 @@ class Machine:
     cpu_model: str = "?"
     python: str = "?"
     platform: str = "?"
+    float_kernels: dict[str, Any] | None = None
+    """numpy's SIMD targets and OpenBLAS's core (:mod:`foresight_ros.float_kernels`); None: not recorded."""
 
 
 def machine_info(cpuinfo: Path = Path("/proc/cpuinfo")) -> Machine:
-    """CPU count, CPU model (from ``/proc/cpuinfo``), Python version and platform of this machine."""
+    """CPU count, CPU model (from ``/proc/cpuinfo``), Python version, platform and float kernels of this process."""
     model = platform.processor() or "unknown"
     try:
         for line in cpuinfo.read_text().splitlines():
@@ -62,7 +65,7 @@ def machine_info(cpuinfo: Path = Path("/proc/cpuinfo")) -> Machine:
                 break
     except OSError:
         pass
-    return Machine(os.cpu_count(), model, platform.python_version(), platform.platform())
+    return Machine(os.cpu_count(), model, platform.python_version(), platform.platform(), float_kernels())
 
 
 @dataclass(frozen=True)

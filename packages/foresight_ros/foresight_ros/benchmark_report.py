@@ -274,7 +274,7 @@ def results_markdown(
         f"- Commit: {_known(info.commit)}",
         (
             f"- Machine: {_known(machine.cpu_count)} CPUs ({machine.cpu_model}), Python {machine.python}, "
-            f"{machine.platform}"
+            f"{machine.platform}" + _kernels(machine.float_kernels)
             if machine is not None
             else "- Machine: ? CPUs (?), Python ?, ?"
         ),
@@ -323,3 +323,11 @@ def results_markdown(
 
 def _known(value: object) -> str:
     return "?" if value is None else str(value)
+
+
+def _kernels(kernels: Mapping[str, Any] | None) -> str:
+    """The float kernels a document was measured with, as ``; float kernels: numpy X86_V3, OpenBLAS Haswell``."""
+    if not kernels:
+        return ""
+    simd = ", ".join(kernels.get("numpy_simd", [])) or "baseline"
+    return f"; float kernels: numpy {simd}, OpenBLAS {kernels.get('openblas_core', '?')}"
