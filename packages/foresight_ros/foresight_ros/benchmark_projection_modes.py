@@ -19,7 +19,14 @@ from .benchmark_figures import WITH, WITHOUT, ScenarioRun
 from .benchmark_stats import Interval, bootstrap_mean, paired_ratio
 from .benchmark_tables import fmt_interval, num, pct, table, times_interval
 
-__all__ = ["PROJECTION_MODES", "ModeComparison", "ProjectionMode", "mode_figures", "projection_modes_table"]
+__all__ = [
+    "PROJECTION_MODES",
+    "ModeComparison",
+    "ProjectionMode",
+    "by_pair",
+    "mode_figures",
+    "projection_modes_table",
+]
 
 
 @dataclass(frozen=True)
@@ -82,7 +89,8 @@ class ModeComparison:
     success: Interval
 
 
-def _by_pair(runs: Sequence[ScenarioRun], mode: str) -> dict[tuple[int, int], ScenarioRun]:
+def by_pair(runs: Sequence[ScenarioRun], mode: str) -> dict[tuple[int, int], ScenarioRun]:
+    """A mode's runs without a system error, by (layout seed, seed)."""
     return {r.pair: r for r in runs if r.mode == mode and not r.error}
 
 
@@ -133,8 +141,8 @@ def _row(title: str, mine: Runs, refs: _References) -> list[str]:
 def mode_figures(headline: BenchmarkDocument, doc: BenchmarkDocument) -> ModeComparison | None:
     """A projection mode's success rate and its paired failure ratios against no projection and the
     paper's projection, over the pairs it shares with the headline; None without any."""
-    base, paper = _by_pair(headline.runs, WITHOUT), _by_pair(headline.runs, WITH)
-    mine = _by_pair(doc.runs, WITH)
+    base, paper = by_pair(headline.runs, WITHOUT), by_pair(headline.runs, WITH)
+    mine = by_pair(doc.runs, WITH)
     common = [p for p in mine if p in base and p in paper]
     if not common:
         return None
@@ -148,16 +156,16 @@ def mode_figures(headline: BenchmarkDocument, doc: BenchmarkDocument) -> ModeCom
 
 def projection_modes_table(headline: BenchmarkDocument, modes: Mapping[str, BenchmarkDocument]) -> list[str]:
     """The section's lines: one row per mode, paired ratios against no projection and the paper's."""
-    base, paper = _by_pair(headline.runs, WITHOUT), _by_pair(headline.runs, WITH)
+    base, paper = by_pair(headline.runs, WITHOUT), by_pair(headline.runs, WITH)
     perfect_doc = modes.get(PERFECT_MODEL)
-    perfect = _by_pair(perfect_doc.runs, WITH) if perfect_doc is not None else {}
+    perfect = by_pair(perfect_doc.runs, WITH) if perfect_doc is not None else {}
     refs = _References(base, paper, perfect, len(headline.object_order) or 1)
     rows = [_row("no projection", base, refs), _row(PROJECTION_MODES["paper"].title, paper, refs)]
     for name, spec in PROJECTION_MODES.items():
         doc = modes.get(name)
         if name == "paper" or doc is None:
             continue
-        mine = perfect if name == PERFECT_MODEL else _by_pair(doc.runs, WITH)  # the same dict: no self-ratio
+        mine = perfect if name == PERFECT_MODEL else by_pair(doc.runs, WITH)  # the same dict: no self-ratio
         if not mine:  # every run of it was a system error: nothing to say but that
             rows.append([spec.title, "0", *["-"] * 6])
             continue

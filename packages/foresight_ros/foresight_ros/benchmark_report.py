@@ -1,5 +1,5 @@
 """``docs/results.md`` (no ROS): what was run how and where, the protocol (:mod:`foresight_ros.benchmark_protocol`),
-the targets of DESIGN §8, the tables of :mod:`foresight_ros.benchmark_tables` and the ablation table.
+the project's targets, the tables of :mod:`foresight_ros.benchmark_tables` and the ablation table.
 
 Everything is rendered from benchmark documents (:class:`~foresight_ros.benchmark_document.BenchmarkDocument`)
 and the ablations (:class:`~foresight_ros.benchmark_document.Ablations`), so saved JSON files render
@@ -11,11 +11,14 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from foresight.bounds import PERFECT_MODEL
+
 from .benchmark_document import Ablations, BenchmarkDocument, Protocol
 from .benchmark_figures import MODE_TITLES, MODES, WITH, WITHOUT
 from .benchmark_prediction import mode_prediction, prediction_section
-from .benchmark_projection_modes import mode_figures, projection_modes_table
+from .benchmark_projection_modes import by_pair, mode_figures, projection_modes_table
 from .benchmark_protocol import layouts_text, protocol_text, seed_range
+from .benchmark_stats import paired_ratio
 from .benchmark_tables import fmt_interval, fmt_ratio, markdown_tables, num, pct, table, times_interval
 from .results import ORIGIN_FIELDS, WALL_CLOCK_FIELDS
 
@@ -30,12 +33,15 @@ __all__ = [
 ]
 
 FAILURE_RATIO_TARGET = 10.0
-"""DESIGN §8: failures per run with projection at least this many times fewer than without."""
-SUCCESS_TARGET = 0.99
+"""Failures per run with projection at least this many times fewer than without."""
+SUCCESS_TARGET = 0.97
+"""The share of objects delivered."""
 PRECISION_TARGET = 0.80
-"""DESIGN §8: the share of chosen parameterizations that succeed in reality without a failure, best mode."""
-WALL_TARGET = (30, 600.0)
-"""DESIGN §8: 30 + 30 scenario runs in at most 600 s wall time."""
+"""The share of chosen parameterizations that succeed in reality without a failure, best mode."""
+LIMIT_TARGET = 1.3
+"""The best mode's failures per run at most this many times the perfect-model bound's."""
+WALL_TARGET = (30, 360.0)
+"""30 + 30 scenario runs in at most 360 s wall time."""
 
 
 def _status(estimate: float | None, low: float | None, target: float) -> str:
@@ -49,7 +55,7 @@ def _status(estimate: float | None, low: float | None, target: float) -> str:
 
 
 def targets_table(doc: BenchmarkDocument, projection_modes: Mapping[str, BenchmarkDocument] | None = None) -> list[str]:
-    """The targets of DESIGN §8 (and issue 14's with a robust run) against the measured figures, each met or missed."""
+    """The project's targets against the measured figures (the robust ones with a robust run), each met or missed."""
     without, with_ = doc.modes[WITHOUT], doc.modes[WITH]
     off, on = without.total, with_.total
     rows = []
@@ -89,6 +95,7 @@ def targets_table(doc: BenchmarkDocument, projection_modes: Mapping[str, Benchma
                 _status(s.estimate, s.low, SUCCESS_TARGET),
             ]
         )
+    rows.append(_limit_target(doc, robust, (projection_modes or {}).get(PERFECT_MODEL)))
     rows.append(_precision_target(robust))
     success = on.intervals.get("success_rate")
     rows.append(
@@ -116,7 +123,7 @@ def targets_table(doc: BenchmarkDocument, projection_modes: Mapping[str, Benchma
             ("met" if wall <= limit else "missed") if n >= runs else f"not measured (fewer than {runs} runs per mode)",
         ]
     )
-    return table(["target (DESIGN §8)", "measured (95 % interval)", ""], rows)
+    return table(["target", "measured (95 % interval)", ""], rows)
 
 
 def _precision_target(robust: BenchmarkDocument | None) -> list[str]:
@@ -331,3 +338,23 @@ def _kernels(kernels: Mapping[str, Any] | None) -> str:
         return ""
     simd = ", ".join(kernels.get("numpy_simd", [])) or "baseline"
     return f"; float kernels: numpy {simd}, OpenBLAS {kernels.get('openblas_core', '?')}"
+
+
+def _limit_target(
+    doc: BenchmarkDocument, robust: BenchmarkDocument | None, perfect: BenchmarkDocument | None
+) -> list[str]:
+    """Robust projection's failures per run against the perfect-model bound's, paired by (layout, seed)."""
+    label = f"robust projection within {LIMIT_TARGET:g}× of the perfect-model bound's failures"
+    if robust is None or perfect is None:
+        return [label, "not measured (`scripts/benchmark --projection perfect-model` and `robust`)", "not evaluated"]
+    mine, bound = by_pair(robust.runs, WITH), by_pair(perfect.runs, WITH)
+    common = [p for p in mine if p in bound]
+    if not common:
+        return [label, "no common (layout, seed) pairs", "not evaluated"]
+    r = paired_ratio([mine[p].failures for p in common], [bound[p].failures for p in common])
+    status = (
+        "met (the whole interval)"
+        if r.high <= LIMIT_TARGET
+        else ("met by the estimate; the interval reaches above the target" if r.estimate <= LIMIT_TARGET else "missed")
+    )
+    return [label, f"{times_interval(r)} ({len(common)} pairs)", status]

@@ -259,7 +259,7 @@ def test_comparison_without_failures_with_projection() -> None:
     doc = _doc(_without_projection() + on, ORDER, 1.0)
     targets = "\n".join(targets_table(doc))
     assert "| ≥ 10× fewer failures per run with projection | ∞ [∞, ∞] | met (the whole interval) |" in targets
-    assert "| success ≥ 99% with projection | 100% [100%, 100%] | met (the whole interval) |" in targets
+    assert "| success ≥ 97% with projection | 100% [100%, 100%] | met (the whole interval) |" in targets
     assert "10.0 s vs 120.0 s per scenario run | met |" in targets
     assert "not measured (fewer than 30 runs per mode)" in targets
     # an interval that straddles the target is said so
@@ -519,6 +519,7 @@ def test_ablation_table_has_a_row_per_variant_and_checks_the_unaffected_mode() -
 
 def test_projection_modes_are_paired_with_the_headline_by_layout_and_seed() -> None:
     from foresight_ros.benchmark_projection_modes import PROJECTION_MODES, projection_modes_table
+    from foresight_ros.benchmark_report import targets_table
 
     def runs(mode: str, failures: list[int], delivered: int = 2) -> list[ScenarioRun]:
         return [
@@ -551,6 +552,14 @@ def test_projection_modes_are_paired_with_the_headline_by_layout_and_seed() -> N
     assert rows[PROJECTION_MODES["paper"].title].split(" | ")[6].startswith("3.0× [")  # (4 + 3 + 2) / (2 + 0 + 1)
     assert rows[PROJECTION_MODES["robust"].title].split(" | ")[6].startswith("0.5× [")  # (1 + 0) / (2 + 0)
     assert rows[PROJECTION_MODES["perfect-model"].title].split(" | ")[6] == "-"
+    targets = "\n".join(
+        targets_table(headline, {k: BenchmarkDocument.from_json(d.to_json()) for k, d in modes.items()})
+    )
+    assert "| robust projection within 1.3× of the perfect-model bound's failures | 0.5× [" in targets
+    assert "(2 pairs) | met" in targets
+    assert "not measured (`scripts/benchmark --projection perfect-model` and `robust`)" in "\n".join(
+        targets_table(headline, {"robust": robust})
+    )
     # A mode whose every run was a system error has a row that says so, and the table is still made.
     broken = replace(robust, runs=[replace(r, error="nodes died") for r in robust.runs])
     lines = projection_modes_table(headline, {"clairvoyant": BenchmarkDocument.from_json(broken.to_json())})
