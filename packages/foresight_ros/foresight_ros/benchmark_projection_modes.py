@@ -52,9 +52,11 @@ PROJECTION_MODES: dict[str, ProjectionMode] = {
     "online-fallback": ProjectionMode(
         "ablation: robust without widening (online reasoning when no run succeeds, as the paper's)", "robust", 4, 2
     ),
-    "sampling": ProjectionMode("ablation: sampling without re-projection (4 × 4, online fallback)", "robust", 4, 0),
+    "sampling": ProjectionMode(
+        "ablation: robust without re-projection (4 × 4, widened)", "robust", 4, 0, fallback=WIDEN
+    ),
     "reprojection": ProjectionMode(
-        "ablation: re-projection without sampling (4 runs, 2 re-projections, online fallback)", "best-run", 1, 2
+        "ablation: robust without sampling (4 runs, 2 re-projections, widened)", "best-run", 1, 2, fallback=WIDEN
     ),
     "evidence": ProjectionMode(
         "ablation: robust, then only one relocation when the widened runs fail too (infeasible as perceived)",
