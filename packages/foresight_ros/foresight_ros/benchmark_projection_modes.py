@@ -24,6 +24,7 @@ __all__ = [
     "ModeComparison",
     "ProjectionMode",
     "by_pair",
+    "failure_ratio",
     "mode_figures",
     "projection_modes_table",
 ]
@@ -111,6 +112,16 @@ class _References:
     """Objects per scenario run."""
 
 
+def failure_ratio(mine: Runs, reference: Runs, *, over: bool = False) -> tuple[Interval, int] | None:
+    """Failures per run of ``reference`` / of ``mine`` (``over``: ``mine`` / ``reference``), paired over the
+    pairs both ran (in ``mine``'s order), and how many; None without a common pair."""
+    common = [p for p in mine if p in reference]
+    if not common:
+        return None
+    theirs, ours = [reference[p].failures for p in common], [mine[p].failures for p in common]
+    return (paired_ratio(ours, theirs) if over else paired_ratio(theirs, ours)), len(common)
+
+
 def _row(title: str, mine: Runs, refs: _References) -> list[str]:
     base, paper, perfect, due = refs.base, refs.paper, refs.perfect, refs.due
     runs = list(mine.values())
@@ -118,13 +129,8 @@ def _row(title: str, mine: Runs, refs: _References) -> list[str]:
     success = bootstrap_mean([r.delivered / due for r in runs])
 
     def ratio(reference: Runs, *, over: bool = False) -> str:
-        """reference / this (``over``: this / reference), paired over the pairs both ran."""
-        common = [p for p in mine if p in reference]
-        if not common or reference is mine:
-            return "-"
-        theirs, ours = [reference[p].failures for p in common], [mine[p].failures for p in common]
-        r = paired_ratio(ours, theirs) if over else paired_ratio(theirs, ours)
-        return f"{times_interval(r)} ({len(common)} pairs)"
+        paired = None if reference is mine else failure_ratio(mine, reference, over=over)
+        return "-" if paired is None else f"{times_interval(paired[0])} ({paired[1]} pairs)"
 
     projection_time = [o.projection_time for r in runs for o in r.objects]
     per_object = sum(projection_time) / len(projection_time) if projection_time else 0.0

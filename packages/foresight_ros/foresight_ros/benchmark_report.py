@@ -16,9 +16,8 @@ from foresight.bounds import PERFECT_MODEL
 from .benchmark_document import Ablations, BenchmarkDocument, Protocol
 from .benchmark_figures import MODE_TITLES, MODES, WITH, WITHOUT
 from .benchmark_prediction import mode_prediction, prediction_section
-from .benchmark_projection_modes import by_pair, mode_figures, projection_modes_table
+from .benchmark_projection_modes import by_pair, failure_ratio, mode_figures, projection_modes_table
 from .benchmark_protocol import layouts_text, protocol_text, seed_range
-from .benchmark_stats import paired_ratio
 from .benchmark_tables import fmt_interval, fmt_ratio, markdown_tables, num, pct, table, times_interval
 from .results import ORIGIN_FIELDS, WALL_CLOCK_FIELDS
 
@@ -347,14 +346,13 @@ def _limit_target(
     label = f"robust projection within {LIMIT_TARGET:g}× of the perfect-model bound's failures"
     if robust is None or perfect is None:
         return [label, "not measured (`scripts/benchmark --projection perfect-model` and `robust`)", "not evaluated"]
-    mine, bound = by_pair(robust.runs, WITH), by_pair(perfect.runs, WITH)
-    common = [p for p in mine if p in bound]
-    if not common:
+    paired = failure_ratio(by_pair(robust.runs, WITH), by_pair(perfect.runs, WITH), over=True)
+    if paired is None:
         return [label, "no common (layout, seed) pairs", "not evaluated"]
-    r = paired_ratio([mine[p].failures for p in common], [bound[p].failures for p in common])
+    r, pairs = paired
     status = (
         "met (the whole interval)"
         if r.high <= LIMIT_TARGET
         else ("met by the estimate; the interval reaches above the target" if r.estimate <= LIMIT_TARGET else "missed")
     )
-    return [label, f"{times_interval(r)} ({len(common)} pairs)", status]
+    return [label, f"{times_interval(r)} ({pairs} pairs)", status]

@@ -58,7 +58,7 @@ class TransportRequest:
     reprojections: int | None = None
     """Re-projections per segment after a failed prediction (None: the node's ``reprojections``)."""
     fallback: str | None = None
-    """After a projection without a successful run: ``online`` or ``widen`` (None: the node's)."""
+    """After a projection without a successful run: ``online``, ``widen`` or ``evidence`` (None: the node's)."""
     bound: frozenset[str] = frozenset()
     """Evaluation only: the bounds of projection to apply (:mod:`foresight.bounds`); empty for every robot use."""
 
@@ -74,8 +74,17 @@ def validate_transport(
 
     With ``surfaces`` (the semantic map's locations) a ``target_pose`` must lie on one of them.
     """
-    names = ("object_type", "search_location", "target_location", "arm", "grasp", "projection_rule", "fallback")
-    for name in (*names, "bound"):
+    names = (
+        "object_type",
+        "search_location",
+        "target_location",
+        "arm",
+        "grasp",
+        "projection_rule",
+        "fallback",
+        "bound",
+    )
+    for name in names:
         _name(goal, name)  # every name is checked before any is looked up
     object_type = _name(goal, "object_type")
     if not object_type:
