@@ -17,7 +17,6 @@ evaluates the bound has no client of the ground truth at all.
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
 
 from foresight.belief import BeliefState
 from foresight_interfaces.srv import GroundTruth
@@ -49,8 +48,6 @@ class GroundTruthBelief:
         self._callback_group = callback_group
         self._client: Client | None = None
         self._lock = threading.Lock()
-        self.cancel: Callable[[], bool] | None = None
-        """The running goal's cancellation check: a waiting call ends with TaskCanceled when it says stop."""
 
     def _truth_client(self) -> Client:
         with self._lock:
@@ -77,7 +74,7 @@ class GroundTruthBelief:
         try:
             # The read itself is the probe: a request to a restarted stand-in that is not yet
             # matched would be lost, an answered probe proves the way both ways.
-            answer = call_service(client, read, self.timeout, cancel=self.cancel, probe=read)
+            answer = call_service(client, read, self.timeout, probe=read)
         except BackendUnavailable as e:
             raise BackendUnavailable(
                 f"the perfect-model bound needs the reality stand-in's ground truth ({client.service_name}): {e}"
