@@ -44,6 +44,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 pytestmark = pytest.mark.system
 
 WORKERS = ("w0", "w1")
+PACE = 4.0
+"""The robot at 4× its real speed while the scenes are watched (see the ``watched`` fixture)."""
 MM = 1e-3
 _HISTORY = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -82,7 +84,11 @@ def watched(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Transpor
 
     The system is stopped before the tests look at what was seen, so they may start nodes of their own.
     """
-    with running_system(tmp_path_factory.mktemp("scenes"), workers=len(WORKERS), projection_runs=4, seed=0) as (
+    # Paced: the belief scene is checked for changes every 0.25 s (scenes.BELIEF_CHECK_PERIOD),
+    # and unpaced the belief the projection starts from can be replaced by fetching's re-perception
+    # within one period, so no scene ever shows it.
+    log_dir = tmp_path_factory.mktemp("scenes")
+    with running_system(log_dir, workers=len(WORKERS), projection_runs=4, seed=0, real_time_factor=PACE) as (
         _,
         client,
     ):
